@@ -1,0 +1,163 @@
+use anyhow::Context;
+use clap::Args;
+use imitate::data::{self, read_dataset};
+use imitate::learn::{CovarianceRule, Encoding, LearnParams, TaskModel, fit_task};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// `imitate learn`.
+#[derive(Debug, Args)]
+pub struct LearnArgs {
+    /// Demonstration CSV files (header `t,<signals...>`), one sequence each.
+    #[arg(required = true, value_name = "DEMO.csv")]
+    demos: Vec<PathBuf>,
+    /// Where to write the model JSON (written to a temporary file, then renamed).
+    #[arg(long, value_name = "MODEL.json")]
+    out: PathBuf,
+    /// Fit exactly K states instead of a BIC sweep.
+    #[arg(long, value_name = "K", conflicts_with = "max_states")]
+    states: Option<usize>,
+    /// Largest K of the BIC sweep over 1..=K.
+    #[arg(long, value_name = "K", default_value_t = 15)]
+    max_states: usize,
+    /// EM restarts per K (from different k-means++ seedings).
+    #[arg(long, default_value_t = 5)]
+    restarts: usize,
+    /// Seed of every random choice.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// `hmm`: GMM over the signals, time moments from HMM posteriors (the paper's); `joint`: GMM on [t, signals].
+    #[arg(long, value_enum, default_value_t = Encoding::Hmm)]
+    encoding: Encoding,
+    /// How GMR combines component covariances into Sigma(t): linear (the paper's), squared or total.
+    #[arg(long, value_enum, default_value_t = CovarianceRule::Linear)]
+    covariance: CovarianceRule,
+    /// Map each file's t linearly onto [0, 1] before learning.
+    #[arg(long)]
+    normalize_time: bool,
+}
+
+pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+    let data = read_dataset(&a.demos, a.normalize_time)?;
+    let params = LearnParams {
+        max_states: a.max_states,
+        states: a.states,
+        restarts: a.restarts,
+        seed: a.seed,
+        encoding: a.encoding,
+        covariance: a.covariance,
+        ..LearnParams::default()
+    };
+    let bar = super::Bar::new("learn", quiet);
+    let learned = fit_task(&data, &params, &bar)?;
+    bar.finish(&format!("{} states", learned.model.states));
+    if !learned.skipped.is_empty() && !quiet {
+        eprintln!(
+            "imitate: skipped K = {:?}: their parameter count reaches the {} samples",
+            learned.skipped,
+            data.samples()
+        );
+    }
+    imitate::atomic::write_atomic(&a.out, learned.model.to_json().as_bytes())
+        .with_context(|| format!("{}: cannot write the model", a.out.display()))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `imitate recognize`.
+#[derive(Debug, Args)]
+pub struct RecognizeArgs {
+    /// The model JSON written by `imitate learn`.
+    #[arg(long, value_name = "MODEL.json")]
+    model: PathBuf,
+    /// Demonstration CSV files to score; their columns must be the model's.
+    #[arg(required = true, value_name = "DEMO.csv")]
+    demos: Vec<PathBuf>,
+    /// Map each file's t linearly onto [0, 1] first (time is not an HMM input, so this only
+    /// matters for files whose t is checked).
+    #[arg(long)]
+    normalize_time: bool,
+}
+
+/// Reads and validates a model file.
+pub fn load_model(path: &Path) -> anyhow::Result<TaskModel> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the model", path.display()))?;
+    TaskModel::from_json(&text).with_context(|| format!("{}", path.display()))
+}
+
+pub fn recognize(a: RecognizeArgs) -> anyhow::Result<ExitCode> {
+    let model = load_model(&a.model)?;
+    let mut out = String::from("file,log_likelihood,per_sample,accepted\n");
+    for path in &a.demos {
+        let (header, seq) = data::read_sequence(path)?;
+        let seq = if a.normalize_time { seq.normalized_time() } else { seq };
+        let file = path.display().to_string();
+        let r = model.recognize(&file, &header, &seq)?;
+        writeln!(out, "{},{},{},{}", csv_field(&file), r.log_likelihood, r.per_sample, r.accepted).expect("string write");
+    }
+    print!("{out}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A CSV field, quoted when it holds a comma, quote or newline.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+}
+
+/// `imitate regress`.
+#[derive(Debug, Args)]
+pub struct RegressArgs {
+    /// The model JSON written by `imitate learn`.
+    #[arg(long, value_name = "MODEL.json")]
+    model: PathBuf,
+    /// N times evenly spaced over the model's time_range (both ends included).
+    #[arg(long, value_name = "N", conflicts_with = "times", required_unless_present = "times")]
+    steps: Option<usize>,
+    /// A CSV file with a `t` column giving the times.
+    #[arg(long, value_name = "FILE.csv")]
+    times: Option<PathBuf>,
+}
+
+pub fn regress(a: RegressArgs) -> anyhow::Result<ExitCode> {
+    let model = load_model(&a.model)?;
+    let times = match (a.steps, &a.times) {
+        (Some(n), _) => {
+            anyhow::ensure!(n >= 1, "--steps must be at least 1");
+            let [t0, t1] = model.time_range;
+            (0..n).map(|i| if n == 1 { t0 } else { t0 + (t1 - t0) * i as f64 / (n - 1) as f64 }).collect()
+        }
+        (None, Some(path)) => data::read_times(path)?,
+        (None, None) => unreachable!("clap requires --steps or --times"),
+    };
+    print!("{}", regression_csv(&model, &times));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The `regress` CSV: `t`, the conditional means, then the upper triangle of Sigma(t).
+pub fn regression_csv(model: &TaskModel, times: &[f64]) -> String {
+    let names = model.signals();
+    let d = names.len();
+    let mut out = String::from("t");
+    for n in names {
+        write!(out, ",{n}").expect("string write");
+    }
+    for a in 0..d {
+        for b in a..d {
+            write!(out, ",cov_{}_{}", names[a], names[b]).expect("string write");
+        }
+    }
+    out.push('\n');
+    for (t, r) in times.iter().zip(model.regress(times)) {
+        write!(out, "{t}").expect("string write");
+        for v in r.mean.iter() {
+            write!(out, ",{v}").expect("string write");
+        }
+        for a in 0..d {
+            for b in a..d {
+                write!(out, ",{}", r.covariance[(a, b)]).expect("string write");
+            }
+        }
+        out.push('\n');
+    }
+    out
+}

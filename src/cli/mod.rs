@@ -1,0 +1,30 @@
+//! Commands of the `imitate` binary; each is a thin shell over one library stage.
+
+mod learn;
+mod progress;
+
+use clap::Subcommand;
+use std::process::ExitCode;
+
+pub use progress::Bar;
+
+/// The stages, one command each.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Fit a task model (GMM by EM with BIC over K, HMM by Baum-Welch, GMR) on demonstration CSVs.
+    Learn(learn::LearnArgs),
+    /// Score demonstration CSVs against a model with the forward algorithm; prints
+    /// `file,log_likelihood,per_sample,accepted`.
+    Recognize(learn::RecognizeArgs),
+    /// Desired trajectory and covariance by GMR on time; prints `t`, the signals, then `cov_<a>_<b>`.
+    Regress(learn::RegressArgs),
+}
+
+/// Runs a command; `Ok` carries the exit code (1 for a failed check), `Err` means bad input (2).
+pub fn run(command: Command, quiet: bool) -> anyhow::Result<ExitCode> {
+    match command {
+        Command::Learn(a) => learn::learn(a, quiet),
+        Command::Recognize(a) => learn::recognize(a),
+        Command::Regress(a) => learn::regress(a),
+    }
+}

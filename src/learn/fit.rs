@@ -1,0 +1,339 @@
+use super::hmm::emission_table;
+use super::model::{GmrJson, HmmJson, sequence_log_likelihood};
+use super::{
+    BaumWelchParams, Candidate, CovarianceRule, GmmParams, GmrComponent, Hmm, LearnError, MODEL_FORMAT, MixtureJson, Points,
+    Recognition, Selection, SelectionParams, TaskModel,
+};
+use crate::data::Dataset;
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Where the time dimension enters the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Encoding {
+    /// The paper's: GMM over the signals, HMM over its states, time moments of each state from
+    /// the HMM's forward-backward posteriors (default).
+    #[default]
+    Hmm,
+    /// GMM fitted directly on [t, signals]; its signal marginals are the HMM's emissions.
+    Joint,
+}
+
+/// Settings of [`fit_task`]; the defaults are the `imitate learn` defaults.
+#[derive(Debug, Clone)]
+pub struct LearnParams {
+    /// Largest K of the BIC sweep (default 15).
+    pub max_states: usize,
+    /// Fixed K instead of a sweep (default `None`).
+    pub states: Option<usize>,
+    /// EM restarts per K (default 5).
+    pub restarts: usize,
+    /// Seed of every random stream (default 0).
+    pub seed: u64,
+    /// Encoding (default [`Encoding::Hmm`]).
+    pub encoding: Encoding,
+    /// GMR covariance rule (default [`CovarianceRule::Linear`]).
+    pub covariance: CovarianceRule,
+    /// Regularisation as a fraction of the mean per-signal variance (default 1e-4).
+    pub regularization_factor: f64,
+    /// EM and Baum-Welch tolerance on the mean log-likelihood gain per sample (default 1e-6).
+    pub tolerance: f64,
+    /// EM iteration cap (default 500).
+    pub max_iterations: usize,
+}
+
+impl Default for LearnParams {
+    fn default() -> Self {
+        Self {
+            max_states: 15,
+            states: None,
+            restarts: 5,
+            seed: 0,
+            encoding: Encoding::Hmm,
+            covariance: CovarianceRule::Linear,
+            regularization_factor: 1e-4,
+            tolerance: 1e-6,
+            max_iterations: 500,
+        }
+    }
+}
+
+/// Progress of a long fit; `()` reports nothing.
+pub trait Progress: Sync {
+    /// `total` units of work are about to start.
+    fn start(&self, _total: u64) {}
+    /// One unit finished.
+    fn advance(&self) {}
+}
+
+impl Progress for () {}
+
+/// What [`fit_task`] returns: the model and what the sweep left out.
+#[derive(Debug, Clone)]
+pub struct Learned {
+    /// The model file's content.
+    pub model: TaskModel,
+    /// K values skipped because their parameter count reaches N.
+    pub skipped: Vec<usize>,
+}
+
+/// The whole of paper section III-A on one modality: BIC over GMMs, HMM by Baum-Welch, time
+/// moments, GMR mixture, recognition threshold.
+///
+/// States are renumbered by increasing time mean, so state 0 is the first phase of the task.
+pub fn fit_task(data: &Dataset, params: &LearnParams, progress: &dyn Progress) -> Result<Learned, LearnError> {
+    check_params(params)?;
+    let pooled = pool(data, params.encoding);
+    for (column, v) in data.columns.iter().zip(signal_variances(data)) {
+        if !(v > 0.0) {
+            return Err(LearnError::ZeroVariance { column: column.clone() });
+        }
+    }
+    let var = pooled.variance();
+    let regularization = params.regularization_factor * var.iter().sum::<f64>() / var.len() as f64;
+    let gmm_params = GmmParams {
+        restarts: params.restarts,
+        max_iterations: params.max_iterations,
+        tolerance: params.tolerance,
+        regularization,
+        seed: params.seed,
+        ..GmmParams::default()
+    };
+    let selection_params = SelectionParams { max_states: params.max_states, states: params.states, gmm: gmm_params.clone() };
+    let n_candidates = params.states.map_or(params.max_states, |_| 1);
+    let loo = if data.sequences.len() >= 3 { data.sequences.len() } else { 0 };
+    progress.start((n_candidates * params.restarts.max(1) + loo) as u64);
+    let selection = Selection::run(&pooled, &selection_params, &|| progress.advance())?;
+    let chosen = selection.chosen();
+    let k = chosen.states;
+
+    let encoded = encode(data, &chosen.fit.gmm, params, regularization);
+    let order = time_order(&encoded.gmr);
+    let gmm = encoded.emissions.permuted(&order);
+    let hmm = encoded.hmm.permuted(&order);
+    let gmr: Vec<GmrComponent> = order.iter().map(|&i| encoded.gmr[i].clone()).collect();
+
+    let recognition = calibrate(data, params, &gmm_params, k, &gmm, &hmm, progress);
+    let model = TaskModel {
+        format: MODEL_FORMAT.into(),
+        columns: std::iter::once("t".to_string()).chain(data.columns.iter().cloned()).collect(),
+        states: k,
+        encoding: params.encoding,
+        time_range: data.time_range(),
+        gmm: MixtureJson::from_gmm(&gmm),
+        hmm: HmmJson { initial: hmm.initial().to_vec(), transition: hmm.transition() },
+        gmr: GmrJson::from_components(&gmr, params.covariance),
+        selection: selection
+            .candidates
+            .iter()
+            .map(|c| Candidate { states: c.states, log_likelihood: c.fit.log_likelihood, parameters: c.parameters, bic: c.bic })
+            .collect(),
+        regularization,
+        recognition,
+    };
+    model.validate()?;
+    Ok(Learned { model, skipped: selection.skipped })
+}
+
+fn check_params(p: &LearnParams) -> Result<(), LearnError> {
+    let bad = |name, message: &str| Err(LearnError::BadParameter { name, message: message.into() });
+    if p.max_states == 0 {
+        return bad("max_states", "must be at least 1");
+    }
+    if p.restarts == 0 {
+        return bad("restarts", "must be at least 1");
+    }
+    if !(p.regularization_factor >= 0.0 && p.regularization_factor.is_finite()) {
+        return bad("regularization", "must be a non-negative number");
+    }
+    if !(p.tolerance > 0.0) {
+        return bad("tolerance", "must be positive");
+    }
+    Ok(())
+}
+
+/// Per-signal variance over all samples of all sequences.
+fn signal_variances(data: &Dataset) -> Vec<f64> {
+    Points::new(data.sequences.iter().flat_map(|s| s.values.iter().copied()).collect(), data.dim()).variance()
+}
+
+/// All samples stacked: signals only (`Hmm`) or [t, signals] (`Joint`).
+fn pool(data: &Dataset, encoding: Encoding) -> Points {
+    match encoding {
+        Encoding::Hmm => Points::new(data.sequences.iter().flat_map(|s| s.values.iter().copied()).collect(), data.dim()),
+        Encoding::Joint => Points::new(
+            data.sequences
+                .iter()
+                .flat_map(|s| (0..s.len()).flat_map(move |n| std::iter::once(s.times[n]).chain(s.row(n).iter().copied())))
+                .collect(),
+            data.dim() + 1,
+        ),
+    }
+}
+
+struct Encoded {
+    emissions: super::Gmm,
+    hmm: Hmm,
+    gmr: Vec<GmrComponent>,
+}
+
+/// HMM over the GMM's states and the mixture over [t, signals] for regression.
+fn encode(data: &Dataset, fitted: &super::Gmm, params: &LearnParams, reg: f64) -> Encoded {
+    let d = data.dim();
+    let emissions = match params.encoding {
+        Encoding::Hmm => fitted.clone(),
+        Encoding::Joint => {
+            let keep: Vec<usize> = (1..=d).collect();
+            fitted.marginal(&keep).expect("a marginal of a positive definite covariance is positive definite")
+        }
+    };
+    let tables: Vec<Vec<f64>> =
+        data.sequences.iter().map(|s| emission_table(&emissions, &Points::new(s.values.clone(), s.dim))).collect();
+    let bw = BaumWelchParams { tolerance: params.tolerance, ..Default::default() };
+    let hmm = Hmm::baum_welch(Hmm::uniform(emissions.states()), &tables, &bw).hmm;
+    let gmr = match params.encoding {
+        Encoding::Joint => fitted
+            .priors()
+            .iter()
+            .zip(fitted.components())
+            .map(|(p, c)| GmrComponent { prior: *p, mean: c.mean().clone(), covariance: c.covariance().clone() })
+            .collect(),
+        Encoding::Hmm => time_moments(data, &emissions, &hmm, &tables, reg),
+    };
+    Encoded { emissions, hmm, gmr }
+}
+
+/// Time mean, time variance and time/signal covariances of each state, weighted by the HMM's
+/// state posteriors gamma_t(k) on the training sequences; the signal block stays the GMM's.
+///
+/// The assembled (1+D) matrix must be positive definite: its Schur complement
+/// `S_tt - S_tx S_xx^-1 S_xt` must stay positive. Where it would not (posterior weights differ
+/// from the GMM's responsibilities, so nothing guarantees it), S_tx is shrunk towards 0 so that
+/// the complement keeps 1e-3 of S_tt.
+fn time_moments(data: &Dataset, gmm: &super::Gmm, hmm: &Hmm, tables: &[Vec<f64>], reg: f64) -> Vec<GmrComponent> {
+    let (k, d) = (gmm.states(), data.dim());
+    let posteriors: Vec<Vec<f64>> = tables.iter().map(|t| hmm.posteriors(t).gamma).collect();
+    let total: f64 = data.samples() as f64;
+    let all_t: Vec<f64> = data.sequences.iter().flat_map(|s| s.times.iter().copied()).collect();
+    let t_mean = all_t.iter().sum::<f64>() / total;
+    let t_var = all_t.iter().map(|t| (t - t_mean).powi(2)).sum::<f64>() / total;
+    (0..k)
+        .map(|j| {
+            let comp = &gmm.components()[j];
+            let mu_x = comp.mean();
+            let weight = |s: usize, n: usize| {
+                let g = posteriors[s][n * k + j];
+                if g.is_finite() { g } else { 0.0 }
+            };
+            let mut w_sum = 0.0;
+            let mut t_sum = 0.0;
+            for (s, seq) in data.sequences.iter().enumerate() {
+                for (n, t) in seq.times.iter().enumerate() {
+                    w_sum += weight(s, n);
+                    t_sum += weight(s, n) * t;
+                }
+            }
+            let (mu_t, mut s_tt, mut s_tx) = if w_sum > 1e-12 {
+                let mu_t = t_sum / w_sum;
+                let mut s_tt = 0.0;
+                let mut s_tx = DVector::zeros(d);
+                for (s, seq) in data.sequences.iter().enumerate() {
+                    for (n, t) in seq.times.iter().enumerate() {
+                        let w = weight(s, n);
+                        let dt = t - mu_t;
+                        s_tt += w * dt * dt;
+                        for (i, x) in seq.row(n).iter().enumerate() {
+                            s_tx[i] += w * dt * (x - mu_x[i]);
+                        }
+                    }
+                }
+                (mu_t, s_tt / w_sum, s_tx / w_sum)
+            } else {
+                (t_mean, t_var, DVector::zeros(d))
+            };
+            s_tt += reg;
+            let s_xx = comp.covariance();
+            let chol = nalgebra::Cholesky::new(s_xx.clone()).expect("GMM covariances are positive definite");
+            let q = s_tx.dot(&chol.solve(&s_tx));
+            if q > (1.0 - 1e-3) * s_tt {
+                s_tx *= ((1.0 - 1e-3) * s_tt / q).sqrt();
+            }
+            if !(s_tt > 0.0) {
+                s_tt = t_var.max(reg).max(f64::MIN_POSITIVE);
+            }
+            let mut mean = DVector::zeros(d + 1);
+            mean[0] = mu_t;
+            mean.rows_mut(1, d).copy_from(mu_x);
+            let mut cov = DMatrix::zeros(d + 1, d + 1);
+            cov[(0, 0)] = s_tt;
+            for i in 0..d {
+                cov[(0, i + 1)] = s_tx[i];
+                cov[(i + 1, 0)] = s_tx[i];
+            }
+            cov.view_mut((1, 1), (d, d)).copy_from(s_xx);
+            GmrComponent { prior: w_sum / total, mean, covariance: cov }
+        })
+        .collect()
+}
+
+/// State order by increasing time mean (ties by index).
+fn time_order(gmr: &[GmrComponent]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..gmr.len()).collect();
+    order.sort_by(|&a, &b| gmr[a].mean[0].total_cmp(&gmr[b].mean[0]).then(a.cmp(&b)));
+    order
+}
+
+/// The recognition threshold, by leave-one-out when there are at least 3 sequences.
+///
+/// Each training sequence is scored (per-sample forward log-likelihood) by a model with the same
+/// K fitted on the other sequences; threshold = min - max(3 sd, 1) nats per sample, so a new
+/// demonstration as typical as the least typical training one is accepted with margin. With
+/// fewer sequences the in-sample scores are used the same way.
+fn calibrate(
+    data: &Dataset,
+    params: &LearnParams,
+    gmm_params: &GmmParams,
+    k: usize,
+    gmm: &super::Gmm,
+    hmm: &Hmm,
+    progress: &dyn Progress,
+) -> Recognition {
+    let s = data.sequences.len();
+    let (scores, how): (Vec<f64>, &str) = if s >= 3 {
+        let scores = (0..s)
+            .into_par_iter()
+            .map(|i| {
+                let rest = data.without(i);
+                let pooled = pool(&rest, params.encoding);
+                let p = GmmParams { states: k, seed: gmm_params.seed ^ (0x100 + i as u64), ..gmm_params.clone() };
+                let fit = super::Gmm::fit(&pooled, &p);
+                let enc = encode(&rest, &fit.gmm, params, gmm_params.regularization);
+                let seq = &data.sequences[i];
+                let score = sequence_log_likelihood(&enc.emissions, &enc.hmm, seq) / seq.len() as f64;
+                progress.advance();
+                score
+            })
+            .collect();
+        (scores, "leave-one-out: each training demonstration scored by a model of the same K fitted on the others")
+    } else {
+        let scores = data.sequences.iter().map(|seq| sequence_log_likelihood(gmm, hmm, seq) / seq.len() as f64).collect();
+        (scores, "in-sample (fewer than 3 demonstrations): each training demonstration scored by the model")
+    };
+    let finite: Vec<f64> = scores.iter().copied().filter(|v| v.is_finite()).collect();
+    // JSON has no infinities: an impossible score is stored as the most negative f64.
+    let scores: Vec<f64> = scores.iter().map(|v| v.max(f64::MIN)).collect();
+    let threshold = if finite.is_empty() {
+        f64::MIN
+    } else {
+        let mean = finite.iter().sum::<f64>() / finite.len() as f64;
+        let sd = (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / finite.len() as f64).sqrt();
+        (finite.iter().copied().fold(f64::INFINITY, f64::min) - (3.0 * sd).max(1.0)).max(f64::MIN)
+    };
+    Recognition {
+        threshold_per_sample: threshold,
+        rule: format!("{how}; threshold = min - max(3 sd, 1) nats per sample"),
+        calibration: scores,
+    }
+}

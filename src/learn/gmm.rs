@@ -1,0 +1,364 @@
+use super::{Gaussian, KMeans, KMeansParams, Points, log_sum_exp};
+use crate::seed;
+use nalgebra::{DMatrix, DVector};
+
+/// Settings of [`Gmm::fit`].
+#[derive(Debug, Clone)]
+pub struct GmmParams {
+    /// Components K (default 1).
+    pub states: usize,
+    /// EM runs from different k-means seedings; the highest final likelihood wins (default 5).
+    pub restarts: usize,
+    /// EM iterations at most (default 500).
+    pub max_iterations: usize,
+    /// Stop when the mean log-likelihood gain per sample falls below this (default 1e-6).
+    pub tolerance: f64,
+    /// Absolute value added to every covariance diagonal at every M step (default 0: the
+    /// caller sets it, e.g. 1e-4 times the mean per-signal variance, as [`fit_task`](super::fit_task) does).
+    pub regularization: f64,
+    /// Restarts of each k-means initialisation (default 3).
+    pub kmeans_restarts: usize,
+    /// Seed of the `gmm` random streams (default 0).
+    pub seed: u64,
+}
+
+impl Default for GmmParams {
+    fn default() -> Self {
+        Self { states: 1, restarts: 5, max_iterations: 500, tolerance: 1e-6, regularization: 0.0, kmeans_restarts: 3, seed: 0 }
+    }
+}
+
+/// A Gaussian mixture `p(x) = sum_k pi_k N(x; mu_k, Sigma_k)` (paper section III-A.1).
+#[derive(Debug, Clone)]
+pub struct Gmm {
+    priors: Vec<f64>,
+    components: Vec<Gaussian>,
+}
+
+/// The outcome of one [`Gmm::fit`]: the model and how EM went.
+#[derive(Debug, Clone)]
+pub struct GmmFit {
+    /// The fitted mixture.
+    pub gmm: Gmm,
+    /// Total natural-log likelihood of all samples under `gmm` (recomputed after the last M step).
+    pub log_likelihood: f64,
+    /// EM iterations of the winning restart.
+    pub iterations: usize,
+    /// Whether the winning restart met the tolerance before the iteration cap.
+    pub converged: bool,
+    /// Log-likelihood before each M step of the winning restart, then the final value.
+    pub trace: Vec<f64>,
+    /// Components re-seeded or covariances repaired during the winning restart.
+    pub repairs: usize,
+}
+
+impl Gmm {
+    /// A mixture from priors and components (priors are renormalised to sum to 1).
+    pub fn new(priors: Vec<f64>, components: Vec<Gaussian>) -> Self {
+        assert_eq!(priors.len(), components.len());
+        let s: f64 = priors.iter().sum();
+        Self { priors: priors.iter().map(|p| p / s).collect(), components }
+    }
+
+    /// K.
+    pub fn states(&self) -> usize {
+        self.priors.len()
+    }
+
+    /// D.
+    pub fn dim(&self) -> usize {
+        self.components[0].dim()
+    }
+
+    /// The priors pi_k.
+    pub fn priors(&self) -> &[f64] {
+        &self.priors
+    }
+
+    /// The components N(mu_k, Sigma_k).
+    pub fn components(&self) -> &[Gaussian] {
+        &self.components
+    }
+
+    /// Fits K components by EM, initialised from k-means, `restarts` times; keeps the best.
+    ///
+    /// E step in the log domain (`ln pi_k + ln N_k`, log-sum-exp over k); M step with
+    /// `regularization` added to each covariance diagonal. A component whose responsibility
+    /// mass vanishes is re-seeded at the worst-explained sample; a covariance that is not
+    /// positive definite is repaired by diagonal jitter. k-means runs on z-scored columns so
+    /// that signals of different units weigh alike. Restart r uses the random stream
+    /// (`seed`, "gmm", K * 1000 + r), so the result does not depend on threads.
+    pub fn fit(points: &Points, params: &GmmParams) -> GmmFit {
+        let mut best: Option<GmmFit> = None;
+        for r in 0..params.restarts.max(1) {
+            let fit = Self::fit_once(points, params, r);
+            if best.as_ref().is_none_or(|b| fit.log_likelihood > b.log_likelihood) {
+                best = Some(fit);
+            }
+        }
+        best.expect("at least one restart")
+    }
+
+    /// One EM run from the k-means initialisation of restart `restart`.
+    pub fn fit_once(points: &Points, params: &GmmParams, restart: usize) -> GmmFit {
+        let k = params.states;
+        let mut rng = seed::stream(params.seed, "gmm", (k * 1000 + restart) as u64);
+        let km = KMeans::fit(
+            &standardized(points),
+            &KMeansParams { clusters: k, restarts: params.kmeans_restarts, ..Default::default() },
+            &mut rng,
+        );
+        let init = Self::from_labels(points, &km.labels, k, params.regularization);
+        Self::em(points, init, params)
+    }
+
+    /// Mixture from hard labels: cluster fractions, means and covariances (+ `reg` I).
+    fn from_labels(points: &Points, labels: &[usize], k: usize, reg: f64) -> Self {
+        let d = points.dim();
+        let var = points.variance();
+        let mut priors = vec![0.0; k];
+        let mut components = Vec::with_capacity(k);
+        for j in 0..k {
+            let members: Vec<&[f64]> = points.rows().zip(labels).filter(|(_, l)| **l == j).map(|(r, _)| r).collect();
+            priors[j] = members.len().max(1) as f64;
+            let mean = if members.is_empty() {
+                DVector::from_column_slice(&points.mean())
+            } else {
+                DVector::from_fn(d, |i, _| members.iter().map(|r| r[i]).sum::<f64>() / members.len() as f64)
+            };
+            let cov = if members.len() < 2 {
+                DMatrix::from_diagonal(&DVector::from_column_slice(&var))
+            } else {
+                let mut c = DMatrix::zeros(d, d);
+                for r in &members {
+                    let dv = DVector::from_fn(d, |i, _| r[i] - mean[i]);
+                    c += &dv * dv.transpose();
+                }
+                c / members.len() as f64
+            } + DMatrix::identity(d, d) * reg;
+            components.push(Gaussian::repaired(mean, cov, reg.max(1e-12)).0);
+        }
+        Self::new(priors, components)
+    }
+
+    /// EM from `init` until the per-sample gain is below `tolerance` or `max_iterations`.
+    pub fn em(points: &Points, init: Self, params: &GmmParams) -> GmmFit {
+        let (n, d, k) = (points.len(), points.dim(), init.states());
+        let mut gmm = init;
+        let mut resp = vec![0.0; n * k];
+        let mut sample_ll = vec![0.0; n];
+        let mut scratch = vec![0.0; d];
+        let mut trace = Vec::new();
+        let mut converged = false;
+        let mut repairs = 0;
+        let mut iterations = 0;
+        while iterations < params.max_iterations {
+            let ll = gmm.e_step(points, &mut resp, &mut sample_ll, &mut scratch);
+            if let Some(&prev) = trace.last() {
+                if (ll - prev) / (n as f64) < params.tolerance {
+                    trace.push(ll);
+                    converged = true;
+                    break;
+                }
+            }
+            trace.push(ll);
+            repairs += gmm.m_step(points, &resp, &sample_ll, params.regularization);
+            iterations += 1;
+        }
+        let log_likelihood = gmm.e_step(points, &mut resp, &mut sample_ll, &mut scratch);
+        if !converged {
+            trace.push(log_likelihood);
+        }
+        GmmFit { gmm, log_likelihood, iterations, converged, trace, repairs }
+    }
+
+    /// Fills `resp` (N x K, row-major) with responsibilities and `sample_ll` with `ln p(x_n)`;
+    /// returns the total log-likelihood. No allocation.
+    fn e_step(&self, points: &Points, resp: &mut [f64], sample_ll: &mut [f64], scratch: &mut [f64]) -> f64 {
+        let k = self.states();
+        let log_priors: Vec<f64> = self.priors.iter().map(|p| p.ln()).collect();
+        let mut total = 0.0;
+        for (n, x) in points.rows().enumerate() {
+            let row = &mut resp[n * k..(n + 1) * k];
+            for (j, c) in self.components.iter().enumerate() {
+                row[j] = log_priors[j] + c.log_density_with(x, scratch);
+            }
+            let lse = log_sum_exp(row);
+            for v in row.iter_mut() {
+                *v = (*v - lse).exp();
+            }
+            sample_ll[n] = lse;
+            total += lse;
+        }
+        total
+    }
+
+    /// Maximisation with regularisation; returns the number of repairs made.
+    fn m_step(&mut self, points: &Points, resp: &[f64], sample_ll: &[f64], reg: f64) -> usize {
+        let (n, d, k) = (points.len(), points.dim(), self.states());
+        let mut repairs = 0;
+        let mut taken = vec![false; n];
+        for j in 0..k {
+            let nk: f64 = (0..n).map(|i| resp[i * k + j]).sum();
+            if nk < 1e-10 * n as f64 + f64::MIN_POSITIVE {
+                // Empty component: re-seed at the sample the mixture explains worst.
+                let worst = (0..n)
+                    .filter(|i| !taken[*i])
+                    .fold(None, |a: Option<usize>, b| match a {
+                        Some(a) if sample_ll[a] <= sample_ll[b] => Some(a),
+                        _ => Some(b),
+                    })
+                    .unwrap_or(0);
+                taken[worst] = true;
+                let mean = DVector::from_column_slice(points.row(worst));
+                let cov = DMatrix::from_diagonal(&DVector::from_column_slice(&points.variance())) + DMatrix::identity(d, d) * reg;
+                self.components[j] = Gaussian::repaired(mean, cov, reg.max(1e-12)).0;
+                self.priors[j] = 1.0 / n as f64;
+                repairs += 1;
+                continue;
+            }
+            let mut mean = vec![0.0; d];
+            for (i, x) in points.rows().enumerate() {
+                let r = resp[i * k + j];
+                for (m, v) in mean.iter_mut().zip(x) {
+                    *m += r * v;
+                }
+            }
+            mean.iter_mut().for_each(|m| *m /= nk);
+            let mut cov = DMatrix::<f64>::zeros(d, d);
+            let c = cov.as_mut_slice();
+            for (i, x) in points.rows().enumerate() {
+                let r = resp[i * k + j];
+                for a in 0..d {
+                    let da = r * (x[a] - mean[a]);
+                    for b in 0..=a {
+                        c[a + b * d] += da * (x[b] - mean[b]);
+                    }
+                }
+            }
+            for a in 0..d {
+                for b in 0..a {
+                    c[b + a * d] = c[a + b * d];
+                }
+            }
+            cov /= nk;
+            for a in 0..d {
+                cov[(a, a)] += reg;
+            }
+            let (g, added) = Gaussian::repaired(DVector::from_vec(mean), cov, reg.max(1e-12));
+            repairs += usize::from(added > 0.0);
+            self.components[j] = g;
+            self.priors[j] = nk / n as f64;
+        }
+        let s: f64 = self.priors.iter().sum();
+        self.priors.iter_mut().for_each(|p| *p /= s);
+        repairs
+    }
+
+    /// Total natural-log likelihood `sum_n ln p(x_n)`.
+    pub fn log_likelihood(&self, points: &Points) -> f64 {
+        let mut scratch = vec![0.0; points.dim()];
+        let mut row = vec![0.0; self.states()];
+        points
+            .rows()
+            .map(|x| {
+                for (j, c) in self.components.iter().enumerate() {
+                    row[j] = self.priors[j].ln() + c.log_density_with(x, &mut scratch);
+                }
+                log_sum_exp(&row)
+            })
+            .sum()
+    }
+
+    /// `ln N(x; mu_k, Sigma_k)` for every component, into `out` (K values).
+    pub fn component_log_densities(&self, x: &[f64], scratch: &mut [f64], out: &mut [f64]) {
+        for (o, c) in out.iter_mut().zip(&self.components) {
+            *o = c.log_density_with(x, scratch);
+        }
+    }
+
+    /// Responsibilities `p(k | x)` of every component for one sample.
+    pub fn responsibilities(&self, x: &[f64]) -> Vec<f64> {
+        let mut scratch = vec![0.0; self.dim()];
+        let mut row: Vec<f64> =
+            self.components.iter().zip(&self.priors).map(|(c, p)| p.ln() + c.log_density_with(x, &mut scratch)).collect();
+        let lse = log_sum_exp(&row);
+        row.iter_mut().for_each(|v| *v = (*v - lse).exp());
+        row
+    }
+
+    /// The same mixture with components reordered: new component i is old `order[i]`.
+    pub fn permuted(&self, order: &[usize]) -> Self {
+        Self::new(order.iter().map(|&i| self.priors[i]).collect(), order.iter().map(|&i| self.components[i].clone()).collect())
+    }
+
+    /// The marginal mixture over the coordinates `keep`.
+    pub fn marginal(&self, keep: &[usize]) -> Option<Self> {
+        let comps = self.components.iter().map(|c| c.marginal(keep)).collect::<Option<Vec<_>>>()?;
+        Some(Self::new(self.priors.clone(), comps))
+    }
+}
+
+/// Columns scaled to zero mean and unit variance (constant columns left centred).
+fn standardized(points: &Points) -> Points {
+    let (m, v) = (points.mean(), points.variance());
+    let s: Vec<f64> = v.iter().map(|v| if *v > 0.0 { v.sqrt() } else { 1.0 }).collect();
+    let values = points.rows().flat_map(|r| r.iter().zip(&m).zip(&s).map(|((x, m), s)| (x - m) / s)).collect();
+    Points::new(values, points.dim())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngExt;
+    use rand_distr::{Distribution, StandardNormal};
+
+    fn blobs(n: usize, seed: u64) -> Points {
+        let mut rng = crate::seed::stream(seed, "test", 0);
+        let mut v = Vec::new();
+        for i in 0..n {
+            let c = if i % 2 == 0 { [0.0, 0.0] } else { [5.0, 3.0] };
+            let a: f64 = StandardNormal.sample(&mut rng);
+            let b: f64 = StandardNormal.sample(&mut rng);
+            v.extend([c[0] + a, c[1] + 0.5 * a + 0.3 * b + 0.0 * rng.random::<f64>()]);
+        }
+        Points::new(v, 2)
+    }
+
+    #[test]
+    fn one_component_log_likelihood_is_the_closed_form() {
+        // K = 1, no regularisation: L = -N/2 (D ln 2 pi + ln|Sigma_ML| + D).
+        let pts = blobs(200, 3);
+        let fit = Gmm::fit(&pts, &GmmParams { states: 1, ..Default::default() });
+        let (n, d) = (pts.len() as f64, 2.0);
+        let m = pts.mean();
+        let mut s = [[0.0; 2]; 2];
+        for r in pts.rows() {
+            for a in 0..2 {
+                for b in 0..2 {
+                    s[a][b] += (r[a] - m[a]) * (r[b] - m[b]) / n;
+                }
+            }
+        }
+        let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        let want = -n / 2.0 * (d * super::super::gaussian::tests_ln_2pi() + det.ln() + d);
+        assert!((fit.log_likelihood - want).abs() < 1e-8 * want.abs(), "{} vs {want}", fit.log_likelihood);
+    }
+
+    #[test]
+    fn finds_two_separated_components() {
+        let fit = Gmm::fit(&blobs(400, 5), &GmmParams { states: 2, regularization: 1e-6, ..Default::default() });
+        let mut means: Vec<f64> = fit.gmm.components().iter().map(|c| c.mean()[0]).collect();
+        means.sort_by(f64::total_cmp);
+        assert!((means[0] - 0.0).abs() < 0.3 && (means[1] - 5.0).abs() < 0.3, "{means:?}");
+        assert!((fit.gmm.priors()[0] - 0.5).abs() < 0.05);
+    }
+
+    #[test]
+    fn more_states_than_structure_never_gives_nan() {
+        let pts = Points::new(vec![0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.5, 0.5], 2);
+        let fit = Gmm::fit(&pts, &GmmParams { states: 4, regularization: 1e-6, ..Default::default() });
+        assert!(fit.log_likelihood.is_finite());
+        assert!(fit.gmm.priors().iter().all(|p| p.is_finite() && *p >= 0.0));
+    }
+}

@@ -1,0 +1,330 @@
+use super::{Gmm, Points};
+
+/// A discrete-state HMM `{Pi, A}` whose emissions B are given from outside as log-likelihood
+/// tables (paper section III-A.3: B is the GMM's states, only Pi and A are learned).
+///
+/// Emission tables are row-major `T x K`: entry `(t, k)` is `ln b_k(x_t)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hmm {
+    initial: Vec<f64>,
+    transition: Vec<f64>,
+}
+
+/// Settings of [`Hmm::baum_welch`].
+#[derive(Debug, Clone)]
+pub struct BaumWelchParams {
+    /// Iterations at most (default 200).
+    pub max_iterations: usize,
+    /// Stop when the mean log-likelihood gain per sample is below this (default 1e-6).
+    pub tolerance: f64,
+}
+
+impl Default for BaumWelchParams {
+    fn default() -> Self {
+        Self { max_iterations: 200, tolerance: 1e-6 }
+    }
+}
+
+/// Result of [`Hmm::baum_welch`].
+#[derive(Debug, Clone)]
+pub struct HmmFit {
+    /// The learned HMM.
+    pub hmm: Hmm,
+    /// Total log-likelihood of all training sequences under `hmm`.
+    pub log_likelihood: f64,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Log-likelihood before each re-estimation, then the final value.
+    pub trace: Vec<f64>,
+}
+
+/// State posteriors of one sequence from the scaled forward-backward pass.
+#[derive(Debug, Clone)]
+pub struct Posteriors {
+    /// `gamma_t(k) = p(q_t = k | X)`, row-major `T x K`.
+    pub gamma: Vec<f64>,
+    /// `sum_t xi_t(i, j) = sum_t p(q_t = i, q_t+1 = j | X)`, row-major `K x K`.
+    pub xi_sum: Vec<f64>,
+    /// `ln p(X | model)`.
+    pub log_likelihood: f64,
+}
+
+impl Hmm {
+    /// An HMM from an initial distribution and row-major transition rows.
+    pub fn new(initial: Vec<f64>, transition: Vec<Vec<f64>>) -> Self {
+        let k = initial.len();
+        assert!(transition.len() == k && transition.iter().all(|r| r.len() == k), "transition must be K x K");
+        Self { initial, transition: transition.concat() }
+    }
+
+    /// Uniform Pi and A: the unbiased start of Baum-Welch.
+    pub fn uniform(states: usize) -> Self {
+        let p = 1.0 / states as f64;
+        Self { initial: vec![p; states], transition: vec![p; states * states] }
+    }
+
+    /// K.
+    pub fn states(&self) -> usize {
+        self.initial.len()
+    }
+
+    /// Pi.
+    pub fn initial(&self) -> &[f64] {
+        &self.initial
+    }
+
+    /// A as rows.
+    pub fn transition(&self) -> Vec<Vec<f64>> {
+        self.transition.chunks(self.states()).map(<[f64]>::to_vec).collect()
+    }
+
+    /// The same HMM with states reordered: new state i is old `order[i]`.
+    pub fn permuted(&self, order: &[usize]) -> Self {
+        let k = self.states();
+        let initial = order.iter().map(|&i| self.initial[i]).collect();
+        let transition = order.iter().map(|&i| order.iter().map(|&j| self.transition[i * k + j]).collect()).collect();
+        Self::new(initial, transition)
+    }
+
+    /// `ln p(X | model)` by the forward algorithm (Rabiner 1989, eq. 19-21), scaled.
+    ///
+    /// Each step's emissions are shifted by their maximum `m_t` before exponentiating and the
+    /// forward variables renormalised by `c_t`, so `ln p = sum_t (ln c_t + m_t)` never
+    /// underflows, however long or unlikely the sequence. `-inf` if the sequence is impossible.
+    pub fn log_likelihood(&self, log_b: &[f64]) -> f64 {
+        let k = self.states();
+        let mut alpha = vec![0.0; k];
+        let mut next = vec![0.0; k];
+        let mut b = vec![0.0; k];
+        let mut total = 0.0;
+        for (t, row) in log_b.chunks_exact(k).enumerate() {
+            let m = shifted(row, &mut b);
+            if t == 0 {
+                for j in 0..k {
+                    next[j] = self.initial[j] * b[j];
+                }
+            } else {
+                self.propagate(&alpha, &b, &mut next);
+            }
+            let c: f64 = next.iter().sum();
+            if c <= 0.0 || !m.is_finite() {
+                return f64::NEG_INFINITY;
+            }
+            next.iter_mut().for_each(|v| *v /= c);
+            std::mem::swap(&mut alpha, &mut next);
+            total += c.ln() + m;
+        }
+        total
+    }
+
+    fn propagate(&self, alpha: &[f64], b: &[f64], out: &mut [f64]) {
+        let k = self.states();
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (i, a) in alpha.iter().enumerate() {
+            if *a == 0.0 {
+                continue;
+            }
+            for (o, t) in out.iter_mut().zip(&self.transition[i * k..(i + 1) * k]) {
+                *o += a * t;
+            }
+        }
+        for (o, bj) in out.iter_mut().zip(b) {
+            *o *= bj;
+        }
+    }
+
+    /// Scaled forward-backward: state posteriors and summed pair posteriors (Rabiner eq. 37-38).
+    pub fn posteriors(&self, log_b: &[f64]) -> Posteriors {
+        let k = self.states();
+        let t_len = log_b.len() / k;
+        let mut b = vec![0.0; t_len * k];
+        let mut alpha = vec![0.0; t_len * k];
+        let mut scale = vec![0.0; t_len];
+        let mut log_likelihood = 0.0;
+        for t in 0..t_len {
+            let m = shifted(&log_b[t * k..(t + 1) * k], &mut b[t * k..(t + 1) * k]);
+            let (prev, cur) = alpha.split_at_mut(t * k);
+            let cur = &mut cur[..k];
+            if t == 0 {
+                for j in 0..k {
+                    cur[j] = self.initial[j] * b[j];
+                }
+            } else {
+                self.propagate(&prev[(t - 1) * k..], &b[t * k..(t + 1) * k], cur);
+            }
+            let c: f64 = cur.iter().sum();
+            if c <= 0.0 || !m.is_finite() {
+                return Posteriors { gamma: vec![f64::NAN; t_len * k], xi_sum: vec![0.0; k * k], log_likelihood: f64::NEG_INFINITY };
+            }
+            cur.iter_mut().for_each(|v| *v /= c);
+            scale[t] = c;
+            log_likelihood += c.ln() + m;
+        }
+        let mut beta = vec![1.0; k];
+        let mut gamma = vec![0.0; t_len * k];
+        let mut xi_sum = vec![0.0; k * k];
+        let mut tmp = vec![0.0; k];
+        for t in (0..t_len).rev() {
+            for j in 0..k {
+                gamma[t * k + j] = alpha[t * k + j] * beta[j];
+            }
+            let g: f64 = gamma[t * k..(t + 1) * k].iter().sum();
+            gamma[t * k..(t + 1) * k].iter_mut().for_each(|v| *v /= g);
+            if t == 0 {
+                break;
+            }
+            // tmp_j = b_t(j) beta_t(j) / c_t; xi_{t-1}(i, j) = alpha_{t-1}(i) A_ij tmp_j.
+            for j in 0..k {
+                tmp[j] = b[t * k + j] * beta[j] / scale[t];
+            }
+            for i in 0..k {
+                let a = alpha[(t - 1) * k + i];
+                let row = &self.transition[i * k..(i + 1) * k];
+                let mut s = 0.0;
+                for j in 0..k {
+                    let v = row[j] * tmp[j];
+                    xi_sum[i * k + j] += a * v;
+                    s += v;
+                }
+                beta[i] = s;
+            }
+        }
+        Posteriors { gamma, xi_sum, log_likelihood }
+    }
+
+    /// Baum-Welch over several sequences with the emissions held fixed: re-estimates Pi (mean
+    /// first-step posterior) and A (expected transitions over expected departures) until the
+    /// gain per sample is below the tolerance. Zeros in `init` stay zero (left-right structures
+    /// are kept); a state never left keeps its previous row.
+    pub fn baum_welch(init: Self, sequences: &[Vec<f64>], params: &BaumWelchParams) -> HmmFit {
+        let k = init.states();
+        let samples: usize = sequences.iter().map(|s| s.len() / k).sum();
+        let mut hmm = init;
+        let mut trace = Vec::new();
+        let mut iterations = 0;
+        loop {
+            let mut initial = vec![0.0; k];
+            let mut counts = vec![0.0; k * k];
+            let mut total = 0.0;
+            for seq in sequences {
+                let p = hmm.posteriors(seq);
+                total += p.log_likelihood;
+                if !p.log_likelihood.is_finite() {
+                    continue;
+                }
+                for j in 0..k {
+                    initial[j] += p.gamma[j];
+                }
+                for (c, x) in counts.iter_mut().zip(&p.xi_sum) {
+                    *c += x;
+                }
+            }
+            let done = trace.last().is_some_and(|prev: &f64| (total - prev) / (samples as f64) < params.tolerance);
+            trace.push(total);
+            if done || iterations >= params.max_iterations || !total.is_finite() {
+                return HmmFit { hmm, log_likelihood: total, iterations, trace };
+            }
+            let s: f64 = initial.iter().sum();
+            if s > 0.0 {
+                hmm.initial = initial.iter().map(|v| v / s).collect();
+            }
+            for i in 0..k {
+                let row = &counts[i * k..(i + 1) * k];
+                let s: f64 = row.iter().sum();
+                if s > 0.0 {
+                    for j in 0..k {
+                        hmm.transition[i * k + j] = row[j] / s;
+                    }
+                }
+            }
+            iterations += 1;
+        }
+    }
+}
+
+/// `out = exp(row - max(row))`; returns the max (the scaling offset `m_t`).
+fn shifted(row: &[f64], out: &mut [f64]) -> f64 {
+    let m = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    for (o, v) in out.iter_mut().zip(row) {
+        *o = (v - m).exp();
+    }
+    m
+}
+
+/// The emission table `ln N(x_t; mu_k, Sigma_k)` of a sequence under a GMM's states.
+pub fn emission_table(gmm: &Gmm, points: &Points) -> Vec<f64> {
+    let k = gmm.states();
+    let mut out = vec![0.0; points.len() * k];
+    let mut scratch = vec![0.0; gmm.dim()];
+    for (n, x) in points.rows().enumerate() {
+        gmm.component_log_densities(x, &mut scratch, &mut out[n * k..(n + 1) * k]);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn umbrella() -> (Hmm, Vec<f64>) {
+        let hmm = Hmm::new(vec![0.5, 0.5], vec![vec![0.7, 0.3], vec![0.3, 0.7]]);
+        let obs = [(0.9, 0.2), (0.9, 0.2), (0.1, 0.8), (0.9, 0.2), (0.9, 0.2)];
+        (hmm, obs.iter().flat_map(|(a, b)| [f64::ln(*a), f64::ln(*b)]).collect())
+    }
+
+    #[test]
+    fn umbrella_forward_matches_published_value() {
+        // Russell & Norvig's umbrella world: P(u1..u5) with u3 = no umbrella.
+        let (hmm, log_b) = umbrella();
+        assert!((hmm.log_likelihood(&log_b) - (-3.372_502_044_3)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn forward_and_backward_agree() {
+        let (hmm, log_b) = umbrella();
+        let p = hmm.posteriors(&log_b);
+        assert!((p.log_likelihood - hmm.log_likelihood(&log_b)).abs() < 1e-12);
+        // Smoothed posterior of rain at day 1 from the textbook example (Russell & Norvig, 2 days):
+        // with evidence u1, u2 only it is 0.883; check gamma rows sum to one here.
+        for row in p.gamma.chunks(2) {
+            assert!((row.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+        // sum_ij xi = T - 1
+        assert!((p.xi_sum.iter().sum::<f64>() - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn smoothing_matches_textbook_two_day_example() {
+        // Russell & Norvig 15.2: P(R1 | u1, u2) = <0.883, 0.117>.
+        let hmm = Hmm::new(vec![0.5, 0.5], vec![vec![0.7, 0.3], vec![0.3, 0.7]]);
+        let log_b: Vec<f64> = [0.9f64, 0.2, 0.9, 0.2].iter().map(|v| v.ln()).collect();
+        let p = hmm.posteriors(&log_b);
+        assert!((p.gamma[0] - 0.883).abs() < 5e-4, "{}", p.gamma[0]);
+    }
+
+    #[test]
+    fn long_sequences_do_not_underflow() {
+        let (hmm, log_b) = umbrella();
+        let long: Vec<f64> = log_b.iter().cycle().take(2 * 20_000).map(|v| v - 50.0).collect();
+        let ll = hmm.log_likelihood(&long);
+        assert!(ll.is_finite() && ll < -1e6);
+    }
+
+    #[test]
+    fn baum_welch_keeps_a_left_right_structure() {
+        // Three states visited in order: emissions make state k likely in the k-th third.
+        let k = 3;
+        let seq: Vec<f64> = (0..30)
+            .flat_map(|t| (0..k).map(move |j| if j == t / 10 { -0.1 } else { -4.0 }))
+            .collect();
+        let init = Hmm::new(vec![1.0, 0.0, 0.0], vec![vec![0.5, 0.5, 0.0], vec![0.0, 0.5, 0.5], vec![0.0, 0.0, 1.0]]);
+        let fit = Hmm::baum_welch(init, &[seq.clone(), seq], &BaumWelchParams::default());
+        let a = fit.hmm.transition();
+        assert_eq!(a[1][0], 0.0);
+        assert_eq!(a[2][0], 0.0);
+        assert_eq!(a[2][1], 0.0);
+        assert_eq!(a[0][2], 0.0);
+        assert!(a[0][0] > 0.8 && a[1][1] > 0.8);
+        assert!(fit.trace.windows(2).all(|w| w[1] >= w[0] - 1e-9));
+    }
+}

@@ -1,0 +1,28 @@
+//! The learning core (paper section III-A): k-means, GMM by EM, BIC model selection, an HMM over
+//! the GMM states, recognition by the forward algorithm, and GMR on time.
+//!
+//! Pure numerics: nothing here touches files, rapier or rerun. [`fit_task`] runs the whole chain
+//! on a [`Dataset`](crate::data::Dataset) and returns a [`TaskModel`], the JSON model file of
+//! ../ARCHITECTURE.md.
+
+mod error;
+mod fit;
+mod gaussian;
+mod gmm;
+mod gmr;
+mod hmm;
+mod kmeans;
+mod model;
+mod points;
+mod select;
+
+pub use error::LearnError;
+pub use fit::{Encoding, LearnParams, Learned, Progress, fit_task};
+pub use gaussian::{Gaussian, log_sum_exp};
+pub use gmm::{Gmm, GmmFit, GmmParams};
+pub use gmr::{CovarianceRule, Gmr, GmrComponent, Regression};
+pub use hmm::{BaumWelchParams, Hmm, HmmFit, Posteriors};
+pub use kmeans::{KMeans, KMeansParams};
+pub use model::{Candidate, MixtureJson, Recognition, Recognized, TaskModel, MODEL_FORMAT};
+pub use points::Points;
+pub use select::{Selection, SelectionParams, free_parameters};

@@ -1,0 +1,271 @@
+use super::{CovarianceRule, Encoding, Gaussian, Gmm, Gmr, GmrComponent, Hmm, LearnError, Points, Regression};
+use crate::data::Sequence;
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// The `format` tag of model files this version reads and writes.
+pub const MODEL_FORMAT: &str = "imitate-model/1";
+
+/// A mixture as stored in JSON: priors, means (K x D), covariances (K x D x D).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MixtureJson {
+    /// pi_k.
+    pub priors: Vec<f64>,
+    /// mu_k.
+    pub means: Vec<Vec<f64>>,
+    /// Sigma_k, rows.
+    pub covariances: Vec<Vec<Vec<f64>>>,
+}
+
+/// The HMM as stored in JSON.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HmmJson {
+    /// Pi.
+    pub initial: Vec<f64>,
+    /// A, rows.
+    pub transition: Vec<Vec<f64>>,
+}
+
+/// The GMR mixture over [t, signals] and its covariance rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GmrJson {
+    /// pi_k used in beta_k(t).
+    pub priors: Vec<f64>,
+    /// Means over [t, signals].
+    pub means: Vec<Vec<f64>>,
+    /// Covariances over [t, signals].
+    pub covariances: Vec<Vec<Vec<f64>>>,
+    /// How Sigma(t) combines the components.
+    pub covariance: CovarianceRule,
+}
+
+/// One BIC candidate (../ARCHITECTURE.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// K.
+    pub states: usize,
+    /// Total natural-log likelihood of all N samples under the candidate's parameters.
+    pub log_likelihood: f64,
+    /// (K-1) + K(D + D(D+1)/2).
+    pub parameters: usize,
+    /// -L + parameters/2 ln N (paper eq. 1).
+    pub bic: f64,
+}
+
+/// How `recognize` decides acceptance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Recognition {
+    /// Accept when log_likelihood / rows >= this.
+    pub threshold_per_sample: f64,
+    /// How the threshold was calibrated, in words.
+    pub rule: String,
+    /// The calibration scores (per-sample log-likelihoods) it was computed from.
+    pub calibration: Vec<f64>,
+}
+
+/// The answer of [`TaskModel::recognize`] for one sequence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Recognized {
+    /// Forward-algorithm `ln p(signals | HMM)` of the whole sequence.
+    pub log_likelihood: f64,
+    /// `log_likelihood / rows`.
+    pub per_sample: f64,
+    /// `per_sample >= threshold_per_sample`.
+    pub accepted: bool,
+}
+
+/// A learned task model: the JSON model file of ../ARCHITECTURE.md, `"format": "imitate-model/1"`.
+///
+/// Built by [`fit_task`](super::fit_task) or loaded with [`TaskModel::from_json`], which checks
+/// every field; either way every covariance in it is positive definite.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TaskModel {
+    /// Always [`MODEL_FORMAT`].
+    pub format: String,
+    /// `t` then the signal names.
+    pub columns: Vec<String>,
+    /// K.
+    pub states: usize,
+    /// Which encoding produced the GMR mixture.
+    pub encoding: Encoding,
+    /// [t_min, t_max] of the training data.
+    pub time_range: [f64; 2],
+    /// The GMM over the signals: the HMM's emissions.
+    pub gmm: MixtureJson,
+    /// Pi and A.
+    pub hmm: HmmJson,
+    /// The regression mixture over [t, signals].
+    pub gmr: GmrJson,
+    /// The BIC curve.
+    pub selection: Vec<Candidate>,
+    /// Absolute scalar added to every covariance diagonal at every M step.
+    pub regularization: f64,
+    /// The acceptance rule of `recognize`.
+    pub recognition: Recognition,
+}
+
+fn bad(field: impl Into<String>, message: impl Into<String>) -> LearnError {
+    LearnError::BadModel { field: field.into(), message: message.into() }
+}
+
+fn matrix(rows: &[Vec<f64>], d: usize, field: &str) -> Result<DMatrix<f64>, LearnError> {
+    if rows.len() != d || rows.iter().any(|r| r.len() != d) {
+        return Err(bad(field, format!("expected a {d} x {d} matrix")));
+    }
+    Ok(DMatrix::from_fn(d, d, |r, c| rows[r][c]))
+}
+
+fn check_mixture(m: &MixtureJson, k: usize, d: usize, name: &str) -> Result<Vec<Gaussian>, LearnError> {
+    if m.priors.len() != k || m.means.len() != k || m.covariances.len() != k {
+        return Err(bad(name, format!("expected {k} priors, means and covariances")));
+    }
+    if m.priors.iter().any(|p| !p.is_finite() || *p < 0.0) || (m.priors.iter().sum::<f64>() - 1.0).abs() > 1e-6 {
+        return Err(bad(format!("{name}.priors"), "must be non-negative and sum to 1"));
+    }
+    (0..k)
+        .map(|i| {
+            if m.means[i].len() != d || m.means[i].iter().any(|v| !v.is_finite()) {
+                return Err(bad(format!("{name}.means[{i}]"), format!("expected {d} finite numbers")));
+            }
+            let field = format!("{name}.covariances[{i}]");
+            let cov = matrix(&m.covariances[i], d, &field)?;
+            if (&cov - cov.transpose()).amax() > 1e-9 * cov.amax().max(1e-300) {
+                return Err(bad(field, "not symmetric"));
+            }
+            Gaussian::new(DVector::from_column_slice(&m.means[i]), cov).ok_or_else(|| bad(field, "not positive definite"))
+        })
+        .collect()
+}
+
+fn to_json(priors: &[f64], comps: impl Iterator<Item = (DVector<f64>, DMatrix<f64>)>) -> (Vec<f64>, Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>) {
+    let (means, covs) = comps
+        .map(|(m, c)| (m.iter().copied().collect(), c.row_iter().map(|r| r.iter().copied().collect()).collect()))
+        .unzip();
+    (priors.to_vec(), means, covs)
+}
+
+impl MixtureJson {
+    /// From a fitted mixture.
+    pub fn from_gmm(gmm: &Gmm) -> Self {
+        let (priors, means, covariances) =
+            to_json(gmm.priors(), gmm.components().iter().map(|c| (c.mean().clone(), c.covariance().clone())));
+        Self { priors, means, covariances }
+    }
+}
+
+impl GmrJson {
+    /// From GMR components.
+    pub fn from_components(comps: &[GmrComponent], rule: CovarianceRule) -> Self {
+        let priors: Vec<f64> = comps.iter().map(|c| c.prior).collect();
+        let (priors, means, covariances) = to_json(&priors, comps.iter().map(|c| (c.mean.clone(), c.covariance.clone())));
+        Self { priors, means, covariances, covariance: rule }
+    }
+}
+
+impl TaskModel {
+    /// Parses and validates a model file's text.
+    pub fn from_json(text: &str) -> Result<Self, LearnError> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(MODEL_FORMAT) => {}
+            Some(other) => return Err(bad("format", format!("`{other}` is not `{MODEL_FORMAT}`"))),
+            None => return Err(bad("format", format!("missing; expected `{MODEL_FORMAT}`"))),
+        }
+        let model: Self = serde_json::from_value(value).map_err(|e| bad("(file)", e.to_string()))?;
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// The model as pretty JSON (numbers in shortest round-trip form).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a model always serialises") + "\n"
+    }
+
+    /// Checks shapes, probabilities and positive definiteness.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        let k = self.states;
+        if k == 0 {
+            return Err(bad("states", "must be at least 1"));
+        }
+        if self.columns.first().map(String::as_str) != Some("t") || self.columns.len() < 2 {
+            return Err(bad("columns", "must be `t` followed by at least one signal"));
+        }
+        let d = self.columns.len() - 1;
+        check_mixture(&self.gmm, k, d, "gmm")?;
+        let gmr = MixtureJson { priors: self.gmr.priors.clone(), means: self.gmr.means.clone(), covariances: self.gmr.covariances.clone() };
+        check_mixture(&gmr, k, d + 1, "gmr")?;
+        if self.hmm.initial.len() != k || self.hmm.transition.len() != k || self.hmm.transition.iter().any(|r| r.len() != k) {
+            return Err(bad("hmm", format!("expected {k} initial probabilities and a {k} x {k} transition matrix")));
+        }
+        let stochastic = |v: &[f64]| v.iter().all(|p| p.is_finite() && *p >= 0.0) && (v.iter().sum::<f64>() - 1.0).abs() < 1e-6;
+        if !stochastic(&self.hmm.initial) {
+            return Err(bad("hmm.initial", "must be non-negative and sum to 1"));
+        }
+        if let Some(i) = self.hmm.transition.iter().position(|r| !stochastic(r)) {
+            return Err(bad(format!("hmm.transition[{i}]"), "must be non-negative and sum to 1"));
+        }
+        if !(self.time_range[0].is_finite() && self.time_range[1].is_finite() && self.time_range[0] <= self.time_range[1]) {
+            return Err(bad("time_range", "must be [t_min, t_max] with t_min <= t_max"));
+        }
+        if !self.regularization.is_finite() || self.regularization < 0.0 {
+            return Err(bad("regularization", "must be a non-negative number"));
+        }
+        if self.recognition.threshold_per_sample.is_nan() {
+            return Err(bad("recognition.threshold_per_sample", "must be a number"));
+        }
+        Ok(())
+    }
+
+    /// Signal names (without `t`).
+    pub fn signals(&self) -> &[String] {
+        &self.columns[1..]
+    }
+
+    /// The emission mixture.
+    pub fn gmm(&self) -> Gmm {
+        let comps = check_mixture(&self.gmm, self.states, self.columns.len() - 1, "gmm").expect("validated model");
+        Gmm::new(self.gmm.priors.clone(), comps)
+    }
+
+    /// The HMM.
+    pub fn hmm(&self) -> Hmm {
+        Hmm::new(self.hmm.initial.clone(), self.hmm.transition.clone())
+    }
+
+    /// The regression on time.
+    pub fn gmr(&self) -> Gmr {
+        let d = self.columns.len();
+        let comps = (0..self.states)
+            .map(|k| GmrComponent {
+                prior: self.gmr.priors[k],
+                mean: DVector::from_column_slice(&self.gmr.means[k]),
+                covariance: DMatrix::from_fn(d, d, |r, c| self.gmr.covariances[k][r][c]),
+            })
+            .collect();
+        Gmr::new(comps, 0, self.gmr.covariance).expect("validated model has positive time variances")
+    }
+
+    /// Scores sequences by the forward algorithm and applies the acceptance threshold.
+    ///
+    /// `columns` is the file's header (with `t`); it must equal the model's.
+    pub fn recognize(&self, file: &str, columns: &[String], seq: &Sequence) -> Result<Recognized, LearnError> {
+        if columns != self.columns.as_slice() {
+            return Err(LearnError::ColumnMismatch { file: file.into(), found: columns.to_vec(), expected: self.columns.clone() });
+        }
+        let ll = sequence_log_likelihood(&self.gmm(), &self.hmm(), seq);
+        let per_sample = ll / seq.len() as f64;
+        Ok(Recognized { log_likelihood: ll, per_sample, accepted: per_sample >= self.recognition.threshold_per_sample })
+    }
+
+    /// GMR at each time: desired signals and Sigma(t).
+    pub fn regress(&self, times: &[f64]) -> Vec<Regression> {
+        let gmr = self.gmr();
+        times.iter().map(|&t| gmr.condition(t)).collect()
+    }
+}
+
+/// `ln p(X | HMM)` of a sequence with the GMM's states as emissions.
+pub(crate) fn sequence_log_likelihood(gmm: &Gmm, hmm: &Hmm, seq: &Sequence) -> f64 {
+    let pts = Points::new(seq.values.clone(), seq.dim);
+    hmm.log_likelihood(&super::hmm::emission_table(gmm, &pts))
+}

@@ -26,3 +26,6 @@ pub use kmeans::{KMeans, KMeansParams};
 pub use model::{Candidate, MixtureJson, Recognition, Recognized, TaskModel, MODEL_FORMAT};
 pub use points::Points;
 pub use select::{Selection, SelectionParams, free_parameters};
+
+#[cfg(test)]
+mod proptests;

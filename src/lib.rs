@@ -4,4 +4,8 @@
 pub mod atomic;
 pub mod data;
 pub mod learn;
+pub mod robot;
+pub mod scenario;
 pub mod seed;
+pub mod sim;
+pub mod teach;

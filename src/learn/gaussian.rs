@@ -22,6 +22,10 @@ pub struct Gaussian {
     mean: DVector<f64>,
     covariance: DMatrix<f64>,
     lower: DMatrix<f64>,
+    /// L's strict lower triangle, packed row by row (row i holds L[i, 0..i]).
+    packed: Vec<f64>,
+    /// 1 / L[i, i].
+    inv_diag: Vec<f64>,
     log_norm: f64,
 }
 
@@ -61,7 +65,10 @@ impl Gaussian {
         let lower = chol.l();
         let d = mean.len() as f64;
         let log_det = 2.0 * lower.diagonal().iter().map(|v| v.ln()).sum::<f64>();
-        Self { mean, covariance, lower, log_norm: -0.5 * (d * LN_2PI + log_det) }
+        let n = mean.len();
+        let packed = (0..n).flat_map(|i| (0..i).map(move |j| (i, j))).map(|(i, j)| lower[(i, j)]).collect();
+        let inv_diag = (0..n).map(|i| 1.0 / lower[(i, i)]).collect();
+        Self { mean, covariance, lower, packed, inv_diag, log_norm: -0.5 * (d * LN_2PI + log_det) }
     }
 
     /// Dimension D.
@@ -100,17 +107,16 @@ impl Gaussian {
     #[inline]
     pub fn mahalanobis_sq_with(&self, x: &[f64], scratch: &mut [f64]) -> f64 {
         let d = self.mean.len();
-        let l = self.lower.as_slice(); // column-major: L[(i, j)] = l[i + j d]
-        let mu = self.mean.as_slice();
+        let (x, mu, y) = (&x[..d], self.mean.as_slice(), &mut scratch[..d]);
         let mut sum = 0.0;
+        let mut row = 0;
         for i in 0..d {
-            let mut s = x[i] - mu[i];
-            for j in 0..i {
-                s -= l[i + j * d] * scratch[j];
-            }
-            let y = s / l[i + i * d];
-            scratch[i] = y;
-            sum += y * y;
+            let l = &self.packed[row..row + i];
+            let dot: f64 = l.iter().zip(&y[..i]).map(|(a, b)| a * b).sum();
+            let v = (x[i] - mu[i] - dot) * self.inv_diag[i];
+            y[i] = v;
+            sum += v * v;
+            row += i;
         }
         sum
     }

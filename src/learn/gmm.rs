@@ -183,10 +183,22 @@ impl Gmm {
             for (j, c) in self.components.iter().enumerate() {
                 row[j] = log_priors[j] + c.log_density_with(x, scratch);
             }
-            let lse = log_sum_exp(row);
-            for v in row.iter_mut() {
-                *v = (*v - lse).exp();
+            // log-sum-exp with the exponentials kept: one exp per entry.
+            let max = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            if !max.is_finite() {
+                row.iter_mut().for_each(|v| *v = 1.0 / k as f64);
+                sample_ll[n] = max;
+                total += max;
+                continue;
             }
+            let mut sum = 0.0;
+            for v in row.iter_mut() {
+                *v = (*v - max).exp();
+                sum += *v;
+            }
+            let inv = 1.0 / sum;
+            row.iter_mut().for_each(|v| *v *= inv);
+            let lse = max + sum.ln();
             sample_ll[n] = lse;
             total += lse;
         }
@@ -194,13 +206,51 @@ impl Gmm {
     }
 
     /// Maximisation with regularisation; returns the number of repairs made.
+    ///
+    /// Two passes over the samples for all components at once: weights and means, then the
+    /// centred scatter (numerically safer than raw second moments).
     fn m_step(&mut self, points: &Points, resp: &[f64], sample_ll: &[f64], reg: f64) -> usize {
         let (n, d, k) = (points.len(), points.dim(), self.states());
+        let mut nk = vec![0.0; k];
+        let mut means = vec![0.0; k * d];
+        for (x, r) in points.rows().zip(resp.chunks_exact(k)) {
+            for j in 0..k {
+                let w = r[j];
+                nk[j] += w;
+                for (m, v) in means[j * d..(j + 1) * d].iter_mut().zip(x) {
+                    *m += w * v;
+                }
+            }
+        }
+        for j in 0..k {
+            if nk[j] > 0.0 {
+                means[j * d..(j + 1) * d].iter_mut().for_each(|m| *m /= nk[j]);
+            }
+        }
+        let mut scatter = vec![0.0; k * d * d];
+        let mut diff = vec![0.0; d];
+        for (x, r) in points.rows().zip(resp.chunks_exact(k)) {
+            for j in 0..k {
+                let w = r[j];
+                if w == 0.0 {
+                    continue;
+                }
+                for ((df, v), m) in diff.iter_mut().zip(x).zip(&means[j * d..(j + 1) * d]) {
+                    *df = v - m;
+                }
+                let c = &mut scatter[j * d * d..(j + 1) * d * d];
+                for a in 0..d {
+                    let wa = w * diff[a];
+                    for (cv, db) in c[a * d..a * d + a + 1].iter_mut().zip(&diff[..=a]) {
+                        *cv += wa * db;
+                    }
+                }
+            }
+        }
         let mut repairs = 0;
         let mut taken = vec![false; n];
         for j in 0..k {
-            let nk: f64 = (0..n).map(|i| resp[i * k + j]).sum();
-            if nk < 1e-10 * n as f64 + f64::MIN_POSITIVE {
+            if nk[j] < 1e-10 * n as f64 + f64::MIN_POSITIVE {
                 // Empty component: re-seed at the sample the mixture explains worst.
                 let worst = (0..n)
                     .filter(|i| !taken[*i])
@@ -217,38 +267,16 @@ impl Gmm {
                 repairs += 1;
                 continue;
             }
-            let mut mean = vec![0.0; d];
-            for (i, x) in points.rows().enumerate() {
-                let r = resp[i * k + j];
-                for (m, v) in mean.iter_mut().zip(x) {
-                    *m += r * v;
-                }
-            }
-            mean.iter_mut().for_each(|m| *m /= nk);
-            let mut cov = DMatrix::<f64>::zeros(d, d);
-            let c = cov.as_mut_slice();
-            for (i, x) in points.rows().enumerate() {
-                let r = resp[i * k + j];
-                for a in 0..d {
-                    let da = r * (x[a] - mean[a]);
-                    for b in 0..=a {
-                        c[a + b * d] += da * (x[b] - mean[b]);
-                    }
-                }
-            }
-            for a in 0..d {
-                for b in 0..a {
-                    c[b + a * d] = c[a + b * d];
-                }
-            }
-            cov /= nk;
-            for a in 0..d {
-                cov[(a, a)] += reg;
-            }
-            let (g, added) = Gaussian::repaired(DVector::from_vec(mean), cov, reg.max(1e-12));
+            let c = &scatter[j * d * d..(j + 1) * d * d];
+            let cov = DMatrix::from_fn(d, d, |a, b| {
+                let v = if b <= a { c[a * d + b] } else { c[b * d + a] } / nk[j];
+                if a == b { v + reg } else { v }
+            });
+            let mean = DVector::from_column_slice(&means[j * d..(j + 1) * d]);
+            let (g, added) = Gaussian::repaired(mean, cov, reg.max(1e-12));
             repairs += usize::from(added > 0.0);
             self.components[j] = g;
-            self.priors[j] = nk / n as f64;
+            self.priors[j] = nk[j] / n as f64;
         }
         let s: f64 = self.priors.iter().sum();
         self.priors.iter_mut().for_each(|p| *p /= s);

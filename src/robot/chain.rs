@@ -1,0 +1,134 @@
+use super::{JointKind, Robot, RobotError};
+use nalgebra::{Isometry3, Matrix3xX, Point3, UnitQuaternion, Vector3};
+
+/// One step of a chain: a fixed transform, then possibly a controlled rotation.
+#[derive(Debug, Clone)]
+struct Step {
+    origin: Isometry3<f64>,
+    /// (index into the controlled joints, axis) for a controlled revolute joint.
+    rotation: Option<(usize, nalgebra::Unit<Vector3<f64>>)>,
+}
+
+/// A serial kinematic chain from a base link down to a tip link, moved by a chosen set of its
+/// revolute joints (paper section III-C: x = f(theta), J = df/dtheta).
+///
+/// Revolute joints on the path that are not controlled are held at the position given at
+/// construction (e.g. the HOAP-2 gripper joint at 0). Positions are in the base link's frame.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    steps: Vec<Step>,
+    limits: Vec<[f64; 2]>,
+    names: Vec<String>,
+}
+
+impl Chain {
+    /// The chain from `from` down to `to`, controlled by the revolute joints `controlled`
+    /// (in that order); other joints on the path are held at `held(joint name)` radians.
+    pub fn try_new(robot: &Robot, from: &str, to: &str, controlled: &[&str], held: impl Fn(&str) -> f64) -> Result<Self, RobotError> {
+        let base = robot.link_index(from)?;
+        let tip = robot.link_index(to)?;
+        let no_chain = |message: String| RobotError::NoChain { from: from.into(), to: to.into(), message };
+        let mut path = Vec::new();
+        let mut link = tip;
+        while link != base {
+            let j = robot.parent_joint(link).ok_or_else(|| no_chain(format!("`{from}` is not an ancestor of `{to}`")))?;
+            path.push(j);
+            link = robot.joints[j].parent;
+        }
+        path.reverse();
+        let mut limits = vec![[0.0; 2]; controlled.len()];
+        let mut found = vec![false; controlled.len()];
+        let mut steps = Vec::with_capacity(path.len());
+        for &j in &path {
+            let joint = &robot.joints[j];
+            match (&joint.kind, controlled.iter().position(|c| *c == joint.name)) {
+                (JointKind::Revolute { axis, limits: l }, Some(c)) => {
+                    limits[c] = *l;
+                    found[c] = true;
+                    steps.push(Step { origin: joint.origin, rotation: Some((c, *axis)) });
+                }
+                (JointKind::Fixed, Some(_)) => return Err(no_chain(format!("joint `{}` is fixed and cannot be controlled", joint.name))),
+                (_, None) => steps.push(Step { origin: joint.transform(held(&joint.name)), rotation: None }),
+            }
+        }
+        if let Some(i) = found.iter().position(|f| !f) {
+            return Err(no_chain(format!("joint `{}` is not on the path", controlled[i])));
+        }
+        // Merge consecutive fixed steps into the next step's origin for speed.
+        let mut merged: Vec<Step> = Vec::with_capacity(steps.len());
+        let mut pending = Isometry3::identity();
+        for s in steps {
+            match s.rotation {
+                None => pending *= s.origin,
+                Some(_) => {
+                    merged.push(Step { origin: pending * s.origin, rotation: s.rotation });
+                    pending = Isometry3::identity();
+                }
+            }
+        }
+        merged.push(Step { origin: pending, rotation: None });
+        Ok(Self { steps: merged, limits, names: controlled.iter().map(|s| s.to_string()).collect() })
+    }
+
+    /// Number of controlled joints n.
+    pub fn dofs(&self) -> usize {
+        self.limits.len()
+    }
+
+    /// [lower, upper] of each controlled joint (rad), read from the URDF.
+    pub fn limits(&self) -> &[[f64; 2]] {
+        &self.limits
+    }
+
+    /// Names of the controlled joints.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Pose of the tip frame in the base frame.
+    pub fn tip_pose(&self, q: &[f64]) -> Isometry3<f64> {
+        let mut t = Isometry3::identity();
+        for s in &self.steps {
+            t *= s.origin;
+            if let Some((c, axis)) = &s.rotation {
+                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            }
+        }
+        t
+    }
+
+    /// Forward kinematics x = f(theta): the tip position in the base frame (m).
+    pub fn position(&self, q: &[f64]) -> Vector3<f64> {
+        self.tip_pose(q).translation.vector
+    }
+
+    /// The tip position and the 3 x n position Jacobian `J_i = a_i x (p - o_i)` (a_i the
+    /// world axis of joint i, o_i its origin), in one pass.
+    pub fn position_jacobian(&self, q: &[f64]) -> (Vector3<f64>, Matrix3xX<f64>) {
+        let mut t = Isometry3::identity();
+        let mut axes = Vec::with_capacity(self.dofs());
+        for s in &self.steps {
+            t *= s.origin;
+            if let Some((c, axis)) = &s.rotation {
+                axes.push((*c, t.rotation * axis.into_inner(), t.translation.vector));
+                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            }
+        }
+        let p = t.translation.vector;
+        let mut j = Matrix3xX::zeros(self.dofs());
+        for (c, a, o) in axes {
+            j.set_column(c, &a.cross(&(p - o)));
+        }
+        (p, j)
+    }
+
+    /// Transforms a point given in the tip frame into the base frame.
+    pub fn tip_point(&self, q: &[f64], local: &Point3<f64>) -> Point3<f64> {
+        self.tip_pose(q) * local
+    }
+
+    /// True when every controlled position is within its limits (inclusive, with `tol`).
+    pub fn within_limits(&self, q: &[f64], tol: f64) -> bool {
+        q.iter().zip(&self.limits).all(|(v, [lo, hi])| *v >= lo - tol && *v <= hi + tol)
+    }
+}

@@ -1,0 +1,278 @@
+use super::RobotError;
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use std::path::Path;
+
+/// A primitive shape in its own frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// A box centred on the origin.
+    Box {
+        /// Half the size along x, y, z (m).
+        half_extents: Vector3<f64>,
+    },
+    /// A cylinder along the local z axis, centred on the origin (URDF convention).
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Half the length (m).
+        half_length: f64,
+    },
+    /// A sphere centred on the origin.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+}
+
+/// A shape placed in a link's frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Geometry {
+    /// Pose of the shape in the link frame.
+    pub origin: Isometry3<f64>,
+    /// The shape.
+    pub shape: Shape,
+}
+
+/// A rigid link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    /// URDF name.
+    pub name: String,
+    /// Mass (kg); 0 for frame-only links.
+    pub mass: f64,
+    /// Collision shapes.
+    pub collisions: Vec<Geometry>,
+    /// Visual shapes.
+    pub visuals: Vec<Geometry>,
+    /// Visual colour, RGBA in [0, 1].
+    pub color: [f64; 4],
+}
+
+/// How a joint moves.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JointKind {
+    /// Rotation about `axis` (child frame) within `limits` (rad).
+    Revolute {
+        /// Unit rotation axis.
+        axis: Unit<Vector3<f64>>,
+        /// [lower, upper] in radians.
+        limits: [f64; 2],
+    },
+    /// No motion.
+    Fixed,
+}
+
+/// A joint between a parent and a child link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// URDF name.
+    pub name: String,
+    /// Index of the parent link.
+    pub parent: usize,
+    /// Index of the child link.
+    pub child: usize,
+    /// Pose of the joint frame in the parent link frame.
+    pub origin: Isometry3<f64>,
+    /// Motion.
+    pub kind: JointKind,
+}
+
+impl Joint {
+    /// Transform from the child frame to the parent frame at position `q` (ignored if fixed).
+    pub fn transform(&self, q: f64) -> Isometry3<f64> {
+        match &self.kind {
+            JointKind::Revolute { axis, .. } => self.origin * UnitQuaternion::from_axis_angle(axis, q),
+            JointKind::Fixed => self.origin,
+        }
+    }
+
+    /// Limits of a revolute joint.
+    pub fn limits(&self) -> Option<[f64; 2]> {
+        match self.kind {
+            JointKind::Revolute { limits, .. } => Some(limits),
+            JointKind::Fixed => None,
+        }
+    }
+}
+
+/// A robot: a tree of links joined by revolute and fixed joints.
+///
+/// Joints are stored parent-before-child, so one pass computes every link pose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    /// URDF robot name.
+    pub name: String,
+    /// Links, URDF order.
+    pub links: Vec<Link>,
+    /// Joints, sorted from the root to the leaves.
+    pub joints: Vec<Joint>,
+    /// The root link.
+    pub root: usize,
+    parent_joint: Vec<Option<usize>>,
+}
+
+/// URDF `<origin xyz rpy>`: rotation R = Rz(yaw) Ry(pitch) Rx(roll), then translation.
+pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
+    )
+}
+
+impl Robot {
+    /// Reads and checks a URDF file.
+    pub fn from_file(path: &Path) -> Result<Self, RobotError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io { path: path.into(), source })?;
+        Self::from_urdf_str(&text, &path.display().to_string())
+    }
+
+    /// Parses URDF text; `source_name` names it in errors.
+    ///
+    /// Only revolute and fixed joints and box, cylinder and sphere geometry are modelled:
+    /// anything else is an error, never silently mapped to something else.
+    pub fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, RobotError> {
+        let urdf = urdf_rs::read_from_string(text)
+            .map_err(|e| RobotError::Parse { source_name: source_name.into(), message: e.to_string() })?;
+        Self::from_urdf(&urdf, source_name)
+    }
+
+    /// From an already parsed URDF.
+    pub fn from_urdf(urdf: &urdf_rs::Robot, source_name: &str) -> Result<Self, RobotError> {
+        let unsupported = |element, name: &str, message: String| RobotError::Unsupported {
+            source_name: source_name.into(),
+            element,
+            name: name.into(),
+            message,
+        };
+        let structure = |message: String| RobotError::Structure { source_name: source_name.into(), message };
+        let mut links = Vec::with_capacity(urdf.links.len());
+        for l in &urdf.links {
+            let geometry = |g: &urdf_rs::Geometry, origin: &urdf_rs::Pose| -> Result<Option<Geometry>, RobotError> {
+                let shape = match g {
+                    urdf_rs::Geometry::Box { size } => {
+                        if size.iter().all(|s| *s == 0.0) {
+                            return Ok(None);
+                        }
+                        Shape::Box { half_extents: Vector3::new(size[0], size[1], size[2]) / 2.0 }
+                    }
+                    urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder { radius: *radius, half_length: length / 2.0 },
+                    urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
+                    other => {
+                        return Err(unsupported("link", &l.name, format!("geometry {other:?} is not supported; use box, cylinder or sphere")));
+                    }
+                };
+                Ok(Some(Geometry { origin: pose(origin), shape }))
+            };
+            let collisions = l.collision.iter().map(|c| geometry(&c.geometry, &c.origin)).collect::<Result<Vec<_>, _>>()?;
+            let visuals = l.visual.iter().map(|v| geometry(&v.geometry, &v.origin)).collect::<Result<Vec<_>, _>>()?;
+            let color = l
+                .visual
+                .iter()
+                .find_map(|v| v.material.as_ref().and_then(|m| m.color.as_ref()))
+                .or_else(|| {
+                    let name = l.visual.iter().find_map(|v| v.material.as_ref().map(|m| m.name.clone()))?;
+                    urdf.materials.iter().find(|m| m.name == name).and_then(|m| m.color.as_ref())
+                })
+                .map_or([0.7, 0.7, 0.7, 1.0], |c| c.rgba.0);
+            links.push(Link {
+                name: l.name.clone(),
+                mass: l.inertial.mass.value,
+                collisions: collisions.into_iter().flatten().collect(),
+                visuals: visuals.into_iter().flatten().collect(),
+                color,
+            });
+        }
+        let index = |name: &str| links.iter().position(|l| l.name == name);
+        let mut parent_joint: Vec<Option<usize>> = vec![None; links.len()];
+        let mut unsorted = Vec::with_capacity(urdf.joints.len());
+        for j in &urdf.joints {
+            let kind = match j.joint_type {
+                urdf_rs::JointType::Revolute => {
+                    let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+                    let axis = Unit::try_new(a, 1e-12).ok_or_else(|| unsupported("joint", &j.name, "zero rotation axis".into()))?;
+                    if !(j.limit.lower <= j.limit.upper) {
+                        return Err(unsupported("joint", &j.name, format!("limit lower {} above upper {}", j.limit.lower, j.limit.upper)));
+                    }
+                    JointKind::Revolute { axis, limits: [j.limit.lower, j.limit.upper] }
+                }
+                urdf_rs::JointType::Fixed => JointKind::Fixed,
+                ref other => {
+                    return Err(unsupported("joint", &j.name, format!("type {other:?} is not supported; use revolute or fixed")));
+                }
+            };
+            let parent = index(&j.parent.link).ok_or_else(|| structure(format!("joint `{}`: unknown parent link `{}`", j.name, j.parent.link)))?;
+            let child = index(&j.child.link).ok_or_else(|| structure(format!("joint `{}`: unknown child link `{}`", j.name, j.child.link)))?;
+            if parent_joint[child].is_some() {
+                return Err(structure(format!("link `{}` has two parent joints", j.child.link)));
+            }
+            parent_joint[child] = Some(unsorted.len());
+            unsorted.push(Joint { name: j.name.clone(), parent, child, origin: pose(&j.origin), kind });
+        }
+        let roots: Vec<usize> = (0..links.len()).filter(|&i| parent_joint[i].is_none()).collect();
+        if roots.len() != 1 {
+            let names: Vec<&str> = roots.iter().map(|&i| links[i].name.as_str()).collect();
+            return Err(structure(format!("expected one root link, found {}: {names:?}", roots.len())));
+        }
+        let root = roots[0];
+        // Breadth-first from the root: parents before children; unreachable joints mean a cycle.
+        let mut joints = Vec::with_capacity(unsorted.len());
+        let mut frontier = vec![root];
+        while let Some(link) = frontier.pop() {
+            for j in unsorted.iter().filter(|j| j.parent == link) {
+                frontier.push(j.child);
+                joints.push(j.clone());
+            }
+        }
+        if joints.len() != unsorted.len() {
+            return Err(structure("the joints form a cycle or a detached part".into()));
+        }
+        let mut parent_joint = vec![None; links.len()];
+        for (i, j) in joints.iter().enumerate() {
+            parent_joint[j.child] = Some(i);
+        }
+        Ok(Self { name: urdf.name.clone(), links, joints, root, parent_joint })
+    }
+
+    /// Index of a link by name.
+    pub fn link_index(&self, name: &str) -> Result<usize, RobotError> {
+        self.links.iter().position(|l| l.name == name).ok_or_else(|| RobotError::UnknownName {
+            element: "link",
+            name: name.into(),
+            robot: self.name.clone(),
+        })
+    }
+
+    /// Index of a joint by name.
+    pub fn joint_index(&self, name: &str) -> Result<usize, RobotError> {
+        self.joints.iter().position(|j| j.name == name).ok_or_else(|| RobotError::UnknownName {
+            element: "joint",
+            name: name.into(),
+            robot: self.name.clone(),
+        })
+    }
+
+    /// The joint whose child is `link`, if any.
+    pub fn parent_joint(&self, link: usize) -> Option<usize> {
+        self.parent_joint[link]
+    }
+
+    /// All joint positions zero.
+    pub fn zero_positions(&self) -> Vec<f64> {
+        vec![0.0; self.joints.len()]
+    }
+
+    /// World pose of every link, with the root at `base` and joint `i` at `q[i]` (rad).
+    pub fn link_poses(&self, base: &Isometry3<f64>, q: &[f64]) -> Vec<Isometry3<f64>> {
+        let mut poses = vec![Isometry3::identity(); self.links.len()];
+        poses[self.root] = *base;
+        for (i, j) in self.joints.iter().enumerate() {
+            poses[j.child] = poses[j.parent] * j.transform(q[i]);
+        }
+        poses
+    }
+
+    /// Number of revolute joints (degrees of freedom).
+    pub fn dofs(&self) -> usize {
+        self.joints.iter().filter(|j| matches!(j.kind, JointKind::Revolute { .. })).count()
+    }
+}

@@ -1,0 +1,8 @@
+//! The scenario TOML: what to run. Schema, defaults, and validation whose errors name the file,
+//! the field path and its line.
+
+mod error;
+mod schema;
+
+pub use error::ScenarioError;
+pub use schema::{Checks, CostMapConfig, Demonstrations, NamedContext, Scenario, Scene, Sensors, Task};

@@ -1,0 +1,337 @@
+use super::ScenarioError;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Which task the teacher demonstrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Task {
+    /// Reach, grasp and push the white queen to the square between the black knight and bishop.
+    Chess,
+    /// Grasp the sugar on the table and bring it to the mouth.
+    Sugar,
+}
+
+/// The demonstrations the scripted teacher gives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Demonstrations {
+    /// How many (default 5, as in the paper).
+    pub count: usize,
+    /// Samples per demonstration after time normalisation, T (default 100).
+    pub samples: usize,
+    /// Standard deviation of the start posture around the nominal one, per joint (rad, default 0.25).
+    pub start_spread_rad: f64,
+    /// Jitter of the approach via-point (m, default 0.03): the loosely constrained phase.
+    pub approach_jitter_m: f64,
+    /// Jitter of the grasp and goal waypoints (m, default 0.001): the tightly constrained phases.
+    pub grasp_jitter_m: f64,
+    /// Amplitude of the smooth hand tremor (m, default 0.0008).
+    pub tremor_m: f64,
+    /// Relative spread of segment durations (default 0.15).
+    pub duration_spread: f64,
+}
+
+impl Default for Demonstrations {
+    fn default() -> Self {
+        Self {
+            count: 5,
+            samples: 100,
+            start_spread_rad: 0.25,
+            approach_jitter_m: 0.03,
+            grasp_jitter_m: 0.001,
+            tremor_m: 0.0008,
+            duration_spread: 0.15,
+        }
+    }
+}
+
+/// The simulated sensors (paper section IV-A).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Sensors {
+    /// Joint encoder resolution (pulses per degree, default 209).
+    pub encoder_pulses_per_degree: f64,
+    /// Rate the encoders and the vision system are sampled at for learning (Hz, default 15).
+    pub rate_hz: f64,
+    /// Standard deviation of the vision system's error per axis (m, default 0.01: "10 mm accuracy").
+    pub vision_noise_m: f64,
+}
+
+impl Default for Sensors {
+    fn default() -> Self {
+        Self { encoder_pulses_per_degree: 209.0, rate_hz: 15.0, vision_noise_m: 0.01 }
+    }
+}
+
+/// The scene layout in the world frame (x forward, y left, z up, origin on the floor under the
+/// waist; metres).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scene {
+    /// Height of the table top above the floor (default 0.28).
+    pub table_height_m: f64,
+    /// Side of one chessboard square (default 0.025).
+    pub square_m: f64,
+    /// Goal square centre [x, y] for the demonstrations (default [0.141, -0.10]: 0.175 m ahead
+    /// of the right shoulder).
+    pub goal: [f64; 2],
+    /// Queen start relative to the goal, [x, y] (default [-0.05, 0]: two squares nearer the robot).
+    pub queen_offset: [f64; 2],
+    /// Sugar cube centre [x, y] on the table (default [0.086, -0.12]).
+    pub sugar: [f64; 2],
+    /// Head pan and tilt during the demonstrations (rad, default [0, 0]).
+    pub head: [f64; 2],
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Self { table_height_m: 0.28, square_m: 0.025, goal: [0.141, -0.10], queen_offset: [-0.05, 0.0], sugar: [0.086, -0.12], head: [0.0, 0.0] }
+    }
+}
+
+/// A named reproduction context: a new goal (chess) or head orientation (sugar).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NamedContext {
+    /// Name used in results files.
+    pub name: String,
+    /// Chess: goal square centre [x, y] (m).
+    #[serde(default)]
+    pub goal: Option<[f64; 2]>,
+    /// Sugar: head [pan, tilt] (rad).
+    #[serde(default)]
+    pub head: Option<[f64; 2]>,
+}
+
+/// The cost map grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CostMapConfig {
+    /// Cells along each axis (default 21).
+    pub cells: usize,
+}
+
+impl Default for CostMapConfig {
+    fn default() -> Self {
+        Self { cells: 21 }
+    }
+}
+
+/// Pass/fail thresholds checked by `imitate run`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Checks {
+    /// Allowed range of BIC state counts [min, max] for both models.
+    pub states: Option<[usize; 2]>,
+    /// Largest allowed final object-to-goal distance of a demonstration (m).
+    pub demo_final_error_m: Option<f64>,
+}
+
+/// A whole scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name of the results folder (results/<name>/).
+    pub name: String,
+    /// The task.
+    pub task: Task,
+    /// Seed of every random stream.
+    #[serde(default)]
+    pub seed: u64,
+    /// URDF of the robot, relative to the scenario file's folder.
+    #[serde(default = "default_robot")]
+    pub robot: PathBuf,
+    /// Teacher settings.
+    #[serde(default)]
+    pub demonstrations: Demonstrations,
+    /// Sensor settings.
+    #[serde(default)]
+    pub sensors: Sensors,
+    /// Scene layout.
+    #[serde(default)]
+    pub scene: Scene,
+    /// Reproduction contexts.
+    #[serde(default)]
+    pub contexts: Vec<NamedContext>,
+    /// Cost map settings.
+    #[serde(default)]
+    pub costmap: CostMapConfig,
+    /// Thresholds.
+    #[serde(default)]
+    pub checks: Checks,
+    /// Where the file was read from (not part of the TOML).
+    #[serde(skip)]
+    pub source: PathBuf,
+}
+
+fn default_robot() -> PathBuf {
+    PathBuf::from("../robots/hoap2.urdf")
+}
+
+/// The 1-based line of `key` inside `[table]` (or at top level for an empty table), or 0.
+fn line_of(text: &str, table: &str, key: &str) -> usize {
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            current = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+        } else if current == table {
+            if let Some((k, _)) = l.split_once('=') {
+                if k.trim() == key {
+                    return i + 1;
+                }
+            }
+        }
+    }
+    0
+}
+
+impl Scenario {
+    /// Reads, parses and validates a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: path.into(), source })?;
+        Self::from_str_at(&text, path)
+    }
+
+    /// Parses and validates scenario text; `path` names it in errors and anchors relative paths.
+    pub fn from_str_at(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            path: path.into(),
+            message: e.to_string().lines().filter(|l| !l.trim().is_empty()).collect::<Vec<_>>().join(" "),
+        })?;
+        s.source = path.into();
+        s.validate(text)?;
+        Ok(s)
+    }
+
+    /// The robot file, resolved against the scenario's folder.
+    pub fn robot_path(&self) -> PathBuf {
+        if self.robot.is_absolute() {
+            self.robot.clone()
+        } else {
+            self.source.parent().unwrap_or(Path::new(".")).join(&self.robot)
+        }
+    }
+
+    fn validate(&self, text: &str) -> Result<(), ScenarioError> {
+        let err = |table: &str, key: &str, value: String, expected: &str| ScenarioError::OutOfRange {
+            path: self.source.clone(),
+            line: line_of(text, table, key),
+            field: if table.is_empty() { key.to_string() } else { format!("{table}.{key}") },
+            value,
+            expected: expected.into(),
+        };
+        let d = &self.demonstrations;
+        if self.name.is_empty() || self.name.contains(['/', '\\']) || self.name.starts_with('.') {
+            return Err(err("", "name", format!("{:?}", self.name), "a non-empty folder name without slashes"));
+        }
+        if !(2..=100).contains(&d.count) {
+            return Err(err("demonstrations", "count", d.count.to_string(), "between 2 and 100"));
+        }
+        if !(10..=10_000).contains(&d.samples) {
+            return Err(err("demonstrations", "samples", d.samples.to_string(), "between 10 and 10000"));
+        }
+        let nonneg = [
+            ("start_spread_rad", d.start_spread_rad, 1.0),
+            ("approach_jitter_m", d.approach_jitter_m, 0.1),
+            ("grasp_jitter_m", d.grasp_jitter_m, 0.01),
+            ("tremor_m", d.tremor_m, 0.01),
+            ("duration_spread", d.duration_spread, 0.5),
+        ];
+        for (key, v, max) in nonneg {
+            if !(v >= 0.0 && v <= max) {
+                return Err(err("demonstrations", key, v.to_string(), &format!("between 0 and {max}")));
+            }
+        }
+        let s = &self.sensors;
+        if !(s.encoder_pulses_per_degree > 0.0 && s.encoder_pulses_per_degree.is_finite()) {
+            return Err(err("sensors", "encoder_pulses_per_degree", s.encoder_pulses_per_degree.to_string(), "a positive number"));
+        }
+        if !(s.rate_hz >= 1.0 && s.rate_hz <= 1000.0) {
+            return Err(err("sensors", "rate_hz", s.rate_hz.to_string(), "between 1 and 1000 (the encoders run at 1000 Hz)"));
+        }
+        if !(s.vision_noise_m >= 0.0 && s.vision_noise_m <= 0.1) {
+            return Err(err("sensors", "vision_noise_m", s.vision_noise_m.to_string(), "between 0 and 0.1"));
+        }
+        let sc = &self.scene;
+        if !(sc.table_height_m >= 0.15 && sc.table_height_m <= 0.36) {
+            return Err(err("scene", "table_height_m", sc.table_height_m.to_string(), "between 0.15 and 0.36 (the robot's waist is at 0.29)"));
+        }
+        if !(sc.square_m >= 0.015 && sc.square_m <= 0.06) {
+            return Err(err("scene", "square_m", sc.square_m.to_string(), "between 0.015 and 0.06"));
+        }
+        for (key, v) in [("goal", sc.goal), ("sugar", sc.sugar), ("queen_offset", sc.queen_offset)] {
+            if v.iter().any(|x| !x.is_finite() || x.abs() > 0.5) {
+                return Err(err("scene", key, format!("{v:?}"), "[x, y] within 0.5 m of the robot"));
+            }
+        }
+        if !(-1.0472..=1.0472).contains(&sc.head[0]) || !(-0.2618..=1.0472).contains(&sc.head[1]) {
+            return Err(err("scene", "head", format!("{:?}", sc.head), "[pan, tilt] within the head's limits [-1.0472, 1.0472] x [-0.2618, 1.0472]"));
+        }
+        if !(2..=201).contains(&self.costmap.cells) {
+            return Err(err("costmap", "cells", self.costmap.cells.to_string(), "between 2 and 201"));
+        }
+        for (i, c) in self.contexts.iter().enumerate() {
+            let ok = match self.task {
+                Task::Chess => c.goal.is_some() && c.head.is_none(),
+                Task::Sugar => c.head.is_some() && c.goal.is_none(),
+            };
+            if !ok {
+                let want = match self.task {
+                    Task::Chess => "a chess context needs `goal = [x, y]` and no `head`",
+                    Task::Sugar => "a sugar context needs `head = [pan, tilt]` and no `goal`",
+                };
+                return Err(ScenarioError::OutOfRange {
+                    path: self.source.clone(),
+                    line: text.lines().position(|l| l.contains(&format!("\"{}\"", c.name))).map_or(0, |p| p + 1),
+                    field: format!("contexts[{i}]"),
+                    value: c.name.clone(),
+                    expected: want.into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_str_at(text, Path::new("s.toml"))
+    }
+
+    #[test]
+    fn minimal_scenario_takes_defaults() {
+        let s = parse("name = \"c\"\ntask = \"chess\"\n").unwrap();
+        assert_eq!(s.demonstrations.count, 5);
+        assert_eq!(s.demonstrations.samples, 100);
+        assert_eq!(s.robot_path(), PathBuf::from("../robots/hoap2.urdf"));
+    }
+
+    #[test]
+    fn unknown_key_names_the_key_and_line() {
+        let e = parse("name = \"c\"\ntask = \"chess\"\n[demonstrations]\ncuont = 3\n").unwrap_err().to_string();
+        assert!(e.contains("cuont") && e.contains("line 4"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_names_field_and_line() {
+        let e = parse("name = \"c\"\ntask = \"chess\"\n\n[demonstrations]\ncount = 1\n").unwrap_err().to_string();
+        assert!(e.contains("demonstrations.count") && e.contains("line 5") && e.contains("between 2 and 100"), "{e}");
+    }
+
+    #[test]
+    fn unknown_task_is_an_error() {
+        let e = parse("name = \"c\"\ntask = \"juggle\"\n").unwrap_err().to_string();
+        assert!(e.contains("juggle") && e.contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn context_must_match_task() {
+        let e = parse("name = \"c\"\ntask = \"sugar\"\n[[contexts]]\nname = \"x\"\ngoal = [0.1, 0.0]\n").unwrap_err().to_string();
+        assert!(e.contains("contexts[0]") && e.contains("head"), "{e}");
+    }
+}

@@ -1,0 +1,137 @@
+use crate::scenario::{Scene, Task};
+use nalgebra::Vector3;
+
+/// The movable objects of the scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ObjectKind {
+    /// The white queen (pushed to the goal).
+    Queen,
+    /// The black knight (an obstacle on one side of the goal).
+    Knight,
+    /// The black bishop (an obstacle on the other side).
+    Bishop,
+    /// The sugar cube.
+    Sugar,
+}
+
+impl ObjectKind {
+    /// Lower-case name used in files and entity paths.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Queen => "queen",
+            Self::Knight => "knight",
+            Self::Bishop => "bishop",
+            Self::Sugar => "sugar",
+        }
+    }
+}
+
+/// Board thickness (m).
+pub const BOARD_THICKNESS_M: f64 = 0.005;
+/// Chess piece radius (m).
+pub const PIECE_RADIUS_M: f64 = 0.008;
+/// Queen height (m).
+pub const QUEEN_HEIGHT_M: f64 = 0.03;
+/// Knight and bishop height (m).
+pub const MINOR_HEIGHT_M: f64 = 0.025;
+/// Sugar cube side (m).
+pub const SUGAR_SIDE_M: f64 = 0.012;
+/// Table thickness (m).
+pub const TABLE_THICKNESS_M: f64 = 0.02;
+
+/// Where everything is, in the world frame (x forward, y left, z up, m), for one context.
+///
+/// In a chess context the goal square moves on the board and the queen, knight and bishop move
+/// with it (a translation on the board, since the hand path is encoded relative to the goal).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneLayout {
+    /// The task.
+    pub task: Task,
+    /// Table top height.
+    pub table_height_m: f64,
+    /// Table centre [x, y] and half size [x, y].
+    pub table_center: [f64; 2],
+    /// Table half extents [x, y].
+    pub table_half: [f64; 2],
+    /// Board centre [x, y] (chess).
+    pub board_center: [f64; 2],
+    /// Square side.
+    pub square_m: f64,
+    /// Goal square centre [x, y] (chess).
+    pub goal: [f64; 2],
+    /// Queen start [x, y].
+    pub queen: [f64; 2],
+    /// Knight [x, y].
+    pub knight: [f64; 2],
+    /// Bishop [x, y].
+    pub bishop: [f64; 2],
+    /// Sugar [x, y].
+    pub sugar: [f64; 2],
+    /// Head pan and tilt (rad): moves the mouth (sugar goal).
+    pub head: [f64; 2],
+}
+
+impl SceneLayout {
+    /// The layout of the demonstrations.
+    pub fn demonstrated(task: Task, s: &Scene) -> Self {
+        let sq = s.square_m;
+        // The goal is the centre of the third rank's square nearest the board's middle, so
+        // goals can move in every direction on the board.
+        let board_center = [s.goal[0] + 1.5 * sq, s.goal[1] + 0.5 * sq];
+        Self {
+            task,
+            table_height_m: s.table_height_m,
+            table_center: [0.195, -0.05],
+            table_half: [0.16, 0.22],
+            board_center,
+            square_m: sq,
+            goal: s.goal,
+            queen: [s.goal[0] + s.queen_offset[0], s.goal[1] + s.queen_offset[1]],
+            knight: [s.goal[0], s.goal[1] + sq],
+            bishop: [s.goal[0], s.goal[1] - sq],
+            sugar: s.sugar,
+            head: s.head,
+        }
+    }
+
+    /// The same layout with the goal square (and the pieces with it) at `goal`.
+    pub fn with_goal(&self, goal: [f64; 2]) -> Self {
+        let d = [goal[0] - self.goal[0], goal[1] - self.goal[1]];
+        let mv = |p: [f64; 2]| [p[0] + d[0], p[1] + d[1]];
+        Self { goal, queen: mv(self.queen), knight: mv(self.knight), bishop: mv(self.bishop), ..self.clone() }
+    }
+
+    /// The same layout with the head at `head` = [pan, tilt].
+    pub fn with_head(&self, head: [f64; 2]) -> Self {
+        Self { head, ..self.clone() }
+    }
+
+    /// Height of the board's top surface.
+    pub fn board_top(&self) -> f64 {
+        self.table_height_m + BOARD_THICKNESS_M
+    }
+
+    /// Centre of an object at rest in this layout.
+    pub fn object_center(&self, kind: ObjectKind) -> Vector3<f64> {
+        let z = self.board_top();
+        match kind {
+            ObjectKind::Queen => Vector3::new(self.queen[0], self.queen[1], z + QUEEN_HEIGHT_M / 2.0),
+            ObjectKind::Knight => Vector3::new(self.knight[0], self.knight[1], z + MINOR_HEIGHT_M / 2.0),
+            ObjectKind::Bishop => Vector3::new(self.bishop[0], self.bishop[1], z + MINOR_HEIGHT_M / 2.0),
+            ObjectKind::Sugar => Vector3::new(self.sugar[0], self.sugar[1], self.table_height_m + SUGAR_SIDE_M / 2.0),
+        }
+    }
+
+    /// The goal point for the object: the queen's centre on the goal square (chess).
+    pub fn chess_goal(&self) -> Vector3<f64> {
+        Vector3::new(self.goal[0], self.goal[1], self.board_top() + QUEEN_HEIGHT_M / 2.0)
+    }
+
+    /// The objects present in this task's scene.
+    pub fn objects(&self) -> &'static [ObjectKind] {
+        match self.task {
+            Task::Chess => &[ObjectKind::Queen, ObjectKind::Knight, ObjectKind::Bishop],
+            Task::Sugar => &[ObjectKind::Sugar],
+        }
+    }
+}

@@ -1,0 +1,423 @@
+use super::scene::{BOARD_THICKNESS_M, MINOR_HEIGHT_M, PIECE_RADIUS_M, QUEEN_HEIGHT_M, SUGAR_SIDE_M, TABLE_THICKNESS_M};
+use super::{ObjectKind, SceneLayout, SimError};
+use crate::robot::{JointKind, RIGHT_ARM, Robot};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use std::path::Path;
+
+/// Height of the waist (the robot's root) above the floor (m), from ../shared/hoap2.md.
+pub const WAIST_HEIGHT_M: f64 = 0.29;
+
+/// Settings of the simulated world.
+#[derive(Debug, Clone)]
+pub struct WorldParams {
+    /// Time step (s, default 0.001: 1000 Hz, the encoders' rate).
+    pub dt_s: f64,
+    /// Motor stiffness of the driven right arm (acceleration-based, 1/s^2, default 4e4).
+    pub arm_stiffness: f64,
+    /// Motor damping of the right arm (1/s, default 400).
+    pub arm_damping: f64,
+    /// Largest hand-point-to-object distance at which "close" grasps (m, default 0.02).
+    pub grasp_tolerance_m: f64,
+}
+
+impl Default for WorldParams {
+    fn default() -> Self {
+        Self { dt_s: 0.001, arm_stiffness: 4e4, arm_damping: 400.0, grasp_tolerance_m: 0.02 }
+    }
+}
+
+/// A contact between a right-arm link and something else, seen after a step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    /// Simulation time (s).
+    pub time_s: f64,
+    /// The arm link's URDF name.
+    pub link: String,
+    /// What it touched: `table`, `board` or an object name.
+    pub other: String,
+}
+
+/// The standing posture of the HOAP-2: straight legs, left arm down, right arm down (deg):
+/// [+90, -10, +10, -25] for joints 1..4 (../shared/hoap2.md).
+pub fn standing_posture(robot: &Robot) -> Vec<f64> {
+    let d = std::f64::consts::PI / 180.0;
+    let mut q = robot.zero_positions();
+    for (i, j) in robot.joints.iter().enumerate() {
+        q[i] = match j.name.as_str() {
+            "rarm_joint_1" | "larm_joint_1" => 90.0 * d,
+            "rarm_joint_2" => -10.0 * d,
+            "larm_joint_2" => 10.0 * d,
+            "rarm_joint_3" => 10.0 * d,
+            "larm_joint_3" => -10.0 * d,
+            "rarm_joint_4" | "larm_joint_4" => -25.0 * d,
+            _ => 0.0,
+        };
+    }
+    q
+}
+
+fn to_pose(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.quaternion();
+    Pose::from_parts(
+        Vector::new(t.x as f32, t.y as f32, t.z as f32),
+        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32),
+    )
+}
+
+fn from_pose(p: &Pose) -> Isometry3<f64> {
+    let t = p.translation;
+    let r = p.rotation;
+    Isometry3::from_parts(
+        Translation3::new(f64::from(t.x), f64::from(t.y), f64::from(t.z)),
+        UnitQuaternion::from_quaternion(Quaternion::new(f64::from(r.w), f64::from(r.x), f64::from(r.y), f64::from(r.z))),
+    )
+}
+
+/// The simulated world of one demonstration or replay.
+///
+/// The robot's waist is fixed 0.29 m above the floor; the right arm's four joints are driven by
+/// position motors with velocity feed-forward; every other joint is held at the standing posture
+/// (the head at the layout's pan/tilt) for the whole run.
+pub struct World {
+    physics: PhysicsWorld,
+    robot: Robot,
+    base: Isometry3<f64>,
+    /// Rigid body of each robot link (frame-only links have none).
+    link_bodies: Vec<Option<RigidBodyHandle>>,
+    /// Multibody joint handle of each revolute robot joint.
+    joint_handles: Vec<Option<MultibodyJointHandle>>,
+    /// Robot joint indices of the four right-arm joints.
+    arm: [usize; 4],
+    /// Target of every joint (rad).
+    targets: Vec<f64>,
+    hand_link: usize,
+    /// The hand point in the hand link's frame.
+    hand_point: Isometry3<f64>,
+    mouth_link: usize,
+    arm_colliders: Vec<(ColliderHandle, String)>,
+    scenery: Vec<(ColliderHandle, String)>,
+    objects: Vec<(ObjectKind, RigidBodyHandle, ColliderHandle)>,
+    grasp: Option<(ObjectKind, ImpulseJointHandle)>,
+    params: WorldParams,
+    steps: u64,
+}
+
+impl World {
+    /// Builds the world for `layout`, the robot standing with its right arm at `arm_start` (rad).
+    pub fn new(urdf_path: &Path, robot: &Robot, layout: &SceneLayout, arm_start: [f64; 4], params: WorldParams) -> Result<Self, SimError> {
+        let base = Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M);
+        let options = UrdfLoaderOptions { make_roots_fixed: true, shift: to_pose(&base), ..Default::default() };
+        let (urdf_robot, urdf) = UrdfRobot::from_file(urdf_path, options, None)
+            .map_err(|e| SimError::Urdf { path: urdf_path.display().to_string(), message: format!("{e:#}") })?;
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -9.81);
+        physics.integration_parameters.dt = params.dt_s as f32;
+        let find_joint = |n: &str| robot.joint_index(n).map_err(|_| SimError::Missing { what: "joint", name: n.into() });
+        let find_link = |n: &str| robot.link_index(n).map_err(|_| SimError::Missing { what: "link", name: n.into() });
+        let arm = [find_joint(RIGHT_ARM[0])?, find_joint(RIGHT_ARM[1])?, find_joint(RIGHT_ARM[2])?, find_joint(RIGHT_ARM[3])?];
+        let mut targets = standing_posture(robot);
+        for (name, v) in [("head_joint_1", layout.head[0]), ("head_joint_2", layout.head[1])] {
+            targets[find_joint(name)?] = v;
+        }
+        for (k, &j) in arm.iter().enumerate() {
+            targets[j] = arm_start[k];
+        }
+        // Every joint but the four driven ones is held at its posture for the whole run (legs,
+        // waist, left arm, gripper, and the head at the context's pan/tilt): they become fixed
+        // joints with the posture angle baked into the joint frame. The multibody then has 4
+        // degrees of freedom instead of 25, which makes its mass matrix 40x cheaper to update.
+        let mut urdf_robot = urdf_robot;
+        for j in &mut urdf_robot.joints {
+            let i = robot.joint_index(&urdf.joints[j.urdf_joint_index].name)?;
+            if !arm.contains(&i) && matches!(robot.joints[i].kind, JointKind::Revolute { .. }) {
+                let frame1 = j.joint.local_frame1 * Pose::from_rotation(Rotation::from_rotation_x(targets[i] as f32));
+                j.joint.local_frame1 = frame1;
+                j.joint.locked_axes = JointAxesMask::LOCKED_FIXED_AXES;
+                j.joint.limit_axes = JointAxesMask::empty();
+            }
+        }
+        let link_names: Vec<String> = urdf_robot.links.iter().map(|l| urdf.links[l.urdf_link_index].name.clone()).collect();
+        let joint_names: Vec<String> = urdf_robot.joints.iter().map(|j| urdf.joints[j.urdf_joint_index].name.clone()).collect();
+        let handles = urdf_robot.insert_using_multibody_joints(
+            &mut physics.bodies,
+            &mut physics.colliders,
+            &mut physics.multibody_joints,
+            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+        );
+        let mut link_bodies = vec![None; robot.links.len()];
+        let mut link_colliders: Vec<Vec<ColliderHandle>> = vec![Vec::new(); robot.links.len()];
+        for (name, h) in link_names.iter().zip(&handles.links) {
+            let i = robot.link_index(name)?;
+            link_bodies[i] = Some(h.body);
+            link_colliders[i] = h.colliders.iter().map(|c| c.handle).collect();
+        }
+        let mut joint_handles = vec![None; robot.joints.len()];
+        for (name, h) in joint_names.iter().zip(&handles.joints) {
+            joint_handles[robot.joint_index(name)?] = h.joint;
+        }
+        let hand_link = find_link("rarm_hand")?;
+        let hand_point_link = find_link("rarm_hand_point")?;
+        let hand_point = robot.joints[robot.parent_joint(hand_point_link).expect("hand point has a parent joint")].origin;
+        let mouth_link = find_link("mouth_marker")?;
+        let arm_colliders = ["rarm_link1", "rarm_upper_arm", "rarm_forearm", "rarm_hand"]
+            .iter()
+            .map(|n| find_link(n).map(|i| (i, *n)))
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .flat_map(|(i, n)| link_colliders[i].iter().map(move |c| (*c, n.to_string())))
+            .collect();
+
+        let mut world = Self {
+            physics,
+            robot: robot.clone(),
+            base,
+            link_bodies,
+            joint_handles,
+            arm,
+            targets,
+            hand_link,
+            hand_point,
+            mouth_link,
+            arm_colliders,
+            scenery: Vec::new(),
+            objects: Vec::new(),
+            grasp: None,
+            params,
+            steps: 0,
+        };
+        world.place_robot_at_targets();
+        world.build_scene(layout);
+        Ok(world)
+    }
+
+    /// Sets every multibody's coordinates to the targets (the start posture) and the motors.
+    fn place_robot_at_targets(&mut self) {
+        for i in self.arm {
+            let Some(h) = self.joint_handles[i] else { continue };
+            let (stiffness, damping) = (self.params.arm_stiffness, self.params.arm_damping);
+            let target = self.targets[i];
+            if let Some((mb, link_id)) = self.physics.multibody_joints.get_mut(h) {
+                let link = mb.link_mut(link_id).expect("link of its own joint");
+                link.joint.data.set_motor(JointAxis::AngX, target as f32, 0.0, stiffness as f32, damping as f32);
+                let current = link.joint.coords()[3];
+                let dof = link.assembly_id();
+                let mut disp = vec![0.0; mb.ndofs()];
+                disp[dof] = target as f32 - current;
+                mb.apply_displacements(&disp);
+            }
+        }
+        let roots: Vec<_> = self.physics.multibody_joints.multibodies().map(|m| m.root().rigid_body_handle()).collect();
+        for root in roots {
+            if let Some(&link) = self.physics.multibody_joints.rigid_body_link(root) {
+                if let Some(mb) = self.physics.multibody_joints.get_multibody_mut(link.multibody) {
+                    mb.forward_kinematics(&self.physics.bodies, true);
+                    mb.update_rigid_bodies(&mut self.physics.bodies, true);
+                }
+            }
+        }
+    }
+
+    fn build_scene(&mut self, layout: &SceneLayout) {
+        let f = |v: f64| v as f32;
+        let table_z = layout.table_height_m - TABLE_THICKNESS_M / 2.0;
+        let (_, table) = self.physics.insert(
+            RigidBodyBuilder::fixed().translation(Vector::new(f(layout.table_center[0]), f(layout.table_center[1]), f(table_z))),
+            ColliderBuilder::cuboid(f(layout.table_half[0]), f(layout.table_half[1]), f(TABLE_THICKNESS_M / 2.0)).friction(0.6),
+        );
+        self.scenery.push((table, "table".into()));
+        let cylinder_z = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        let piece = |r: f64, h: f64| {
+            ColliderBuilder::cylinder(f(h / 2.0), f(r)).position(Pose::from_rotation(cylinder_z)).friction(0.4).density(1200.0)
+        };
+        if layout.task == crate::scenario::Task::Chess {
+            let half = 4.0 * layout.square_m;
+            let (_, board) = self.physics.insert(
+                RigidBodyBuilder::fixed().translation(Vector::new(
+                    f(layout.board_center[0]),
+                    f(layout.board_center[1]),
+                    f(layout.table_height_m + BOARD_THICKNESS_M / 2.0),
+                )),
+                ColliderBuilder::cuboid(f(half), f(half), f(BOARD_THICKNESS_M / 2.0)).friction(0.3),
+            );
+            self.scenery.push((board, "board".into()));
+        }
+        for &kind in layout.objects() {
+            let c = layout.object_center(kind);
+            let collider = match kind {
+                ObjectKind::Queen => piece(PIECE_RADIUS_M, QUEEN_HEIGHT_M),
+                ObjectKind::Knight | ObjectKind::Bishop => piece(PIECE_RADIUS_M, MINOR_HEIGHT_M),
+                ObjectKind::Sugar => {
+                    let h = f(SUGAR_SIDE_M / 2.0);
+                    ColliderBuilder::cuboid(h, h, h).friction(0.6).density(1600.0)
+                }
+            };
+            let (body, col) = self.physics.insert(
+                RigidBodyBuilder::dynamic().translation(Vector::new(f(c.x), f(c.y), f(c.z))).can_sleep(false),
+                collider,
+            );
+            self.objects.push((kind, body, col));
+        }
+    }
+
+    /// The kinematic robot model this world was built from.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// Simulation time (s).
+    pub fn time_s(&self) -> f64 {
+        self.steps as f64 * self.params.dt_s
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Commands the right arm's position targets (rad) and velocities (rad/s) for the next step.
+    pub fn command_arm(&mut self, q: [f64; 4], qd: [f64; 4]) {
+        for (k, j) in self.arm.into_iter().enumerate() {
+            self.targets[j] = q[k];
+            self.set_motor(j, q[k], qd[k], self.params.arm_stiffness, self.params.arm_damping);
+        }
+    }
+
+    fn set_motor(&mut self, joint: usize, q: f64, qd: f64, stiffness: f64, damping: f64) {
+        if let Some(h) = self.joint_handles[joint] {
+            if let Some((mb, link_id)) = self.physics.multibody_joints.get_mut(h) {
+                let link = mb.link_mut(link_id).expect("link of its own joint");
+                link.joint.data.set_motor(JointAxis::AngX, q as f32, qd as f32, stiffness as f32, damping as f32);
+            }
+        }
+    }
+
+    /// Advances the physics by one time step and returns the arm contacts after it.
+    pub fn step(&mut self) -> Vec<Contact> {
+        self.physics.step();
+        self.steps += 1;
+        self.arm_contacts()
+    }
+
+    /// Contacts of the right arm's links with the table, the board and the objects (the grasped
+    /// object excluded).
+    pub fn arm_contacts(&self) -> Vec<Contact> {
+        let mut out = Vec::new();
+        let grasped = self.grasp.map(|g| g.0);
+        let others = self
+            .scenery
+            .iter()
+            .map(|(c, n)| (*c, n.clone()))
+            .chain(self.objects.iter().filter(|o| Some(o.0) != grasped).map(|o| (o.2, o.0.name().to_string())));
+        for (other, name) in others {
+            for (arm, link) in &self.arm_colliders {
+                // Manifolds also hold speculative points ahead of a moving body; a contact is a
+                // point at (or within 0.1 mm of) touching.
+                let touching = self
+                    .physics
+                    .narrow_phase
+                    .contact_pair(*arm, other)
+                    .is_some_and(|p| p.manifolds().iter().any(|m| m.points.iter().any(|c| c.dist < 1e-4)));
+                if touching {
+                    out.push(Contact { time_s: self.time_s(), link: link.clone(), other: name.clone() });
+                }
+            }
+        }
+        out
+    }
+
+    /// The encoder truth: the right arm's joint angles (rad).
+    pub fn arm_positions(&self) -> [f64; 4] {
+        let mut q = [0.0; 4];
+        for (k, &j) in self.arm.iter().enumerate() {
+            q[k] = self.joint_position(j);
+        }
+        q
+    }
+
+    /// Position of any revolute joint (rad); held joints report their posture.
+    pub fn joint_position(&self, joint: usize) -> f64 {
+        if !self.arm.contains(&joint) {
+            return self.targets[joint];
+        }
+        self.joint_handles[joint]
+            .and_then(|h| self.physics.multibody_joints.get(h))
+            .and_then(|(mb, id)| mb.link(id).map(|l| f64::from(l.joint.coords()[3])))
+            .unwrap_or(0.0)
+    }
+
+    /// World pose of a link's body (frame-only links: their parent's body composed with the frame).
+    pub fn link_pose(&self, link: usize) -> Isometry3<f64> {
+        match self.link_bodies[link] {
+            Some(b) => from_pose(self.physics.bodies[b].position()),
+            None => {
+                let j = self.robot.parent_joint(link).expect("a frame-only link has a parent");
+                let joint = &self.robot.joints[j];
+                self.link_pose(joint.parent) * joint.transform(self.joint_position(j))
+            }
+        }
+    }
+
+    /// World pose of every link.
+    pub fn link_poses(&self) -> Vec<Isometry3<f64>> {
+        (0..self.robot.links.len()).map(|i| self.link_pose(i)).collect()
+    }
+
+    /// The hand point (grasp point) in the world frame.
+    pub fn hand_point(&self) -> Vector3<f64> {
+        (self.link_pose(self.hand_link) * self.hand_point).translation.vector
+    }
+
+    /// The mouth marker (on the lips) in the world frame; it moves with head pan and tilt.
+    pub fn mouth(&self) -> Vector3<f64> {
+        self.link_pose(self.mouth_link).translation.vector
+    }
+
+    /// The waist (root) pose.
+    pub fn base(&self) -> Isometry3<f64> {
+        self.base
+    }
+
+    /// World pose of an object.
+    pub fn object_pose(&self, kind: ObjectKind) -> Option<Isometry3<f64>> {
+        self.objects.iter().find(|o| o.0 == kind).map(|o| from_pose(self.physics.bodies[o.1].position()))
+    }
+
+    /// The kinds of objects in the world.
+    pub fn object_kinds(&self) -> Vec<ObjectKind> {
+        self.objects.iter().map(|o| o.0).collect()
+    }
+
+    /// "Close" the gripper on `kind`: fixes the object to the hand where it is, if the hand point
+    /// is within the grasp tolerance of its centre (the paper's hard-coded gripper). Returns
+    /// whether it grasped.
+    pub fn close(&mut self, kind: ObjectKind) -> bool {
+        let Some(&(_, body, _)) = self.objects.iter().find(|o| o.0 == kind) else { return false };
+        let Some(hand_body) = self.link_bodies[self.hand_link] else { return false };
+        let obj = from_pose(self.physics.bodies[body].position());
+        if (obj.translation.vector - self.hand_point()).norm() > self.params.grasp_tolerance_m || self.grasp.is_some() {
+            return false;
+        }
+        let hand = self.link_pose(self.hand_link);
+        let rel = hand.inverse() * obj;
+        let joint = FixedJointBuilder::new().local_frame1(to_pose(&rel)).local_frame2(Pose::IDENTITY).contacts_enabled(false);
+        let h = self.physics.impulse_joints.insert(hand_body, body, joint, true);
+        self.grasp = Some((kind, h));
+        true
+    }
+
+    /// "Open" the gripper: releases whatever is held.
+    pub fn open(&mut self) {
+        if let Some((_, h)) = self.grasp.take() {
+            self.physics.impulse_joints.remove(h, true);
+        }
+    }
+
+    /// The object held, if any.
+    pub fn grasped(&self) -> Option<ObjectKind> {
+        self.grasp.map(|g| g.0)
+    }
+}
+

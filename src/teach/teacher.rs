@@ -1,0 +1,476 @@
+use super::{IkParams, MinimumJerk, Tremor, dls_step, quantize_encoder, vision_sample};
+use crate::data::Sequence;
+use crate::robot::{Chain, RIGHT_ARM, Robot, RobotError};
+use crate::scenario::{Scenario, Task};
+use crate::seed;
+use crate::sim::{Contact, ObjectKind, SceneLayout, SimError, World, WorldParams};
+use nalgebra::{Isometry3, Vector3};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// Why demonstrations could not be produced.
+#[derive(Debug, Error)]
+pub enum TeachError {
+    /// The robot file.
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    /// The world.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The script could not grasp the object (the layout puts it out of reach).
+    #[error("demonstration {index}: the hand did not get within the grasp tolerance of the {object} ({distance_m:.4} m away); move it within the arm's reach")]
+    GraspFailed {
+        /// Demonstration number (1-based).
+        index: usize,
+        /// The object.
+        object: &'static str,
+        /// Hand-to-object distance at the grasp.
+        distance_m: f64,
+    },
+}
+
+/// The nominal "ready" posture the start postures spread around (rad): arm forward and down
+/// above the table, elbow bent.
+const READY_DEG: [f64; 4] = [55.0, -25.0, 0.0, -70.0];
+/// Rest posture the IK's null-space pull keeps the arm near (deg).
+const REST_DEG: [f64; 4] = [40.0, -25.0, -10.0, -80.0];
+/// Posture near which the mouth marker is reached (deg; ../shared/hoap2.md): the null-space
+/// pull steers the arm to this branch while it brings the sugar up.
+const MOUTH_DEG: [f64; 4] = [-38.0, -17.0, -87.0, -113.0];
+
+/// The world state at one vision sample, for recordings.
+#[derive(Debug, Clone, Serialize)]
+pub struct Frame {
+    /// Time since the demonstration started (s).
+    pub t_s: f64,
+    /// True right-arm joint angles (rad).
+    pub arm: [f64; 4],
+    /// World pose of each object: name, [x, y, z], quaternion [x, y, z, w].
+    pub objects: Vec<(String, [f64; 3], [f64; 4])>,
+    /// True hand point in the world frame (m).
+    pub hand: [f64; 3],
+}
+
+/// A contact during a demonstration, aggregated per (link, other) pair.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ContactSpan {
+    /// Arm link.
+    pub link: String,
+    /// What it touched.
+    pub other: String,
+    /// First time (s).
+    pub first_s: f64,
+    /// Physics steps in contact.
+    pub steps: u64,
+}
+
+/// What a demonstration achieved.
+#[derive(Debug, Clone, Serialize)]
+pub struct DemoSummary {
+    /// 1-based number.
+    pub index: usize,
+    /// Length of the recording (s).
+    pub duration_s: f64,
+    /// Samples at the vision rate.
+    pub samples: usize,
+    /// Chess: horizontal distance of the queen's centre from the goal square's centre; sugar:
+    /// distance of the sugar's centre from the mouth (m), at the end.
+    pub final_error_m: f64,
+    /// Whether the arm touched the knight or the bishop.
+    pub obstacle_contact: bool,
+    /// Whether the knight or the bishop moved by more than 1 mm.
+    pub obstacles_moved: bool,
+    /// Every contact of the arm with the scene.
+    pub contacts: Vec<ContactSpan>,
+    /// Largest |hand - script target| over the run (m): how well the arm followed.
+    pub max_tracking_error_m: f64,
+}
+
+/// One demonstration: the two recorded modalities at the sensor rate, in seconds, and the frames.
+#[derive(Debug, Clone)]
+pub struct Demonstration {
+    /// 1-based number.
+    pub index: usize,
+    /// Encoders: `theta1..theta4` (rad) at the sensor rate, t in seconds from the start.
+    pub joints: Sequence,
+    /// Vision: `x1..x3`, the hand relative to the goal marker (m), same times.
+    pub hand: Sequence,
+    /// World state at the same times.
+    pub frames: Vec<Frame>,
+    /// The goal marker (chess: the queen's centre on the goal square; sugar: the mouth), world frame.
+    pub goal_marker: [f64; 3],
+    /// Outcome.
+    pub summary: DemoSummary,
+}
+
+/// Signal names of the joint modality.
+pub const JOINT_COLUMNS: [&str; 4] = ["theta1", "theta2", "theta3", "theta4"];
+/// Signal names of the hand modality.
+pub const HAND_COLUMNS: [&str; 3] = ["x1", "x2", "x3"];
+
+impl Demonstration {
+    /// The joint modality time-normalised to `samples` on [0, 1].
+    pub fn joints_normalized(&self, samples: usize) -> Sequence {
+        self.joints.resampled(samples)
+    }
+
+    /// The hand modality time-normalised to `samples` on [0, 1].
+    pub fn hand_normalized(&self, samples: usize) -> Sequence {
+        self.hand.resampled(samples)
+    }
+}
+
+/// What the script asks the arm to follow during one phase.
+#[derive(Debug, Clone)]
+enum Guide {
+    /// The hand point follows the path.
+    Hand(MinimumJerk),
+    /// The held object's centre follows the path (the teacher watches the object).
+    Object(MinimumJerk, ObjectKind),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Action {
+    None,
+    Close(ObjectKind),
+    Open,
+}
+
+#[derive(Debug, Clone)]
+struct Phase {
+    guide: Guide,
+    at_start: Action,
+    at_end: Action,
+    /// Posture (deg) the IK's null space pulls towards in this phase.
+    rest_deg: [f64; 4],
+}
+
+impl Phase {
+    fn duration(&self) -> f64 {
+        match &self.guide {
+            Guide::Hand(m) | Guide::Object(m, _) => m.duration_s,
+        }
+    }
+}
+
+/// The scripted kinesthetic teacher of one scenario.
+pub struct Teacher {
+    scenario: Scenario,
+    urdf: PathBuf,
+    robot: Robot,
+    chain: Chain,
+    layout: SceneLayout,
+    base: Isometry3<f64>,
+}
+
+impl Teacher {
+    /// Loads the robot and lays out the demonstrated scene.
+    pub fn new(scenario: &Scenario) -> Result<Self, TeachError> {
+        let urdf = scenario.robot_path();
+        let robot = Robot::from_file(&urdf)?;
+        let chain = Chain::try_new(&robot, "waist", "rarm_hand_point", &RIGHT_ARM, |_| 0.0)?;
+        let layout = SceneLayout::demonstrated(scenario.task, &scenario.scene);
+        let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
+        Ok(Self { scenario: scenario.clone(), urdf, robot, chain, layout, base })
+    }
+
+    /// The demonstrated layout.
+    pub fn layout(&self) -> &SceneLayout {
+        &self.layout
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The arm chain (waist to hand point).
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// All demonstrations, in parallel; demonstration i uses the random stream ("teach", i), so
+    /// the result does not depend on the thread count.
+    pub fn demonstrate_all(&self) -> Result<Vec<Demonstration>, TeachError> {
+        (1..=self.scenario.demonstrations.count).into_par_iter().map(|i| self.demonstrate(i)).collect()
+    }
+
+    /// The start posture of demonstration `index`: the ready posture plus Gaussian spread,
+    /// redrawn until the hand is clear above the table and in front of the body.
+    fn start_posture(&self, rng: &mut ChaCha8Rng) -> [f64; 4] {
+        let spread = Normal::new(0.0, self.scenario.demonstrations.start_spread_rad.max(1e-12)).expect("valid");
+        let clear_z = self.layout.board_top() + 0.05;
+        for _ in 0..1000 {
+            let mut q = [0.0; 4];
+            for k in 0..4 {
+                let [lo, hi] = self.chain.limits()[k];
+                q[k] = (READY_DEG[k].to_radians() + spread.sample(rng)).clamp(lo + 0.05, hi - 0.05);
+            }
+            let p = self.base * nalgebra::Point3::from(self.chain.position(&q));
+            if p.z > clear_z && p.x > 0.03 && p.y < 0.0 {
+                return q;
+            }
+        }
+        READY_DEG.map(f64::to_radians)
+    }
+
+    fn jitter(rng: &mut ChaCha8Rng, sd: f64) -> Vector3<f64> {
+        let n = Normal::new(0.0, sd.max(1e-12)).expect("valid");
+        Vector3::new(n.sample(rng), n.sample(rng), n.sample(rng))
+    }
+
+    /// The script: task-space phases from the start hand position.
+    fn script(&self, start: Vector3<f64>, rng: &mut ChaCha8Rng) -> Vec<Phase> {
+        let d = &self.scenario.demonstrations;
+        let mut rng2 = seed::stream(self.scenario.seed, "teach-jitter", rng.random::<u64>());
+        let mut dur = |base: f64| base * (1.0 + d.duration_spread * (2.0 * rng.random::<f64>() - 1.0));
+        let (object, grasp_offset, pre_offset) = match self.scenario.task {
+            Task::Chess => (ObjectKind::Queen, Vector3::new(-0.011, 0.0, 0.010), Vector3::new(-0.01, 0.0, 0.02)),
+            Task::Sugar => (ObjectKind::Sugar, Vector3::new(-0.007, 0.0, 0.009), Vector3::new(-0.01, 0.0, 0.03)),
+        };
+        let (d_approach, d_descend, d_grasp) = (dur(1.3), dur(0.55), dur(0.3));
+        let c = self.layout.object_center(object);
+        let grasp = c + grasp_offset + Self::jitter(&mut rng2, d.grasp_jitter_m);
+        let pre = grasp + pre_offset + Self::jitter(&mut rng2, d.grasp_jitter_m * 3.0);
+        let mut bump = Self::jitter(&mut rng2, d.approach_jitter_m);
+        bump.z = bump.z.abs();
+        let mut phases = vec![
+            Phase { guide: Guide::Hand(MinimumJerk { from: start, to: pre, bump, duration_s: d_approach }), at_start: Action::None, at_end: Action::None, rest_deg: REST_DEG },
+            Phase {
+                guide: Guide::Hand(MinimumJerk { from: pre, to: grasp, bump: Vector3::zeros(), duration_s: d_descend }),
+                at_start: Action::None,
+                at_end: Action::None,
+                rest_deg: REST_DEG,
+            },
+            Phase {
+                guide: Guide::Hand(MinimumJerk { from: grasp, to: grasp, bump: Vector3::zeros(), duration_s: d_grasp }),
+                at_start: Action::Close(object),
+                at_end: Action::None,
+                rest_deg: REST_DEG,
+            },
+        ];
+        match self.scenario.task {
+            Task::Chess => {
+                let goal = self.layout.chess_goal() + Self::jitter(&mut rng2, d.grasp_jitter_m).component_mul(&Vector3::new(1.0, 1.0, 0.0));
+                // Pushed along the board: the queen's path stays at its resting height.
+                phases.push(Phase {
+                    guide: Guide::Object(MinimumJerk { from: c, to: goal, bump: Vector3::zeros(), duration_s: dur(1.3) }, object),
+                    at_start: Action::None,
+                    at_end: Action::None,
+                    rest_deg: REST_DEG,
+                });
+                phases.push(Phase {
+                    guide: Guide::Object(MinimumJerk { from: goal, to: goal, bump: Vector3::zeros(), duration_s: 0.25 }, object),
+                    at_start: Action::None,
+                    at_end: Action::Open,
+                    rest_deg: REST_DEG,
+                });
+            }
+            Task::Sugar => {
+                let lift = c + Vector3::new(0.0, 0.0, 0.05);
+                let mouth = self.mouth_marker();
+                let near = mouth + Self::jitter(&mut rng2, d.grasp_jitter_m);
+                let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
+                bring_bump.z = bring_bump.z.abs();
+                phases.push(Phase {
+                    guide: Guide::Object(MinimumJerk { from: c, to: lift, bump: Vector3::zeros(), duration_s: dur(0.6) }, object),
+                    at_start: Action::None,
+                    at_end: Action::None,
+                    rest_deg: REST_DEG,
+                });
+                phases.push(Phase {
+                    guide: Guide::Object(MinimumJerk { from: lift, to: near, bump: bring_bump, duration_s: dur(1.3) }, object),
+                    at_start: Action::None,
+                    at_end: Action::None,
+                    rest_deg: MOUTH_DEG,
+                });
+                phases.push(Phase {
+                    guide: Guide::Object(MinimumJerk { from: near, to: near, bump: Vector3::zeros(), duration_s: 0.5 }, object),
+                    at_start: Action::None,
+                    at_end: Action::None,
+                    rest_deg: MOUTH_DEG,
+                });
+            }
+        }
+        phases
+    }
+
+    /// The mouth marker (on the lips) in the world frame at the layout's head angles.
+    pub fn mouth_marker(&self) -> Vector3<f64> {
+        let mut q = crate::sim::standing_posture(&self.robot);
+        for (name, v) in [("head_joint_1", self.layout.head[0]), ("head_joint_2", self.layout.head[1])] {
+            if let Ok(j) = self.robot.joint_index(name) {
+                q[j] = v;
+            }
+        }
+        let poses = self.robot.link_poses(&self.base, &q);
+        let mouth = self.robot.link_index("mouth_marker").expect("checked when the world is built");
+        poses[mouth].translation.vector
+    }
+
+    /// The goal marker of the task in the demonstrated layout.
+    pub fn goal_marker(&self) -> Vector3<f64> {
+        match self.scenario.task {
+            Task::Chess => self.layout.chess_goal(),
+            Task::Sugar => self.mouth_marker(),
+        }
+    }
+
+    /// Demonstration `index` (1-based): the script run in physics and recorded by the sensors.
+    pub fn demonstrate(&self, index: usize) -> Result<Demonstration, TeachError> {
+        let mut rng = seed::stream(self.scenario.seed, "teach", index as u64);
+        let q0 = self.start_posture(&mut rng);
+        let mut world = World::new(&self.urdf, &self.robot, &self.layout, q0, WorldParams::default())?;
+        let start = world.hand_point();
+        let phases = self.script(start, &mut rng);
+        let tremor = Tremor::new(self.scenario.demonstrations.tremor_m, &mut rng);
+        let mut vision_rng = seed::stream(self.scenario.seed, "vision", index as u64);
+        let sensors = &self.scenario.sensors;
+        let marker = self.goal_marker();
+        let total: f64 = phases.iter().map(Phase::duration).sum();
+        let dt = 0.001;
+        let ik = IkParams::default();
+        let inv_base = self.base.inverse();
+
+        let mut q_cmd = q0.to_vec();
+        let mut spans: Vec<ContactSpan> = Vec::new();
+        let mut joints = Vec::new();
+        let mut hand = Vec::new();
+        let mut times = Vec::new();
+        let mut frames = Vec::new();
+        let mut max_tracking: f64 = 0.0;
+        let mut next_sample = 0usize;
+        let obstacles_start: Vec<(ObjectKind, Vector3<f64>)> = world
+            .object_kinds()
+            .into_iter()
+            .filter(|k| matches!(k, ObjectKind::Knight | ObjectKind::Bishop))
+            .map(|k| (k, world.object_pose(k).expect("present").translation.vector))
+            .collect();
+        let record = |world: &World, times: &mut Vec<f64>, joints: &mut Vec<f64>, hand: &mut Vec<f64>, frames: &mut Vec<Frame>, rng: &mut ChaCha8Rng| {
+            let t = world.time_s();
+            let q = world.arm_positions();
+            joints.extend(q.iter().map(|v| quantize_encoder(*v, sensors.encoder_pulses_per_degree)));
+            let h = world.hand_point();
+            let x = vision_sample(&h, &marker, sensors.vision_noise_m, rng);
+            hand.extend(x.iter());
+            times.push(t);
+            frames.push(Frame {
+                t_s: t,
+                arm: q,
+                hand: [h.x, h.y, h.z],
+                objects: world
+                    .object_kinds()
+                    .into_iter()
+                    .map(|k| {
+                        let p = world.object_pose(k).expect("present");
+                        let r = p.rotation.quaternion();
+                        (k.name().to_string(), [p.translation.x, p.translation.y, p.translation.z], [r.i, r.j, r.k, r.w])
+                    })
+                    .collect(),
+            });
+        };
+        let sample_step = |k: usize| ((k as f64) * 1000.0 / sensors.rate_hz).round() as u64;
+        let mut t_phase_start = 0.0;
+        for phase in &phases {
+            match phase.at_start {
+                Action::Close(kind) => {
+                    if !world.close(kind) {
+                        let c = world.object_pose(kind).expect("present").translation.vector;
+                        return Err(TeachError::GraspFailed { index, object: kind.name(), distance_m: (c - world.hand_point()).norm() });
+                    }
+                }
+                Action::Open => world.open(),
+                Action::None => {}
+            }
+            let steps = (phase.duration() / dt).round() as u64;
+            let rest = phase.rest_deg.map(f64::to_radians);
+            for s in 0..steps {
+                if world.steps() == sample_step(next_sample) {
+                    record(&world, &mut times, &mut joints, &mut hand, &mut frames, &mut vision_rng);
+                    next_sample += 1;
+                }
+                let t_local = (s + 1) as f64 * dt;
+                let t_global = t_phase_start + t_local;
+                let target = match &phase.guide {
+                    Guide::Hand(m) => m.position(t_local),
+                    Guide::Object(m, kind) => {
+                        let obj = world.object_pose(*kind).expect("present").translation.vector;
+                        m.position(t_local) - (obj - world.hand_point())
+                    }
+                } + tremor.offset(t_global, total);
+                let target_base = inv_base * nalgebra::Point3::from(target);
+                let mut q_new = q_cmd.clone();
+                for _ in 0..2 {
+                    q_new = dls_step(&self.chain, &q_new, &target_base.coords, &rest, &ik);
+                }
+                let qd: Vec<f64> = q_new.iter().zip(&q_cmd).map(|(a, b)| (a - b) / dt).collect();
+                q_cmd = q_new;
+                world.command_arm([q_cmd[0], q_cmd[1], q_cmd[2], q_cmd[3]], [qd[0], qd[1], qd[2], qd[3]]);
+                for c in world.step() {
+                    add_contact(&mut spans, c);
+                }
+                max_tracking = max_tracking.max((world.hand_point() - target).norm());
+            }
+            t_phase_start += steps as f64 * dt;
+            if std::env::var_os("IMITATE_DEBUG").is_some() {
+                let objs: Vec<_> = world.object_kinds().into_iter().map(|k| (k.name(), world.object_pose(k).unwrap().translation.vector.map(|v| (v * 1000.0).round() / 1000.0))).collect();
+                eprintln!("demo {index} phase end t={t_phase_start:.3} hand={:?} q={:?} qcmd={:?} objs={objs:?} contacts={:?}", world.hand_point().map(|v| (v * 1000.0).round() / 1000.0), world.arm_positions(), q_cmd, spans);
+            }
+            if phase.at_end == Action::Open {
+                world.open();
+            }
+        }
+        // Hold still until the next sensor instant so the last sample is the final state.
+        while world.steps() <= sample_step(next_sample) {
+            if world.steps() == sample_step(next_sample) {
+                record(&world, &mut times, &mut joints, &mut hand, &mut frames, &mut vision_rng);
+                break;
+            }
+            world.command_arm([q_cmd[0], q_cmd[1], q_cmd[2], q_cmd[3]], [0.0; 4]);
+            for c in world.step() {
+                add_contact(&mut spans, c);
+            }
+        }
+        let final_error_m = match self.scenario.task {
+            Task::Chess => {
+                let q = world.object_pose(ObjectKind::Queen).expect("present").translation.vector;
+                ((q.x - marker.x).powi(2) + (q.y - marker.y).powi(2)).sqrt()
+            }
+            Task::Sugar => (world.object_pose(ObjectKind::Sugar).expect("present").translation.vector - marker).norm(),
+        };
+        let obstacles_moved =
+            obstacles_start.iter().any(|(k, p)| (world.object_pose(*k).expect("present").translation.vector - p).norm() > 0.001);
+        let obstacle_contact = spans.iter().any(|s| s.other == "knight" || s.other == "bishop");
+        let n = times.len();
+        let summary = DemoSummary {
+            index,
+            duration_s: times[n - 1],
+            samples: n,
+            final_error_m,
+            obstacle_contact,
+            obstacles_moved,
+            contacts: spans,
+            max_tracking_error_m: max_tracking,
+        };
+        Ok(Demonstration {
+            index,
+            joints: Sequence::new(format!("theta_{index}"), times.clone(), joints, 4),
+            hand: Sequence::new(format!("x_{index}"), times, hand, 3),
+            frames,
+            goal_marker: [marker.x, marker.y, marker.z],
+            summary,
+        })
+    }
+}
+
+fn add_contact(spans: &mut Vec<ContactSpan>, c: Contact) {
+    match spans.iter_mut().find(|s| s.link == c.link && s.other == c.other) {
+        Some(s) => s.steps += 1,
+        None => spans.push(ContactSpan { link: c.link, other: c.other, first_s: c.time_s, steps: 1 }),
+    }
+}

@@ -73,12 +73,12 @@ pub struct Scene {
     pub table_height_m: f64,
     /// Side of one chessboard square (default 0.025).
     pub square_m: f64,
-    /// Goal square centre [x, y] for the demonstrations (default [0.141, -0.10]: 0.175 m ahead
+    /// Goal square centre [x, y] for the demonstrations (default [0.156, -0.10]: 0.19 m ahead
     /// of the right shoulder).
     pub goal: [f64; 2],
     /// Queen start relative to the goal, [x, y] (default [-0.05, 0]: two squares nearer the robot).
     pub queen_offset: [f64; 2],
-    /// Sugar cube centre [x, y] on the table (default [0.086, -0.12]).
+    /// Sugar cube centre [x, y] on the table (default [0.10, -0.13]).
     pub sugar: [f64; 2],
     /// Head pan and tilt during the demonstrations (rad, default [0, 0]).
     pub head: [f64; 2],
@@ -86,7 +86,7 @@ pub struct Scene {
 
 impl Default for Scene {
     fn default() -> Self {
-        Self { table_height_m: 0.28, square_m: 0.025, goal: [0.141, -0.10], queen_offset: [-0.05, 0.0], sugar: [0.086, -0.12], head: [0.0, 0.0] }
+        Self { table_height_m: 0.28, square_m: 0.025, goal: [0.156, -0.10], queen_offset: [-0.05, 0.0], sugar: [0.10, -0.13], head: [0.0, 0.0] }
     }
 }
 

@@ -31,9 +31,9 @@ pub const BOARD_THICKNESS_M: f64 = 0.005;
 /// Chess piece radius (m).
 pub const PIECE_RADIUS_M: f64 = 0.008;
 /// Queen height (m).
-pub const QUEEN_HEIGHT_M: f64 = 0.03;
+pub const QUEEN_HEIGHT_M: f64 = 0.04;
 /// Knight and bishop height (m).
-pub const MINOR_HEIGHT_M: f64 = 0.025;
+pub const MINOR_HEIGHT_M: f64 = 0.032;
 /// Sugar cube side (m).
 pub const SUGAR_SIDE_M: f64 = 0.012;
 /// Table thickness (m).

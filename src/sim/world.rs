@@ -109,7 +109,13 @@ impl World {
     /// Builds the world for `layout`, the robot standing with its right arm at `arm_start` (rad).
     pub fn new(urdf_path: &Path, robot: &Robot, layout: &SceneLayout, arm_start: [f64; 4], params: WorldParams) -> Result<Self, SimError> {
         let base = Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M);
-        let options = UrdfLoaderOptions { make_roots_fixed: true, shift: to_pose(&base), ..Default::default() };
+        // Bodies must never fall asleep: a sleeping arm ignores new motor targets.
+        let options = UrdfLoaderOptions {
+            make_roots_fixed: true,
+            shift: to_pose(&base),
+            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+            ..Default::default()
+        };
         let (urdf_robot, urdf) = UrdfRobot::from_file(urdf_path, options, None)
             .map_err(|e| SimError::Urdf { path: urdf_path.display().to_string(), message: format!("{e:#}") })?;
         let mut physics = PhysicsWorld::new();
@@ -314,12 +320,10 @@ impl World {
         for (other, name) in others {
             for (arm, link) in &self.arm_colliders {
                 // Manifolds also hold speculative points ahead of a moving body; a contact is a
-                // point at (or within 0.1 mm of) touching.
-                let touching = self
-                    .physics
-                    .narrow_phase
-                    .contact_pair(*arm, other)
-                    .is_some_and(|p| p.manifolds().iter().any(|m| m.points.iter().any(|c| c.dist < 1e-4)));
+                // point that pushed (a normal impulse this step) or is within 0.1 mm of touching.
+                let touching = self.physics.narrow_phase.contact_pair(*arm, other).is_some_and(|p| {
+                    p.manifolds().iter().any(|m| m.points.iter().any(|c| c.dist < 1e-4 || c.data.impulse > 0.0))
+                });
                 if touching {
                     out.push(Contact { time_s: self.time_s(), link: link.clone(), other: name.clone() });
                 }
@@ -404,6 +408,10 @@ impl World {
         let rel = hand.inverse() * obj;
         let joint = FixedJointBuilder::new().local_frame1(to_pose(&rel)).local_frame2(Pose::IDENTITY).contacts_enabled(false);
         let h = self.physics.impulse_joints.insert(hand_body, body, joint, true);
+        if std::env::var_os("IMITATE_NOCOLL").is_some() {
+            let col = self.objects.iter().find(|o| o.0 == kind).unwrap().2;
+            self.physics.colliders[col].set_collision_groups(InteractionGroups::none());
+        }
         self.grasp = Some((kind, h));
         true
     }

@@ -230,8 +230,8 @@ impl Teacher {
         let mut rng2 = seed::stream(self.scenario.seed, "teach-jitter", rng.random::<u64>());
         let mut dur = |base: f64| base * (1.0 + d.duration_spread * (2.0 * rng.random::<f64>() - 1.0));
         let (object, grasp_offset, pre_offset) = match self.scenario.task {
-            Task::Chess => (ObjectKind::Queen, Vector3::new(-0.011, 0.0, 0.010), Vector3::new(-0.01, 0.0, 0.02)),
-            Task::Sugar => (ObjectKind::Sugar, Vector3::new(-0.007, 0.0, 0.009), Vector3::new(-0.01, 0.0, 0.03)),
+            Task::Chess => (ObjectKind::Queen, Vector3::new(-0.011, 0.0, 0.015), Vector3::new(0.0, 0.0, 0.02)),
+            Task::Sugar => (ObjectKind::Sugar, Vector3::new(-0.007, 0.0, 0.012), Vector3::new(0.0, 0.0, 0.03)),
         };
         let (d_approach, d_descend, d_grasp) = (dur(1.3), dur(0.55), dur(0.3));
         let c = self.layout.object_center(object);
@@ -256,8 +256,14 @@ impl Teacher {
         ];
         match self.scenario.task {
             Task::Chess => {
-                let goal = self.layout.chess_goal() + Self::jitter(&mut rng2, d.grasp_jitter_m).component_mul(&Vector3::new(1.0, 1.0, 0.0));
-                // Pushed along the board: the queen's path stays at its resting height.
+                // Pushed along the board: the queen's path stays 1 mm above its resting height,
+                // so that it slides on its felt instead of being pressed into the board when the
+                // hand's orientation changes (a 4-DOF arm cannot keep it).
+                let skim = Vector3::new(0.0, 0.0, 0.001);
+                let goal = self.layout.chess_goal()
+                    + skim
+                    + Self::jitter(&mut rng2, d.grasp_jitter_m).component_mul(&Vector3::new(1.0, 1.0, 0.0));
+                let c = c + skim;
                 phases.push(Phase {
                     guide: Guide::Object(MinimumJerk { from: c, to: goal, bump: Vector3::zeros(), duration_s: dur(1.3) }, object),
                     at_start: Action::None,
@@ -378,6 +384,7 @@ impl Teacher {
         let mut t_phase_start = 0.0;
         for phase in &phases {
             match phase.at_start {
+                Action::Close(_) if std::env::var_os("IMITATE_NOGRASP").is_some() => {}
                 Action::Close(kind) => {
                     if !world.close(kind) {
                         let c = world.object_pose(kind).expect("present").translation.vector;
@@ -399,8 +406,12 @@ impl Teacher {
                 let target = match &phase.guide {
                     Guide::Hand(m) => m.position(t_local),
                     Guide::Object(m, kind) => {
+                        if std::env::var_os("IMITATE_NOGRASP").is_some() {
+                            m.position(t_local) - Vector3::new(0.011, 0.0, -0.01)
+                        } else {
                         let obj = world.object_pose(*kind).expect("present").translation.vector;
                         m.position(t_local) - (obj - world.hand_point())
+                        }
                     }
                 } + tremor.offset(t_global, total);
                 let target_base = inv_base * nalgebra::Point3::from(target);
@@ -415,6 +426,10 @@ impl Teacher {
                     add_contact(&mut spans, c);
                 }
                 max_tracking = max_tracking.max((world.hand_point() - target).norm());
+                if std::env::var_os("IMITATE_DEBUG2").is_some() && s + 1 == steps {
+                    let (xk, _) = self.chain.position_jacobian(&q_cmd);
+                    eprintln!("  target {:?} target_base {:?} fk(qcmd) {:?} hand {:?}", target.map(|v| (v*1e4).round()/1e4), target_base.coords.map(|v| (v*1e4).round()/1e4), xk.map(|v| (v*1e4).round()/1e4), world.hand_point().map(|v| (v*1e4).round()/1e4));
+                }
             }
             t_phase_start += steps as f64 * dt;
             if std::env::var_os("IMITATE_DEBUG").is_some() {

@@ -105,11 +105,11 @@
   </joint>
   <link name="mouth">
   </link>
-  <!-- mouth_marker: the tracked marker on the lips, 0.055 m in front of the tilt axis (reachable by the hand). -->
+  <!-- mouth_marker: the tracked marker at the lips, 0.07 m in front of the tilt axis, where the hand can bring the sugar. -->
   <joint name="mouth_marker_joint" type="fixed">
     <parent link="head_link"/>
     <child link="mouth_marker"/>
-    <origin xyz="0.055 0 -0.025" rpy="0 0 0"/>
+    <origin xyz="0.07 0 -0.025" rpy="0 0 0"/>
   </joint>
   <link name="mouth_marker">
   </link>

@@ -408,10 +408,6 @@ impl World {
         let rel = hand.inverse() * obj;
         let joint = FixedJointBuilder::new().local_frame1(to_pose(&rel)).local_frame2(Pose::IDENTITY).contacts_enabled(false);
         let h = self.physics.impulse_joints.insert(hand_body, body, joint, true);
-        if std::env::var_os("IMITATE_NOCOLL").is_some() {
-            let col = self.objects.iter().find(|o| o.0 == kind).unwrap().2;
-            self.physics.colliders[col].set_collision_groups(InteractionGroups::none());
-        }
         self.grasp = Some((kind, h));
         true
     }

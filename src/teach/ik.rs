@@ -8,13 +8,13 @@ pub struct IkParams {
     pub damping: f64,
     /// Gain of the null-space pull towards the rest posture (default 0.02 per call).
     pub posture_gain: f64,
-    /// Distance kept from each joint limit (rad, default 0.03).
+    /// Distance kept from each joint limit (rad, default 0.015).
     pub limit_margin_rad: f64,
 }
 
 impl Default for IkParams {
     fn default() -> Self {
-        Self { damping: 0.01, posture_gain: 0.02, limit_margin_rad: 0.03 }
+        Self { damping: 0.01, posture_gain: 0.02, limit_margin_rad: 0.015 }
     }
 }
 

@@ -384,7 +384,6 @@ impl Teacher {
         let mut t_phase_start = 0.0;
         for phase in &phases {
             match phase.at_start {
-                Action::Close(_) if std::env::var_os("IMITATE_NOGRASP").is_some() => {}
                 Action::Close(kind) => {
                     if !world.close(kind) {
                         let c = world.object_pose(kind).expect("present").translation.vector;
@@ -406,12 +405,8 @@ impl Teacher {
                 let target = match &phase.guide {
                     Guide::Hand(m) => m.position(t_local),
                     Guide::Object(m, kind) => {
-                        if std::env::var_os("IMITATE_NOGRASP").is_some() {
-                            m.position(t_local) - Vector3::new(0.011, 0.0, -0.01)
-                        } else {
                         let obj = world.object_pose(*kind).expect("present").translation.vector;
                         m.position(t_local) - (obj - world.hand_point())
-                        }
                     }
                 } + tremor.offset(t_global, total);
                 let target_base = inv_base * nalgebra::Point3::from(target);
@@ -426,16 +421,8 @@ impl Teacher {
                     add_contact(&mut spans, c);
                 }
                 max_tracking = max_tracking.max((world.hand_point() - target).norm());
-                if std::env::var_os("IMITATE_DEBUG2").is_some() && s + 1 == steps {
-                    let (xk, _) = self.chain.position_jacobian(&q_cmd);
-                    eprintln!("  target {:?} target_base {:?} fk(qcmd) {:?} hand {:?}", target.map(|v| (v*1e4).round()/1e4), target_base.coords.map(|v| (v*1e4).round()/1e4), xk.map(|v| (v*1e4).round()/1e4), world.hand_point().map(|v| (v*1e4).round()/1e4));
-                }
             }
             t_phase_start += steps as f64 * dt;
-            if std::env::var_os("IMITATE_DEBUG").is_some() {
-                let objs: Vec<_> = world.object_kinds().into_iter().map(|k| (k.name(), world.object_pose(k).unwrap().translation.vector.map(|v| (v * 1000.0).round() / 1000.0))).collect();
-                eprintln!("demo {index} phase end t={t_phase_start:.3} hand={:?} q={:?} qcmd={:?} objs={objs:?} contacts={:?}", world.hand_point().map(|v| (v * 1000.0).round() / 1000.0), world.arm_positions(), q_cmd, spans);
-            }
             if phase.at_end == Action::Open {
                 world.open();
             }

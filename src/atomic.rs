@@ -49,3 +49,26 @@ mod tests {
         assert!(!path.exists());
     }
 }
+
+/// Fills a folder through a temporary sibling, then swaps it in for `dir`.
+///
+/// `fill` writes into the temporary folder; on success any old `dir` is removed and the
+/// temporary one renamed to `dir`; on failure the temporary folder is removed and `dir` is left
+/// as it was.
+pub fn write_dir<E: From<std::io::Error>>(dir: &Path, fill: impl FnOnce(&Path) -> Result<(), E>) -> Result<(), E> {
+    let tmp = temp_path(dir);
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp)?;
+    if let Err(e) = fill(&tmp) {
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(e);
+    }
+    if dir.exists() {
+        std::fs::remove_dir_all(dir)?;
+    }
+    if let Some(parent) = dir.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    std::fs::rename(&tmp, dir)?;
+    Ok(())
+}

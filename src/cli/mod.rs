@@ -1,5 +1,6 @@
 //! Commands of the `imitate` binary; each is a thin shell over one library stage.
 
+mod demos;
 mod learn;
 mod progress;
 
@@ -11,6 +12,9 @@ pub use progress::Bar;
 /// The stages, one command each.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run the scripted kinesthetic teacher of a scenario in physics and write the demonstrations
+    /// (`theta_<i>.csv`, `x_<i>.csv`, time-normalised; `raw/` at the sensor rate; `summary.json`).
+    Demos(demos::DemosArgs),
     /// Fit a task model (GMM by EM with BIC over K, HMM by Baum-Welch, GMR) on demonstration CSVs.
     Learn(learn::LearnArgs),
     /// Score demonstration CSVs against a model with the forward algorithm; prints
@@ -23,6 +27,7 @@ pub enum Command {
 /// Runs a command; `Ok` carries the exit code (1 for a failed check), `Err` means bad input (2).
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<ExitCode> {
     match command {
+        Command::Demos(a) => demos::demos(a, quiet),
         Command::Learn(a) => learn::learn(a, quiet),
         Command::Recognize(a) => learn::recognize(a),
         Command::Regress(a) => learn::regress(a),

@@ -16,6 +16,15 @@ impl Bar {
         Self(bar)
     }
 
+    /// A spinner for work of unknown length, labelled `stage`.
+    pub fn spinner(stage: &str, quiet: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(None, if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
+        bar.set_style(ProgressStyle::with_template("{prefix:>12} {spinner} {elapsed_precise} {msg}").expect("valid template"));
+        bar.set_prefix(stage.to_string());
+        bar.enable_steady_tick(std::time::Duration::from_millis(100));
+        Self(bar)
+    }
+
     /// Finishes the bar, leaving a line with `message`.
     pub fn finish(&self, message: &str) {
         self.0.finish_with_message(message.to_string());

@@ -22,6 +22,9 @@ pub struct Demonstrations {
     pub samples: usize,
     /// Standard deviation of the start posture around the nominal one, per joint (rad, default 0.25).
     pub start_spread_rad: f64,
+    /// Spread of the demonstrator's habitual humeral rotation (rad, default 0.2): the redundant
+    /// degree of freedom (elbow swivel) differs between demonstrations, in joint space only.
+    pub posture_spread_rad: f64,
     /// Jitter of the approach via-point (m, default 0.03): the loosely constrained phase.
     pub approach_jitter_m: f64,
     /// Jitter of the grasp and goal waypoints (m, default 0.001): the tightly constrained phases.
@@ -38,6 +41,7 @@ impl Default for Demonstrations {
             count: 5,
             samples: 100,
             start_spread_rad: 0.25,
+            posture_spread_rad: 0.2,
             approach_jitter_m: 0.03,
             grasp_jitter_m: 0.001,
             tremor_m: 0.0008,
@@ -234,6 +238,7 @@ impl Scenario {
         }
         let nonneg = [
             ("start_spread_rad", d.start_spread_rad, 1.0),
+            ("posture_spread_rad", d.posture_spread_rad, 1.0),
             ("approach_jitter_m", d.approach_jitter_m, 0.1),
             ("grasp_jitter_m", d.grasp_jitter_m, 0.01),
             ("tremor_m", d.tremor_m, 0.01),

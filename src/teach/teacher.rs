@@ -335,6 +335,10 @@ impl Teacher {
         let start = world.hand_point();
         let phases = self.script(start, &mut rng);
         let tremor = Tremor::new(self.scenario.demonstrations.tremor_m, &mut rng);
+        let habit = Normal::new(0.0, self.scenario.demonstrations.posture_spread_rad.max(1e-12)).expect("valid");
+        // The habit is the humeral rotation the demonstrator prefers: the arm's redundant
+        // degree of freedom (elbow swivel about the shoulder-hand line).
+        let habit: [f64; 4] = [0.0, 0.0, habit.sample(&mut rng), 0.0];
         let mut vision_rng = seed::stream(self.scenario.seed, "vision", index as u64);
         let sensors = &self.scenario.sensors;
         let marker = self.goal_marker();
@@ -394,7 +398,7 @@ impl Teacher {
                 Action::None => {}
             }
             let steps = (phase.duration() / dt).round() as u64;
-            let rest = phase.rest_deg.map(f64::to_radians);
+            let rest: Vec<f64> = phase.rest_deg.iter().zip(&habit).map(|(d, h)| d.to_radians() + h).collect();
             for s in 0..steps {
                 if world.steps() == sample_step(next_sample) {
                     record(&world, &mut times, &mut joints, &mut hand, &mut frames, &mut vision_rng);

@@ -1,0 +1,134 @@
+//! `imitate demos`: demonstrations out of the physics world meet the task (queen to its square,
+//! sugar to the mouth), stay inside the joint limits, vary like a human's, and are reproducible
+//! to the byte.
+
+mod common;
+use common::*;
+use imitate::robot::{Chain, RIGHT_ARM, Robot};
+use std::path::{Path, PathBuf};
+
+fn scenario(name: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")).join(format!("{name}.toml"))
+}
+
+fn run_demos(name: &str, out: &Path, threads: &str) {
+    let o = imitate(["--quiet", "--threads", threads, "demos", scenario(name).to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+fn summary(dir: &Path) -> Vec<serde_json::Value> {
+    serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap().as_array().unwrap().clone()
+}
+
+fn read_rows(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path).unwrap().lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect()
+}
+
+#[test]
+fn chess_demonstrations_push_the_queen_to_its_square_without_touching_the_others() {
+    let dir = scratch("demos-chess");
+    run_demos("chess", &dir, "2");
+    let s = summary(&dir);
+    assert_eq!(s.len(), 5);
+    for d in &s {
+        let e = d["final_error_m"].as_f64().unwrap();
+        assert!(e < 0.010, "queen {e} m from the goal: {d}");
+        assert_eq!(d["obstacle_contact"], false, "{d}");
+        assert_eq!(d["obstacles_moved"], false, "{d}");
+    }
+    // Time-normalised files have T = 100 rows over [0, 1], the learn command's format.
+    let x = std::fs::read_to_string(dir.join("x_1.csv")).unwrap();
+    assert!(x.starts_with("t,x1,x2,x3\n"));
+    assert_eq!(x.lines().count(), 101);
+    let th = std::fs::read_to_string(dir.join("theta_3.csv")).unwrap();
+    assert!(th.starts_with("t,theta1,theta2,theta3,theta4\n"));
+    // The raw recordings are at 15 Hz.
+    let raw = read_rows(&dir.join("raw/x_1.csv"));
+    for w in raw.windows(2) {
+        assert!((w[1][0] - w[0][0] - 1.0 / 15.0).abs() < 0.0011, "{} -> {}", w[0][0], w[1][0]);
+    }
+}
+
+#[test]
+fn sugar_demonstrations_bring_the_sugar_to_the_mouth() {
+    let dir = scratch("demos-sugar");
+    run_demos("sugar", &dir, "2");
+    for d in summary(&dir) {
+        let e = d["final_error_m"].as_f64().unwrap();
+        assert!(e < 0.010, "sugar {e} m from the mouth: {d}");
+    }
+    // The hand path is relative to the mouth marker: it ends near zero (within the 10 mm
+    // vision noise and the grasp offset).
+    let x = read_rows(&dir.join("raw/x_2.csv"));
+    let last = x.last().unwrap();
+    assert!((last[1].powi(2) + last[2].powi(2) + last[3].powi(2)).sqrt() < 0.05, "{last:?}");
+}
+
+#[test]
+fn joint_angles_never_leave_the_urdf_limits() {
+    let robot = Robot::from_file(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf"))).unwrap();
+    let chain = Chain::try_new(&robot, "torso", "rarm_hand_point", &RIGHT_ARM, |_| 0.0).unwrap();
+    for name in ["chess", "sugar"] {
+        let dir = scratch(&format!("demos-limits-{name}"));
+        run_demos(name, &dir, "2");
+        for i in 1..=5 {
+            for row in read_rows(&dir.join(format!("raw/theta_{i}.csv"))) {
+                assert!(chain.within_limits(&row[1..], 1e-9), "{name} demo {i}: {row:?} outside {:?}", chain.limits());
+            }
+        }
+    }
+}
+
+#[test]
+fn same_seed_gives_byte_identical_files_whatever_the_thread_count() {
+    let (a, b) = (scratch("demos-same-a"), scratch("demos-same-b"));
+    run_demos("chess", &a, "1");
+    run_demos("chess", &b, "2");
+    for f in ["theta_1.csv", "x_1.csv", "theta_5.csv", "x_5.csv", "raw/theta_2.csv", "raw/x_4.csv", "summary.json"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f}");
+    }
+}
+
+/// Mean over the samples in `range` of the across-demonstration standard deviation (norm over
+/// the signals).
+fn spread(demos: &[Vec<Vec<f64>>], range: std::ops::Range<usize>) -> f64 {
+    let n = demos.len() as f64;
+    let mut total = 0.0;
+    for k in range.clone() {
+        let dims = demos[0][k].len();
+        let mut var = 0.0;
+        for j in 1..dims {
+            let mean = demos.iter().map(|d| d[k][j]).sum::<f64>() / n;
+            var += demos.iter().map(|d| (d[k][j] - mean).powi(2)).sum::<f64>() / n;
+        }
+        total += var.sqrt();
+    }
+    total / range.len() as f64
+}
+
+#[test]
+fn chess_constraints_tighten_along_the_task() {
+    let dir = scratch("demos-spread");
+    run_demos("chess", &dir, "2");
+    for modality in ["theta", "x"] {
+        let demos: Vec<Vec<Vec<f64>>> = (1..=5).map(|i| read_rows(&dir.join(format!("{modality}_{i}.csv")))).collect();
+        let (first, last) = (spread(&demos, 0..33), spread(&demos, 67..100));
+        assert!(first > last, "{modality}: first third {first}, last third {last}");
+        if modality == "x" {
+            // The hand path is what the task constrains: far tighter at the end.
+            assert!(first > 3.0 * last, "{modality}: first third {first}, last third {last}");
+        }
+    }
+}
+
+#[test]
+fn a_bad_scenario_is_a_one_line_error_with_the_field() {
+    let dir = scratch("demos-bad");
+    let s = dir.join("bad.toml");
+    std::fs::write(&s, "name = \"b\"\ntask = \"chess\"\n\n[demonstrations]\ncount = 0\n").unwrap();
+    let o = imitate(["demos", s.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("bad.toml") && e.contains("line 5") && e.contains("demonstrations.count"), "{e}");
+    assert!(!dir.join("out").exists());
+}

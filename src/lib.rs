@@ -5,6 +5,7 @@ pub mod atomic;
 pub mod data;
 pub mod learn;
 pub mod record;
+pub mod reproduce;
 pub mod robot;
 pub mod scenario;
 pub mod seed;

@@ -8,5 +8,5 @@ mod scene;
 mod world;
 
 pub use error::SimError;
-pub use scene::{ObjectKind, SceneLayout};
+pub use scene::{ObjectKind, SceneLayout, scene_shapes};
 pub use world::{Contact, WAIST_HEIGHT_M, World, WorldParams, standing_posture};

@@ -1,5 +1,6 @@
+use crate::robot::Robot;
 use crate::scenario::{Scene, Task};
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Vector3};
 
 /// The movable objects of the scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -134,4 +135,71 @@ impl SceneLayout {
             Task::Sugar => &[ObjectKind::Sugar],
         }
     }
+}
+
+impl SceneLayout {
+    /// The marker the vision system tracks, world frame: chess, the queen's centre on the goal
+    /// square; sugar, the mouth marker on the lips at the layout's head pan and tilt.
+    pub fn goal_marker(&self, robot: &Robot) -> Vector3<f64> {
+        match self.task {
+            Task::Chess => self.chess_goal(),
+            Task::Sugar => {
+                let mut q = super::standing_posture(robot);
+                for (name, v) in [("head_joint_1", self.head[0]), ("head_joint_2", self.head[1])] {
+                    if let Ok(j) = robot.joint_index(name) {
+                        q[j] = v;
+                    }
+                }
+                let base = Isometry3::translation(0.0, 0.0, super::WAIST_HEIGHT_M);
+                let poses = robot.link_poses(&base, &q);
+                robot.link_index("mouth_marker").map_or_else(|_| Vector3::zeros(), |i| poses[i].translation.vector)
+            }
+        }
+    }
+
+    /// Every joint at the standing posture, the head at this layout's angles and the right arm
+    /// at `arm` (the full joint vector for [`Robot::link_poses`]).
+    pub fn posture(&self, robot: &Robot, arm: &[f64]) -> Vec<f64> {
+        let mut q = super::standing_posture(robot);
+        for (name, v) in [("head_joint_1", self.head[0]), ("head_joint_2", self.head[1])] {
+            if let Ok(j) = robot.joint_index(name) {
+                q[j] = v;
+            }
+        }
+        for (name, v) in crate::robot::RIGHT_ARM.iter().zip(arm) {
+            if let Ok(j) = robot.joint_index(name) {
+                q[j] = *v;
+            }
+        }
+        q
+    }
+}
+
+/// The scene's solid shapes at rest: name, world pose, shape (cylinders along their local z).
+/// The one description both the physics world and the collision checker are built from.
+pub fn scene_shapes(layout: &SceneLayout) -> Vec<(String, Isometry3<f64>, crate::robot::Shape)> {
+    use crate::robot::Shape;
+    let mut out = vec![(
+        "table".to_string(),
+        Isometry3::translation(layout.table_center[0], layout.table_center[1], layout.table_height_m - TABLE_THICKNESS_M / 2.0),
+        Shape::Box { half_extents: Vector3::new(layout.table_half[0], layout.table_half[1], TABLE_THICKNESS_M / 2.0) },
+    )];
+    if layout.task == Task::Chess {
+        let half = 4.0 * layout.square_m;
+        out.push((
+            "board".into(),
+            Isometry3::translation(layout.board_center[0], layout.board_center[1], layout.table_height_m + BOARD_THICKNESS_M / 2.0),
+            Shape::Box { half_extents: Vector3::new(half, half, BOARD_THICKNESS_M / 2.0) },
+        ));
+    }
+    for &kind in layout.objects() {
+        let c = layout.object_center(kind);
+        let shape = match kind {
+            ObjectKind::Queen => Shape::Cylinder { radius: PIECE_RADIUS_M, half_length: QUEEN_HEIGHT_M / 2.0 },
+            ObjectKind::Knight | ObjectKind::Bishop => Shape::Cylinder { radius: PIECE_RADIUS_M, half_length: MINOR_HEIGHT_M / 2.0 },
+            ObjectKind::Sugar => Shape::Box { half_extents: Vector3::repeat(SUGAR_SIDE_M / 2.0) },
+        };
+        out.push((kind.name().to_string(), Isometry3::translation(c.x, c.y, c.z), shape));
+    }
+    out
 }

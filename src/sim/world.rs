@@ -1,6 +1,5 @@
-use super::scene::{BOARD_THICKNESS_M, MINOR_HEIGHT_M, PIECE_RADIUS_M, QUEEN_HEIGHT_M, SUGAR_SIDE_M, TABLE_THICKNESS_M};
 use super::{ObjectKind, SceneLayout, SimError};
-use crate::robot::{JointKind, RIGHT_ARM, Robot};
+use crate::robot::{JointKind, RIGHT_ARM, Robot, Shape};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
@@ -227,44 +226,31 @@ impl World {
     }
 
     fn build_scene(&mut self, layout: &SceneLayout) {
-        let f = |v: f64| v as f32;
-        let table_z = layout.table_height_m - TABLE_THICKNESS_M / 2.0;
-        let (_, table) = self.physics.insert(
-            RigidBodyBuilder::fixed().translation(Vector::new(f(layout.table_center[0]), f(layout.table_center[1]), f(table_z))),
-            ColliderBuilder::cuboid(f(layout.table_half[0]), f(layout.table_half[1]), f(TABLE_THICKNESS_M / 2.0)).friction(0.6),
-        );
-        self.scenery.push((table, "table".into()));
-        let cylinder_z = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
-        let piece = |r: f64, h: f64| {
-            ColliderBuilder::cylinder(f(h / 2.0), f(r)).position(Pose::from_rotation(cylinder_z)).friction(0.4).density(1200.0)
-        };
-        if layout.task == crate::scenario::Task::Chess {
-            let half = 4.0 * layout.square_m;
-            let (_, board) = self.physics.insert(
-                RigidBodyBuilder::fixed().translation(Vector::new(
-                    f(layout.board_center[0]),
-                    f(layout.board_center[1]),
-                    f(layout.table_height_m + BOARD_THICKNESS_M / 2.0),
-                )),
-                ColliderBuilder::cuboid(f(half), f(half), f(BOARD_THICKNESS_M / 2.0)).friction(0.3),
-            );
-            self.scenery.push((board, "board".into()));
-        }
-        for &kind in layout.objects() {
-            let c = layout.object_center(kind);
-            let collider = match kind {
-                ObjectKind::Queen => piece(PIECE_RADIUS_M, QUEEN_HEIGHT_M),
-                ObjectKind::Knight | ObjectKind::Bishop => piece(PIECE_RADIUS_M, MINOR_HEIGHT_M),
-                ObjectKind::Sugar => {
-                    let h = f(SUGAR_SIDE_M / 2.0);
-                    ColliderBuilder::cuboid(h, h, h).friction(0.6).density(1600.0)
-                }
+        for (name, pose, shape) in super::scene::scene_shapes(layout) {
+            let builder = match shape {
+                Shape::Box { half_extents: h } => ColliderBuilder::cuboid(h.x as f32, h.y as f32, h.z as f32),
+                // rapier's cylinders are along y, the scene's along z.
+                Shape::Cylinder { radius, half_length } => ColliderBuilder::cylinder(half_length as f32, radius as f32)
+                    .position(Pose::from_rotation(Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2))),
+                Shape::Sphere { radius } => ColliderBuilder::ball(radius as f32),
             };
-            let (body, col) = self.physics.insert(
-                RigidBodyBuilder::dynamic().translation(Vector::new(f(c.x), f(c.y), f(c.z))).can_sleep(false),
-                collider,
-            );
-            self.objects.push((kind, body, col));
+            let kind = layout.objects().iter().copied().find(|k| k.name() == name);
+            let (friction, density) = match kind {
+                None if name == "board" => (0.3, 0.0),
+                None => (0.6, 0.0),
+                Some(ObjectKind::Sugar) => (0.6, 1600.0),
+                Some(_) => (0.4, 1200.0),
+            };
+            let body = match kind {
+                Some(_) => RigidBodyBuilder::dynamic().can_sleep(false),
+                None => RigidBodyBuilder::fixed(),
+            }
+            .pose(to_pose(&pose));
+            let (handle, collider) = self.physics.insert(body, builder.friction(friction).density(density));
+            match kind {
+                Some(k) => self.objects.push((k, handle, collider)),
+                None => self.scenery.push((collider, name)),
+            }
         }
     }
 

@@ -89,6 +89,8 @@ pub struct DemoSummary {
     pub contacts: Vec<ContactSpan>,
     /// Largest |hand - script target| over the run (m): how well the arm followed.
     pub max_tracking_error_m: f64,
+    /// When the gripper closed (s from the start).
+    pub grasp_s: f64,
 }
 
 /// One demonstration: the two recorded modalities at the sensor rate, in seconds, and the frames.
@@ -279,7 +281,7 @@ impl Teacher {
             }
             Task::Sugar => {
                 let lift = c + Vector3::new(0.0, 0.0, 0.05);
-                let mouth = self.mouth_marker();
+                let mouth = self.goal_marker();
                 let near = mouth + Self::jitter(&mut rng2, d.grasp_jitter_m);
                 let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
                 bring_bump.z = bring_bump.z.abs();
@@ -306,25 +308,9 @@ impl Teacher {
         phases
     }
 
-    /// The mouth marker (on the lips) in the world frame at the layout's head angles.
-    pub fn mouth_marker(&self) -> Vector3<f64> {
-        let mut q = crate::sim::standing_posture(&self.robot);
-        for (name, v) in [("head_joint_1", self.layout.head[0]), ("head_joint_2", self.layout.head[1])] {
-            if let Ok(j) = self.robot.joint_index(name) {
-                q[j] = v;
-            }
-        }
-        let poses = self.robot.link_poses(&self.base, &q);
-        let mouth = self.robot.link_index("mouth_marker").expect("checked when the world is built");
-        poses[mouth].translation.vector
-    }
-
     /// The goal marker of the task in the demonstrated layout.
     pub fn goal_marker(&self) -> Vector3<f64> {
-        match self.scenario.task {
-            Task::Chess => self.layout.chess_goal(),
-            Task::Sugar => self.mouth_marker(),
-        }
+        self.layout.goal_marker(&self.robot)
     }
 
     /// Demonstration `index` (1-based): the script run in physics and recorded by the sensors.
@@ -386,9 +372,11 @@ impl Teacher {
         };
         let sample_step = |k: usize| ((k as f64) * 1000.0 / sensors.rate_hz).round() as u64;
         let mut t_phase_start = 0.0;
+        let mut grasp_s = 0.0;
         for phase in &phases {
             match phase.at_start {
                 Action::Close(kind) => {
+                    grasp_s = world.time_s();
                     if !world.close(kind) {
                         let c = world.object_pose(kind).expect("present").translation.vector;
                         return Err(TeachError::GraspFailed { index, object: kind.name(), distance_m: (c - world.hand_point()).norm() });
@@ -462,6 +450,7 @@ impl Teacher {
             obstacles_moved,
             contacts: spans,
             max_tracking_error_m: max_tracking,
+            grasp_s,
         };
         Ok(Demonstration {
             index,

@@ -1,0 +1,73 @@
+use super::{CollisionChecker, Context, Desired, Method, reproduce};
+use crate::robot::{Chain, Robot};
+use crate::scenario::Task;
+use crate::sim::SceneLayout;
+use rayon::prelude::*;
+
+/// One cell of a cost map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostMapCell {
+    /// Chess: goal [x, y] (world, m); sugar: head [pan, tilt] (rad).
+    pub coords: [f64; 2],
+    /// Mean H of the metric reproduction.
+    pub mean_cost: f64,
+    /// |x'(T) - x_d(T)| (m).
+    pub final_error: f64,
+    /// Steps with a collision.
+    pub collisions: usize,
+    /// Joint-steps at a limit.
+    pub saturations: usize,
+}
+
+/// A cost map over contexts (paper Fig. 8 and 9).
+#[derive(Debug, Clone)]
+pub struct CostMap {
+    /// The task.
+    pub task: Task,
+    /// Values of the first coordinate (goal x, or pan).
+    pub first: Vec<f64>,
+    /// Values of the second coordinate (goal y, or tilt).
+    pub second: Vec<f64>,
+    /// Cells, the first coordinate outer: cell (i, j) at `i * second.len() + j`.
+    pub cells: Vec<CostMapCell>,
+}
+
+fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| if n == 1 { (lo + hi) / 2.0 } else { lo + (hi - lo) * i as f64 / (n - 1) as f64 }).collect()
+}
+
+/// The metric reproduction over an `n x n` grid of contexts, in parallel (each cell is
+/// independent, results gathered in order, so the map does not depend on the thread count).
+///
+/// Chess: goal squares over the board, kept where the queen's start (two squares nearer the
+/// robot) and the knight and bishop (one square to either side) stay on the board. Sugar: head
+/// pan x tilt over the head's limits. `on_cell` is called as each cell finishes.
+pub fn costmap(robot: &Robot, chain: &Chain, desired: &Desired, layout: &SceneLayout, n: usize, on_cell: &(dyn Fn() + Sync)) -> CostMap {
+    let (first, second) = match layout.task {
+        Task::Chess => {
+            let (sq, half) = (layout.square_m, 4.0 * layout.square_m);
+            let [cx, cy] = layout.board_center;
+            let dq = [layout.goal[0] - layout.queen[0], layout.goal[1] - layout.queen[1]];
+            let x_lo = cx - half + 0.5 * sq + dq[0].max(0.0);
+            let x_hi = cx + half - 0.5 * sq + dq[0].min(0.0);
+            (linspace(x_lo, x_hi, n), linspace(cy - half + 1.5 * sq, cy + half - 1.5 * sq, n))
+        }
+        Task::Sugar => (linspace(-1.0472, 1.0472, n), linspace(-0.2618, 1.0472, n)),
+    };
+    let coords: Vec<[f64; 2]> = first.iter().flat_map(|a| second.iter().map(move |b| [*a, *b])).collect();
+    let cells = coords
+        .par_iter()
+        .map(|&c| {
+            let l = match layout.task {
+                Task::Chess => layout.with_goal(c),
+                Task::Sugar => layout.with_head(c),
+            };
+            let ctx = Context::new("cell", l, robot);
+            let checker = CollisionChecker::new(robot, &ctx.layout);
+            let r = reproduce(robot, chain, desired, &ctx, Method::Metric, &checker);
+            on_cell();
+            CostMapCell { coords: c, mean_cost: r.mean_cost, final_error: r.final_error, collisions: r.collision_steps, saturations: r.saturations }
+        })
+        .collect();
+    CostMap { task: layout.task, first, second, cells }
+}

@@ -1,0 +1,84 @@
+use crate::learn::TaskModel;
+use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3, Vector4};
+use thiserror::Error;
+
+/// Why a reproduction could not be set up.
+#[derive(Debug, Error)]
+pub enum ReproduceError {
+    /// A model has the wrong signals.
+    #[error("model {which}: expected the signals [{expected}], found [{found}]")]
+    Signals {
+        /// "theta" or "x".
+        which: &'static str,
+        /// What was expected.
+        expected: String,
+        /// What the model has.
+        found: String,
+    },
+    /// Too few steps asked for.
+    #[error("a reproduction needs at least 2 time steps")]
+    Steps,
+}
+
+/// The desired trajectories and their weight matrices at evenly spaced times (paper III-A.4,
+/// III-B): theta_d(t), W_theta(t) = Sigma_theta(t)^-1 (4 x 4) from the joint model, and x_d(t),
+/// W_x(t) (3 x 3) from the hand-path model, x relative to the goal.
+#[derive(Debug, Clone)]
+pub struct Desired {
+    /// Times, evenly spaced over the models' common time range.
+    pub times: Vec<f64>,
+    /// theta_d(t) (rad).
+    pub theta: Vec<Vector4<f64>>,
+    /// W_theta(t).
+    pub w_theta: Vec<Matrix4<f64>>,
+    /// x_d(t) (m, relative to the goal marker).
+    pub x: Vec<Vector3<f64>>,
+    /// W_x(t).
+    pub w_x: Vec<Matrix3<f64>>,
+}
+
+/// Inverse of a covariance by Cholesky, with diagonal jitter if it is not quite positive definite.
+fn precision(cov: &DMatrix<f64>) -> DMatrix<f64> {
+    let (g, _) = crate::learn::Gaussian::repaired(nalgebra::DVector::zeros(cov.nrows()), cov.clone(), 1e-12);
+    let chol = nalgebra::Cholesky::new(g.covariance().clone()).expect("repaired covariance is positive definite");
+    chol.inverse()
+}
+
+impl Desired {
+    /// Conditions both models on `steps` times over their time range.
+    pub fn from_models(theta: &TaskModel, x: &TaskModel, steps: usize) -> Result<Self, ReproduceError> {
+        let check = |m: &TaskModel, which, expected: &[&str]| {
+            if m.signals() != expected {
+                return Err(ReproduceError::Signals { which, expected: expected.join(","), found: m.signals().join(",") });
+            }
+            Ok(())
+        };
+        check(theta, "theta", &crate::teach::JOINT_COLUMNS)?;
+        check(x, "x", &crate::teach::HAND_COLUMNS)?;
+        if steps < 2 {
+            return Err(ReproduceError::Steps);
+        }
+        let t0 = theta.time_range[0].max(x.time_range[0]);
+        let t1 = theta.time_range[1].min(x.time_range[1]);
+        let times: Vec<f64> = (0..steps).map(|i| t0 + (t1 - t0) * i as f64 / (steps - 1) as f64).collect();
+        let rt = theta.regress(&times);
+        let rx = x.regress(&times);
+        Ok(Self {
+            theta: rt.iter().map(|r| Vector4::from_iterator(r.mean.iter().copied())).collect(),
+            w_theta: rt.iter().map(|r| Matrix4::from_iterator(precision(&r.covariance).iter().copied())).collect(),
+            x: rx.iter().map(|r| Vector3::from_iterator(r.mean.iter().copied())).collect(),
+            w_x: rx.iter().map(|r| Matrix3::from_iterator(precision(&r.covariance).iter().copied())).collect(),
+            times,
+        })
+    }
+
+    /// Number of time steps.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+}

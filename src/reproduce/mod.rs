@@ -1,0 +1,15 @@
+//! Reproduction in new contexts (paper sections III-B, III-C and IV-B): the desired trajectories
+//! and weights from GMR, the metric H of eq. 2, the Lagrange step of eq. 5 under joint limits
+//! with collision checks, two baselines, cost maps over many contexts, and the physics replay.
+
+mod collision;
+mod costmap;
+mod desired;
+mod replay;
+mod solver;
+
+pub use collision::{CollisionChecker, Collision};
+pub use costmap::{CostMap, CostMapCell, costmap};
+pub use desired::{Desired, ReproduceError};
+pub use replay::{PhysicsOutcome, replay};
+pub use solver::{Context, Method, Reproduction, cost, reproduce};

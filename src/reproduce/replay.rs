@@ -1,0 +1,76 @@
+use super::{Context, Reproduction};
+use crate::robot::Robot;
+use crate::scenario::Task;
+use crate::sim::{ObjectKind, SimError, World, WorldParams};
+use serde::Serialize;
+use std::path::Path;
+
+/// What happened when a reproduced joint trajectory was run on the simulated robot.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PhysicsOutcome {
+    /// Whether the gripper closed on the object.
+    pub grasped: bool,
+    /// Chess: horizontal distance of the queen's centre from the goal square's centre; sugar:
+    /// distance of the sugar's centre from the mouth marker (m), at the end.
+    pub object_error_m: f64,
+    /// Chess: whether the knight or the bishop moved by more than 1 mm.
+    pub obstacles_moved: bool,
+    /// Physics steps in which an arm link touched the table, the board, the knight or the bishop.
+    pub contact_steps: u64,
+    /// Replay duration (s).
+    pub duration_s: f64,
+}
+
+/// Runs `rep`'s joint trajectory in the rapier world of its context: the arm's motors follow
+/// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; the gripper closes when the hand
+/// point is within reach of the object at a normalised time in
+/// [`grasp_at` - 0.1, `grasp_at` + 0.1] (the demonstrations' mean grasp time); the chess piece
+/// is released at the end.
+pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, duration_s: f64, grasp_at: f64) -> Result<PhysicsOutcome, SimError> {
+    let q0 = rep.theta[0];
+    let mut world = World::new(urdf, robot, &ctx.layout, [q0[0], q0[1], q0[2], q0[3]], WorldParams::default())?;
+    let object = match ctx.layout.task {
+        Task::Chess => ObjectKind::Queen,
+        Task::Sugar => ObjectKind::Sugar,
+    };
+    let obstacles: Vec<(ObjectKind, nalgebra::Vector3<f64>)> = world
+        .object_kinds()
+        .into_iter()
+        .filter(|k| matches!(k, ObjectKind::Knight | ObjectKind::Bishop))
+        .map(|k| (k, world.object_pose(k).expect("present").translation.vector))
+        .collect();
+    let steps = (duration_s * 1000.0).round().max(1.0) as usize;
+    let n = rep.theta.len();
+    let mut contact_steps = 0;
+    let mut grasped = false;
+    for s in 0..steps {
+        let u = (s + 1) as f64 / steps as f64;
+        let pos = u * (n - 1) as f64;
+        let k = (pos.floor() as usize).min(n - 2);
+        let w = pos - k as f64;
+        let (a, b) = (rep.theta[k], rep.theta[k + 1]);
+        let q = a + (b - a) * w;
+        let qd = (b - a) * ((n - 1) as f64 / duration_s);
+        world.command_arm([q[0], q[1], q[2], q[3]], [qd[0], qd[1], qd[2], qd[3]]);
+        if !grasped && (u - grasp_at).abs() <= 0.1 {
+            grasped = world.close(object);
+        }
+        let contacts = world.step();
+        contact_steps += u64::from(contacts.iter().any(|c| c.other != object.name()));
+    }
+    if ctx.layout.task == Task::Chess {
+        world.open();
+    }
+    let last = rep.theta[n - 1];
+    for _ in 0..100 {
+        world.command_arm([last[0], last[1], last[2], last[3]], [0.0; 4]);
+        world.step();
+    }
+    let p = world.object_pose(object).expect("present").translation.vector;
+    let object_error_m = match ctx.layout.task {
+        Task::Chess => ((p.x - ctx.goal.x).powi(2) + (p.y - ctx.goal.y).powi(2)).sqrt(),
+        Task::Sugar => (p - ctx.goal).norm(),
+    };
+    let obstacles_moved = obstacles.iter().any(|(k, p0)| (world.object_pose(*k).expect("present").translation.vector - p0).norm() > 0.001);
+    Ok(PhysicsOutcome { grasped, object_error_m, obstacles_moved, contact_steps, duration_s })
+}

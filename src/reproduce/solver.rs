@@ -1,0 +1,283 @@
+use super::{Collision, CollisionChecker, Desired};
+use crate::robot::{Chain, Robot};
+use crate::sim::SceneLayout;
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix4, Point3, Vector3, Vector4};
+use serde::Serialize;
+
+/// How a reproduction chooses its joint trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The paper's: the Lagrange solution of eq. 5, trading joint and hand constraints by W(t).
+    Metric,
+    /// Baseline: replay theta_d(t) alone (clamped to the limits).
+    Joints,
+    /// Baseline: follow x_d(t) alone by least-norm inverse kinematics.
+    Hand,
+}
+
+impl Method {
+    /// The name in results files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Metric => "metric",
+            Self::Joints => "joints",
+            Self::Hand => "hand",
+        }
+    }
+
+    /// All methods, the paper's first.
+    pub const ALL: [Method; 3] = [Method::Metric, Method::Joints, Method::Hand];
+}
+
+/// A context to reproduce the task in: a layout (goal moved or head turned) and its goal marker.
+#[derive(Debug, Clone)]
+pub struct Context {
+    /// Name in results files.
+    pub name: String,
+    /// Scene layout.
+    pub layout: SceneLayout,
+    /// Goal marker, world frame (m).
+    pub goal: Vector3<f64>,
+}
+
+impl Context {
+    /// A context from a layout, computing its goal marker.
+    pub fn new(name: impl Into<String>, layout: SceneLayout, robot: &Robot) -> Self {
+        let goal = layout.goal_marker(robot);
+        Self { name: name.into(), layout, goal }
+    }
+}
+
+/// One reproduction: the trajectories, their cost and what went wrong.
+#[derive(Debug, Clone)]
+pub struct Reproduction {
+    /// Context name.
+    pub context: String,
+    /// Method.
+    pub method: Method,
+    /// Goal marker (world, m).
+    pub goal: Vector3<f64>,
+    /// Times (as the desired trajectory).
+    pub times: Vec<f64>,
+    /// theta'(t) (rad).
+    pub theta: Vec<Vector4<f64>>,
+    /// x'(t) = f(theta'(t)) relative to the goal (m).
+    pub x: Vec<Vector3<f64>>,
+    /// H(t), eq. 2.
+    pub cost: Vec<f64>,
+    /// Mean of H(t).
+    pub mean_cost: f64,
+    /// |x'(T) - x_d(T)|: how far the hand ends from where the task wants it relative to the goal (m).
+    pub final_error: f64,
+    /// Joint-steps at a limit (a joint clamped at one step counts once).
+    pub saturations: usize,
+    /// Steps with at least one collision.
+    pub collision_steps: usize,
+    /// Every collision found.
+    pub collisions: Vec<Collision>,
+    /// x_d(t) placed at the goal (world, m): the dashed path of Fig. 8.
+    pub desired_hand_world: Vec<Vector3<f64>>,
+    /// f(theta_d(t)) (world, m): the dotted path of Fig. 8.
+    pub desired_joints_hand_world: Vec<Vector3<f64>>,
+    /// x'(t) in the world frame (m).
+    pub hand_world: Vec<Vector3<f64>>,
+}
+
+/// The metric of imitation H at one time (paper eq. 2):
+/// `(theta - theta_d)^T W_theta (theta - theta_d) + (x - x_d)^T W_x (x - x_d)`.
+pub fn cost(theta: &Vector4<f64>, x: &Vector3<f64>, d: &Desired, k: usize) -> f64 {
+    let dt = theta - d.theta[k];
+    let dx = x - d.x[k];
+    (dt.transpose() * d.w_theta[k] * dt)[0] + (dx.transpose() * d.w_x[k] * dx)[0]
+}
+
+/// Minimises `(q - c1)^T Wt (q - c1) + (J q - c2)^T Wx (J q - c2)` over the step q (eq. 4),
+/// i.e. `q = (Wt + J^T Wx J)^-1 (Wt c1 + J^T Wx c2)` (eq. 5), keeping `theta + q` inside the
+/// limits: joints that would leave them are fixed at the limit and the rest re-solved with those
+/// components known (the reduced normal equations), until none leaves. Returns the step and the
+/// number of joints fixed.
+fn lagrange_step(
+    theta: &Vector4<f64>,
+    j: &nalgebra::Matrix3x4<f64>,
+    wt: &Matrix4<f64>,
+    wx: &Matrix3<f64>,
+    c1: &Vector4<f64>,
+    c2: &Vector3<f64>,
+    limits: &[[f64; 2]],
+) -> (Vector4<f64>, usize) {
+    let a = wt + j.transpose() * wx * j;
+    let b = wt * c1 + j.transpose() * wx * c2;
+    let mut fixed: [Option<f64>; 4] = [None; 4];
+    for _ in 0..5 {
+        let free: Vec<usize> = (0..4).filter(|i| fixed[*i].is_none()).collect();
+        let mut step = Vector4::zeros();
+        for i in 0..4 {
+            if let Some(v) = fixed[i] {
+                step[i] = v;
+            }
+        }
+        if !free.is_empty() {
+            let n = free.len();
+            let aff = DMatrix::from_fn(n, n, |r, c| a[(free[r], free[c])]);
+            let rhs = DVector::from_fn(n, |r, _| b[free[r]] - (0..4).filter_map(|s| fixed[s].map(|v| a[(free[r], s)] * v)).sum::<f64>());
+            let sol = match aff.clone().cholesky() {
+                Some(ch) => ch.solve(&rhs),
+                None => aff.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(n)),
+            };
+            for (r, &i) in free.iter().enumerate() {
+                step[i] = sol[r];
+            }
+        }
+        let mut changed = false;
+        for &i in &free {
+            let [lo, hi] = limits[i];
+            let next = theta[i] + step[i];
+            if next < lo || next > hi {
+                fixed[i] = Some(next.clamp(lo, hi) - theta[i]);
+                changed = true;
+            }
+        }
+        if !changed {
+            return (step, fixed.iter().filter(|f| f.is_some()).count());
+        }
+    }
+    // Every joint fixed: the step that clamps them all.
+    let step = Vector4::from_fn(|i, _| fixed[i].unwrap_or(0.0));
+    (step, fixed.iter().filter(|f| f.is_some()).count())
+}
+
+/// Reproduces the task in `ctx` with `method` (paper section III-C): from theta_d(0) (clamped
+/// into the limits), each step solves eq. 5 with J at the previous posture,
+/// `c1 = theta_d(t) - theta(t-1)` and `c2 = x_d(t) - x(t-1)`, then
+/// `theta(t) = theta(t-1) + theta_dot(t)`. Every step is checked for collisions.
+pub fn reproduce(robot: &Robot, chain: &Chain, desired: &Desired, ctx: &Context, method: Method, checker: &CollisionChecker) -> Reproduction {
+    let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
+    let limits = chain.limits();
+    let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
+    let world = |q: &Vector4<f64>| (base * Point3::from(chain.position(q.as_slice()))).coords;
+    let n = desired.len();
+    let mut theta = Vec::with_capacity(n);
+    let mut saturations = 0;
+    let start = clamp(desired.theta[0]);
+    saturations += (0..4).filter(|&i| start[i] != desired.theta[0][i]).count();
+    theta.push(start);
+    let (wt_hand, wx_hand) = (Matrix4::identity() * 1e-6, Matrix3::identity());
+    for k in 1..n {
+        let prev = theta[k - 1];
+        let next = match method {
+            Method::Joints => {
+                let q = clamp(desired.theta[k]);
+                saturations += (0..4).filter(|&i| q[i] != desired.theta[k][i]).count();
+                q
+            }
+            Method::Metric | Method::Hand => {
+                let (p, j3) = chain.position_jacobian(prev.as_slice());
+                let j = nalgebra::Matrix3x4::from_iterator(j3.iter().copied());
+                let x_prev = (base * Point3::from(p)).coords - ctx.goal;
+                let c1 = desired.theta[k] - prev;
+                let c2 = desired.x[k] - x_prev;
+                let (wt, wx) = if method == Method::Metric { (desired.w_theta[k], desired.w_x[k]) } else { (wt_hand, wx_hand) };
+                let (step, fixed) = lagrange_step(&prev, &j, &wt, &wx, &c1, &c2, limits);
+                saturations += fixed;
+                prev + step
+            }
+        };
+        theta.push(next);
+    }
+    let hand_world: Vec<Vector3<f64>> = theta.iter().map(world).collect();
+    let x: Vec<Vector3<f64>> = hand_world.iter().map(|h| h - ctx.goal).collect();
+    let cost: Vec<f64> = (0..n).map(|k| cost(&theta[k], &x[k], desired, k)).collect();
+    let mut collisions = Vec::new();
+    let mut collision_steps = 0;
+    for (k, q) in theta.iter().enumerate() {
+        let poses = robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));
+        let c = checker.check(k, &poses);
+        collision_steps += usize::from(!c.is_empty());
+        collisions.extend(c);
+    }
+    Reproduction {
+        context: ctx.name.clone(),
+        method,
+        goal: ctx.goal,
+        times: desired.times.clone(),
+        mean_cost: cost.iter().sum::<f64>() / n as f64,
+        final_error: (x[n - 1] - desired.x[n - 1]).norm(),
+        cost,
+        desired_hand_world: desired.x.iter().map(|x| x + ctx.goal).collect(),
+        desired_joints_hand_world: desired.theta.iter().map(|q| world(&clamp(*q))).collect(),
+        theta,
+        x,
+        saturations,
+        collision_steps,
+        collisions,
+        hand_world,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn random_spd4(seed: u64) -> Matrix4<f64> {
+        let mut s = seed;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let m = Matrix4::from_fn(|_, _| r());
+        m * m.transpose() + Matrix4::identity() * 0.1
+    }
+
+    #[test]
+    fn lagrange_step_minimises_the_quadratic() {
+        // Eq. 5 is the stationary point of eq. 4: perturbing it in any direction raises the cost.
+        let wt = random_spd4(1);
+        let wx = Matrix3::new(2.0, 0.3, 0.0, 0.3, 1.0, 0.1, 0.0, 0.1, 3.0);
+        let j = nalgebra::Matrix3x4::new(0.1, -0.2, 0.05, 0.0, 0.03, 0.1, -0.1, 0.2, -0.07, 0.0, 0.12, 0.04);
+        let c1 = Vector4::new(0.1, -0.05, 0.02, 0.0);
+        let c2 = Vector3::new(0.01, 0.02, -0.03);
+        let limits = [[-10.0, 10.0]; 4];
+        let (q, fixed) = lagrange_step(&Vector4::zeros(), &j, &wt, &wx, &c1, &c2, &limits);
+        assert_eq!(fixed, 0);
+        let h = |q: &Vector4<f64>| ((q - c1).transpose() * wt * (q - c1))[0] + ((j * q - c2).transpose() * wx * (j * q - c2))[0];
+        // Closed form of eq. 5.
+        let want = (wt + j.transpose() * wx * j).try_inverse().unwrap() * (wt * c1 + j.transpose() * wx * c2);
+        assert!((q - want).norm() < 1e-12);
+        for i in 0..4 {
+            let mut e = Vector4::zeros();
+            e[i] = 1e-4;
+            assert!(h(&(q + e)) > h(&q) && h(&(q - e)) > h(&q));
+        }
+    }
+
+    #[test]
+    fn saturated_joint_is_held_at_its_limit_and_the_rest_re_solved() {
+        let wt = Matrix4::identity();
+        let wx = Matrix3::zeros();
+        let j = nalgebra::Matrix3x4::zeros();
+        let c1 = Vector4::new(0.5, 0.1, -0.2, 0.0);
+        let limits = [[-1.0, 0.2], [-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]];
+        let (q, fixed) = lagrange_step(&Vector4::zeros(), &j, &wt, &wx, &c1, &Vector3::zeros(), &limits);
+        assert_eq!(fixed, 1);
+        assert!((q[0] - 0.2).abs() < 1e-15);
+        assert!((q[1] - 0.1).abs() < 1e-12 && (q[2] + 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn identity_weights_reduce_to_a_known_blend() {
+        // Wt = a I, Wx = b I, J = [I3 | 0]: q_i = (a c1_i + b c2_i) / (a + b) for i < 3.
+        let (a, b) = (2.0, 6.0);
+        let mut j = nalgebra::Matrix3x4::zeros();
+        j[(0, 0)] = 1.0;
+        j[(1, 1)] = 1.0;
+        j[(2, 2)] = 1.0;
+        let c1 = Vector4::new(1.0, 2.0, 3.0, 4.0);
+        let c2 = Vector3::new(-1.0, 0.0, 1.0);
+        let (q, _) = lagrange_step(&Vector4::zeros(), &j, &(Matrix4::identity() * a), &(Matrix3::identity() * b), &c1, &c2, &[[-9.0, 9.0]; 4]);
+        for i in 0..3 {
+            assert!((q[i] - (a * c1[i] + b * c2[i]) / (a + b)).abs() < 1e-12);
+        }
+        assert!((q[3] - 4.0).abs() < 1e-12);
+    }
+}

@@ -4,6 +4,7 @@
 pub mod atomic;
 pub mod data;
 pub mod learn;
+pub mod pipeline;
 pub mod record;
 pub mod reproduce;
 pub mod robot;

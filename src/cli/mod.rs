@@ -3,6 +3,7 @@
 mod demos;
 mod learn;
 mod progress;
+mod run;
 
 use clap::Subcommand;
 use std::process::ExitCode;
@@ -12,6 +13,10 @@ pub use progress::Bar;
 /// The stages, one command each.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Every stage for one scenario: demonstrations in physics, both models with BIC,
+    /// recognition, reproductions at the named contexts, the cost map, results/<name>/ and the
+    /// checks (exit code 1 when one fails).
+    Run(run::RunArgs),
     /// Run the scripted kinesthetic teacher of a scenario in physics and write the demonstrations
     /// (`theta_<i>.csv`, `x_<i>.csv`, time-normalised; `raw/` at the sensor rate; `summary.json`).
     Demos(demos::DemosArgs),
@@ -27,6 +32,7 @@ pub enum Command {
 /// Runs a command; `Ok` carries the exit code (1 for a failed check), `Err` means bad input (2).
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<ExitCode> {
     match command {
+        Command::Run(a) => run::run(a, quiet),
         Command::Demos(a) => demos::demos(a, quiet),
         Command::Learn(a) => learn::learn(a, quiet),
         Command::Recognize(a) => learn::recognize(a),

@@ -195,9 +195,15 @@ impl Hmm {
     /// Baum-Welch over several sequences with the emissions held fixed: re-estimates Pi (mean
     /// first-step posterior) and A (expected transitions over expected departures) until the
     /// gain per sample is below the tolerance. Zeros in `init` stay zero (left-right structures
-    /// are kept); a state never left keeps its previous row.
+    /// are kept), other entries stay at least 1e-12; a state never left keeps its previous row.
     pub fn baum_welch(init: Self, sequences: &[Vec<f64>], params: &BaumWelchParams) -> HmmFit {
         let k = init.states();
+        // Entries allowed by the initial structure never fall below this floor: a transition the
+        // training sequences happen not to use stays possible (a new demonstration is scored, not
+        // declared impossible), while structural zeros stay zero.
+        const FLOOR: f64 = 1e-12;
+        let allowed: Vec<bool> = init.transition.iter().map(|v| *v > 0.0).collect();
+        let allowed_initial: Vec<bool> = init.initial.iter().map(|v| *v > 0.0).collect();
         let samples: usize = sequences.iter().map(|s| s.len() / k).sum();
         let mut hmm = init;
         let mut trace = Vec::new();
@@ -226,15 +232,19 @@ impl Hmm {
             }
             let s: f64 = initial.iter().sum();
             if s > 0.0 {
-                hmm.initial = initial.iter().map(|v| v / s).collect();
+                hmm.initial = initial.iter().zip(&allowed_initial).map(|(v, a)| if *a { (v / s).max(FLOOR) } else { 0.0 }).collect();
+                let s: f64 = hmm.initial.iter().sum();
+                hmm.initial.iter_mut().for_each(|v| *v /= s);
             }
             for i in 0..k {
                 let row = &counts[i * k..(i + 1) * k];
                 let s: f64 = row.iter().sum();
                 if s > 0.0 {
                     for j in 0..k {
-                        hmm.transition[i * k + j] = row[j] / s;
+                        hmm.transition[i * k + j] = if allowed[i * k + j] { (row[j] / s).max(FLOOR) } else { 0.0 };
                     }
+                    let s: f64 = hmm.transition[i * k..(i + 1) * k].iter().sum();
+                    hmm.transition[i * k..(i + 1) * k].iter_mut().for_each(|v| *v /= s);
                 }
             }
             iterations += 1;

@@ -8,9 +8,14 @@ use std::path::Path;
 /// - `raw/theta_<i>.csv` and `raw/x_<i>.csv`: the sensor-rate recordings, t in seconds;
 /// - `summary.json`: one [`DemoSummary`] per demonstration.
 pub fn write_demos(dir: &Path, demos: &[Demonstration], samples: usize) -> anyhow::Result<()> {
+    crate::atomic::write_dir(dir, |tmp| write_demos_into(tmp, demos, samples))
+}
+
+/// [`write_demos`] into an existing (temporary) folder.
+pub fn write_demos_into(tmp: &Path, demos: &[Demonstration], samples: usize) -> anyhow::Result<()> {
     let joints: Vec<String> = JOINT_COLUMNS.iter().map(|s| s.to_string()).collect();
     let hand: Vec<String> = HAND_COLUMNS.iter().map(|s| s.to_string()).collect();
-    crate::atomic::write_dir(dir, |tmp| -> anyhow::Result<()> {
+    {
         std::fs::create_dir_all(tmp.join("raw"))?;
         for d in demos {
             let i = d.index;
@@ -22,5 +27,5 @@ pub fn write_demos(dir: &Path, demos: &[Demonstration], samples: usize) -> anyho
         let summaries: Vec<&DemoSummary> = demos.iter().map(|d| &d.summary).collect();
         std::fs::write(tmp.join("summary.json"), serde_json::to_string_pretty(&summaries)? + "\n")?;
         Ok(())
-    })
+    }
 }

@@ -2,5 +2,7 @@
 //! figures. Everything is written to a temporary path and renamed.
 
 mod demos;
+mod results;
 
-pub use demos::write_demos;
+pub use demos::{write_demos, write_demos_into};
+pub use results::{costmap_csv, desired_csv, reproductions_csv};

@@ -22,10 +22,11 @@ pub struct PhysicsOutcome {
 }
 
 /// Runs `rep`'s joint trajectory in the rapier world of its context: the arm's motors follow
-/// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; the gripper closes when the hand
-/// point is within reach of the object at a normalised time in
-/// [`grasp_at` - 0.1, `grasp_at` + 0.1] (the demonstrations' mean grasp time); the chess piece
-/// is released at the end.
+/// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; in the window
+/// [`grasp_at` - 0.15, `grasp_at` + 0.1] of normalised time around the demonstrations' mean grasp
+/// time, the gripper closes once the hand point is within the grasp tolerance (30 mm) of the
+/// object's centre and has stopped approaching it (or the demonstrated time has come); the chess
+/// piece is released at the end.
 pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, duration_s: f64, grasp_at: f64) -> Result<PhysicsOutcome, SimError> {
     let q0 = rep.theta[0];
     let mut world = World::new(urdf, robot, &ctx.layout, [q0[0], q0[1], q0[2], q0[3]], WorldParams::default())?;
@@ -43,6 +44,7 @@ pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, dur
     let n = rep.theta.len();
     let mut contact_steps = 0;
     let mut grasped = false;
+    let mut prev_distance = f64::INFINITY;
     for s in 0..steps {
         let u = (s + 1) as f64 / steps as f64;
         let pos = u * (n - 1) as f64;
@@ -52,8 +54,15 @@ pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, dur
         let q = a + (b - a) * w;
         let qd = (b - a) * ((n - 1) as f64 / duration_s);
         world.command_arm([q[0], q[1], q[2], q[3]], [qd[0], qd[1], qd[2], qd[3]]);
-        if !grasped && (u - grasp_at).abs() <= 0.1 {
-            grasped = world.close(object);
+        // The gripper closes as soon as the object is within reach, in the window around the
+        // demonstrated grasp time (the user's "close" of the paper's hard-coded gripper).
+        if !grasped && u >= grasp_at - 0.15 && u <= grasp_at + 0.1 {
+            let d = (world.object_pose(object).expect("present").translation.vector - world.hand_point()).norm();
+            // Within reach, and either at the demonstrated time or no longer approaching.
+            if d < WorldParams::default().grasp_tolerance_m && (u >= grasp_at || d >= prev_distance) {
+                grasped = world.close(object);
+            }
+            prev_distance = d;
         }
         let contacts = world.step();
         contact_steps += u64::from(contacts.iter().any(|c| c.other != object.name()));

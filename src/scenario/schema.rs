@@ -122,7 +122,43 @@ impl Default for CostMapConfig {
     }
 }
 
-/// Pass/fail thresholds checked by `imitate run`.
+/// How the two models are learned (the `imitate learn` options).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Learning {
+    /// Largest K of the BIC sweep (default 15).
+    pub max_states: usize,
+    /// EM restarts per K (default 5).
+    pub restarts: usize,
+    /// `hmm` (default) or `joint`.
+    pub encoding: crate::learn::Encoding,
+    /// `linear` (default), `squared` or `total`.
+    pub covariance: crate::learn::CovarianceRule,
+}
+
+impl Default for Learning {
+    fn default() -> Self {
+        Self { max_states: 15, restarts: 5, encoding: crate::learn::Encoding::Hmm, covariance: crate::learn::CovarianceRule::Linear }
+    }
+}
+
+/// Reproduction settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Reproduction {
+    /// Time steps of a reproduction (default 100).
+    pub steps: usize,
+    /// Replay the named contexts' metric reproductions in physics (default true).
+    pub physics: bool,
+}
+
+impl Default for Reproduction {
+    fn default() -> Self {
+        Self { steps: 100, physics: true }
+    }
+}
+
+/// Pass/fail thresholds checked by `imitate run`; each is skipped when absent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct Checks {
@@ -130,6 +166,20 @@ pub struct Checks {
     pub states: Option<[usize; 2]>,
     /// Largest allowed final object-to-goal distance of a demonstration (m).
     pub demo_final_error_m: Option<f64>,
+    /// Largest allowed mean H of the metric reproduction at the demonstrated context.
+    pub mean_cost_demonstrated: Option<f64>,
+    /// Largest allowed |x'(T) - x_d(T)| of the metric reproduction at the named contexts (m).
+    pub final_error_m: Option<f64>,
+    /// Largest allowed final error over the cost map (m).
+    pub map_worst_final_error_m: Option<f64>,
+    /// Require no collision in the metric reproductions at the named contexts.
+    pub no_collision: Option<bool>,
+    /// Largest allowed object-to-goal distance after the physics replay (m).
+    pub physics_error_m: Option<f64>,
+    /// Require the metric solution's mean H to be below both baselines' at every named context.
+    pub metric_beats_baselines: Option<bool>,
+    /// Require recognition to accept the held-out demonstration and reject the other task's.
+    pub recognition: Option<bool>,
 }
 
 /// A whole scenario file.
@@ -161,6 +211,12 @@ pub struct Scenario {
     /// Cost map settings.
     #[serde(default)]
     pub costmap: CostMapConfig,
+    /// Learning settings.
+    #[serde(default)]
+    pub learning: Learning,
+    /// Reproduction settings.
+    #[serde(default)]
+    pub reproduction: Reproduction,
     /// Thresholds.
     #[serde(default)]
     pub checks: Checks,
@@ -273,6 +329,20 @@ impl Scenario {
         }
         if !(-1.0472..=1.0472).contains(&sc.head[0]) || !(-0.2618..=1.0472).contains(&sc.head[1]) {
             return Err(err("scene", "head", format!("{:?}", sc.head), "[pan, tilt] within the head's limits [-1.0472, 1.0472] x [-0.2618, 1.0472]"));
+        }
+        if !(1..=15).contains(&self.learning.max_states) {
+            return Err(err("learning", "max_states", self.learning.max_states.to_string(), "between 1 and 15"));
+        }
+        if !(1..=50).contains(&self.learning.restarts) {
+            return Err(err("learning", "restarts", self.learning.restarts.to_string(), "between 1 and 50"));
+        }
+        if !(2..=10_000).contains(&self.reproduction.steps) {
+            return Err(err("reproduction", "steps", self.reproduction.steps.to_string(), "between 2 and 10000"));
+        }
+        if let Some([lo, hi]) = self.checks.states {
+            if lo > hi || lo == 0 {
+                return Err(err("checks", "states", format!("[{lo}, {hi}]"), "[min, max] with 1 <= min <= max"));
+            }
         }
         if !(2..=201).contains(&self.costmap.cells) {
             return Err(err("costmap", "cells", self.costmap.cells.to_string(), "between 2 and 201"));

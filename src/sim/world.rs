@@ -17,13 +17,13 @@ pub struct WorldParams {
     pub arm_stiffness: f64,
     /// Motor damping of the right arm (1/s, default 400).
     pub arm_damping: f64,
-    /// Largest hand-point-to-object distance at which "close" grasps (m, default 0.02).
+    /// Largest hand-point-to-object distance at which "close" grasps (m, default 0.03).
     pub grasp_tolerance_m: f64,
 }
 
 impl Default for WorldParams {
     fn default() -> Self {
-        Self { dt_s: 0.001, arm_stiffness: 4e4, arm_damping: 400.0, grasp_tolerance_m: 0.02 }
+        Self { dt_s: 0.001, arm_stiffness: 4e4, arm_damping: 400.0, grasp_tolerance_m: 0.03 }
     }
 }
 

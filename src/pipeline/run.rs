@@ -1,0 +1,368 @@
+use crate::data::{Dataset, Sequence};
+use crate::learn::{LearnError, LearnParams, Progress, TaskModel, fit_task};
+use crate::record;
+use crate::reproduce::{CollisionChecker, Context, CostMap, Desired, Method, PhysicsOutcome, ReproduceError, Reproduction, costmap, replay, reproduce};
+use crate::robot::Chain;
+use crate::scenario::{Scenario, Task};
+use crate::sim::SimError;
+use crate::teach::{DemoSummary, Demonstration, HAND_COLUMNS, JOINT_COLUMNS, TeachError, Teacher};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+use thiserror::Error;
+
+/// Why a run could not complete.
+#[derive(Debug, Error)]
+pub enum PipelineError {
+    /// Demonstrations failed.
+    #[error(transparent)]
+    Teach(#[from] TeachError),
+    /// Learning failed.
+    #[error("learning the {modality} model: {source}")]
+    Learn {
+        /// `theta` or `x`.
+        modality: &'static str,
+        /// The cause.
+        source: LearnError,
+    },
+    /// Reproduction could not be set up.
+    #[error(transparent)]
+    Reproduce(#[from] ReproduceError),
+    /// The physics replay failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Writing results failed.
+    #[error("{}: cannot write results: {message}", path.display())]
+    Write {
+        /// The folder or file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// Progress of the stages; `()` reports nothing.
+pub trait Stages: Sync {
+    /// A stage starts, with `total` units if known.
+    fn begin(&self, _stage: &str, _total: Option<u64>) {}
+    /// One unit of the current stage finished.
+    fn advance(&self) {}
+    /// The current stage ended.
+    fn end(&self, _message: &str) {}
+}
+
+impl Stages for () {}
+
+struct LearnProgress<'a>(&'a dyn Stages);
+
+impl Progress for LearnProgress<'_> {
+    fn start(&self, _total: u64) {}
+    fn advance(&self) {
+        self.0.advance();
+    }
+}
+
+/// Options of [`run`] beyond the scenario.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Results folder (default results/<name>); replaced whole at the end.
+    pub out: PathBuf,
+    /// Cost map cells per axis, overriding the scenario's (e.g. a reduced grid in CI).
+    pub costmap_cells: Option<usize>,
+}
+
+/// One recognition decision.
+#[derive(Debug, Clone, Serialize)]
+pub struct RecognitionEntry {
+    /// The file, relative to the results folder.
+    pub file: String,
+    /// The forward algorithm's log-likelihood per sample.
+    pub per_sample: f64,
+    /// The model's decision.
+    pub accepted: bool,
+    /// What it should be: true for the held-out demonstration of this task.
+    pub expected: bool,
+}
+
+/// One reproduction's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct ContextEntry {
+    /// Context name.
+    pub name: String,
+    /// `metric`, `joints` or `hand`.
+    pub method: Method,
+    /// Mean H.
+    pub mean_cost: f64,
+    /// |x'(T) - x_d(T)| (m).
+    pub final_error: f64,
+    /// Steps with a collision.
+    pub collisions: usize,
+    /// Joint-steps at a limit.
+    pub saturations: usize,
+    /// Physics replay outcome (metric reproductions of the named contexts).
+    pub physics: Option<PhysicsOutcome>,
+}
+
+/// The cost map's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct CostMapSummary {
+    /// Cells computed.
+    pub cells: usize,
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Largest final error over the map (m).
+    pub worst_final_error: f64,
+    /// Smallest and largest mean H over the map.
+    pub mean_cost_range: [f64; 2],
+    /// Cells with a collision.
+    pub cells_with_collisions: usize,
+}
+
+/// BIC-selected state counts.
+#[derive(Debug, Clone, Serialize)]
+pub struct States {
+    /// Joint-angle model.
+    pub theta: usize,
+    /// Hand-path model.
+    pub x: usize,
+}
+
+/// `summary.json`: every figure of a run and every check.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Task.
+    pub task: Task,
+    /// States chosen by BIC.
+    pub states: States,
+    /// Recognition decisions.
+    pub recognition: Vec<RecognitionEntry>,
+    /// Reproductions at the named contexts.
+    pub contexts: Vec<ContextEntry>,
+    /// The cost map.
+    pub costmap: CostMapSummary,
+    /// Checks against the scenario's thresholds.
+    pub checks: Vec<super::Check>,
+    /// The training demonstrations.
+    pub demos: Vec<DemoSummary>,
+    /// Seconds per stage.
+    pub timings: BTreeMap<String, f64>,
+}
+
+/// Everything a run produced, in memory.
+pub struct Report {
+    /// The figures.
+    pub summary: Summary,
+    /// Training demonstrations.
+    pub demos: Vec<Demonstration>,
+    /// The joint model.
+    pub theta_model: TaskModel,
+    /// The hand-path model.
+    pub x_model: TaskModel,
+    /// Desired trajectories.
+    pub desired: Desired,
+    /// Reproductions (every context, every method).
+    pub reproductions: Vec<Reproduction>,
+    /// The cost map.
+    pub costmap: CostMap,
+}
+
+impl Report {
+    /// True when every check passed.
+    pub fn passed(&self) -> bool {
+        self.summary.checks.iter().all(|c| c.passed)
+    }
+}
+
+fn dataset(columns: &[&str], seqs: Vec<Sequence>) -> Dataset {
+    Dataset { columns: columns.iter().map(|s| s.to_string()).collect(), sequences: seqs }
+}
+
+/// Runs the whole pipeline for `scenario` and writes `opts.out` (../ARCHITECTURE.md outputs).
+pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Result<Report, PipelineError> {
+    let mut timings = BTreeMap::new();
+    let samples = scenario.demonstrations.samples;
+    let count = scenario.demonstrations.count;
+
+    // Demonstrations: `count` for training, one held out, one of the other task.
+    let t = Instant::now();
+    stages.begin("demos", Some(count as u64 + 2));
+    let teacher = Teacher::new(scenario)?;
+    let mut other_scenario = scenario.clone();
+    other_scenario.task = match scenario.task {
+        Task::Chess => Task::Sugar,
+        Task::Sugar => Task::Chess,
+    };
+    other_scenario.seed = scenario.seed ^ 0x0123_4567_89ab_cdef;
+    let other_teacher = Teacher::new(&other_scenario)?;
+    let mut all: Vec<Demonstration> = (1..=count + 2)
+        .into_par_iter()
+        .map(|i| {
+            let d = if i <= count + 1 { teacher.demonstrate(i) } else { other_teacher.demonstrate(1) };
+            stages.advance();
+            d
+        })
+        .collect::<Result<_, _>>()?;
+    let other = all.pop().expect("count + 2 demonstrations");
+    let held_out = all.pop().expect("count + 1 demonstrations");
+    let demos = all;
+    stages.end(&format!("{} + 2 demonstrations", demos.len()));
+    timings.insert("demos".into(), t.elapsed().as_secs_f64());
+
+    // Learning.
+    let t = Instant::now();
+    let params = LearnParams {
+        max_states: scenario.learning.max_states,
+        restarts: scenario.learning.restarts,
+        seed: scenario.seed,
+        encoding: scenario.learning.encoding,
+        covariance: scenario.learning.covariance,
+        ..LearnParams::default()
+    };
+    let per_model = (params.max_states * params.restarts + count) as u64;
+    stages.begin("learn", Some(2 * per_model));
+    let theta_data = dataset(&JOINT_COLUMNS, demos.iter().map(|d| d.joints_normalized(samples)).collect());
+    let x_data = dataset(&HAND_COLUMNS, demos.iter().map(|d| d.hand_normalized(samples)).collect());
+    let progress = LearnProgress(stages);
+    let theta_model = fit_task(&theta_data, &params, &progress).map_err(|source| PipelineError::Learn { modality: "theta", source })?.model;
+    let x_model = fit_task(&x_data, &params, &progress).map_err(|source| PipelineError::Learn { modality: "x", source })?.model;
+    stages.end(&format!("K = {} (theta), {} (x)", theta_model.states, x_model.states));
+    timings.insert("learn".into(), t.elapsed().as_secs_f64());
+
+    // Recognition.
+    let header = |cols: &[&str]| std::iter::once("t".to_string()).chain(cols.iter().map(|s| s.to_string())).collect::<Vec<_>>();
+    let (th, xh) = (header(&JOINT_COLUMNS), header(&HAND_COLUMNS));
+    let cases = [
+        (format!("demos/heldout/theta_{}.csv", held_out.index), &theta_model, &th, held_out.joints_normalized(samples), true),
+        (format!("demos/heldout/x_{}.csv", held_out.index), &x_model, &xh, held_out.hand_normalized(samples), true),
+        ("demos/other/theta_1.csv".to_string(), &theta_model, &th, other.joints_normalized(samples), false),
+        ("demos/other/x_1.csv".to_string(), &x_model, &xh, other.hand_normalized(samples), false),
+    ];
+    let mut recognition = Vec::new();
+    for (file, model, cols, seq, expected) in &cases {
+        let r = model.recognize(file, cols, seq).map_err(|source| PipelineError::Learn { modality: "recognition", source })?;
+        recognition.push(RecognitionEntry { file: file.clone(), per_sample: r.per_sample.max(f64::MIN), accepted: r.accepted, expected: *expected });
+    }
+
+    // Reproductions at the named contexts.
+    let t = Instant::now();
+    let desired = Desired::from_models(&theta_model, &x_model, scenario.reproduction.steps)?;
+    let robot = teacher.robot();
+    let chain = Chain::try_new(robot, "waist", "rarm_hand_point", &crate::robot::RIGHT_ARM, |_| 0.0).map_err(TeachError::from)?;
+    let base_layout = teacher.layout().clone();
+    let mut contexts = vec![Context::new("demonstrated", base_layout.clone(), robot)];
+    for c in &scenario.contexts {
+        let layout = match (c.goal, c.head) {
+            (Some(g), _) => base_layout.with_goal(g),
+            (None, Some(h)) => base_layout.with_head(h),
+            (None, None) => base_layout.clone(),
+        };
+        contexts.push(Context::new(c.name.clone(), layout, robot));
+    }
+    let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
+    let grasp_at = demos.iter().map(|d| d.summary.grasp_s / d.summary.duration_s).sum::<f64>() / demos.len() as f64;
+    stages.begin("reproduce", Some((contexts.len() * Method::ALL.len()) as u64));
+    let jobs: Vec<(usize, Method)> = (0..contexts.len()).flat_map(|c| Method::ALL.iter().map(move |m| (c, *m))).collect();
+    let urdf = scenario.robot_path();
+    let results: Vec<(Reproduction, Option<PhysicsOutcome>)> = jobs
+        .par_iter()
+        .map(|&(c, m)| {
+            let ctx = &contexts[c];
+            let checker = CollisionChecker::new(robot, &ctx.layout);
+            let rep = reproduce(robot, &chain, &desired, ctx, m, &checker);
+            let physics = if m == Method::Metric && scenario.reproduction.physics {
+                Some(replay(&urdf, robot, ctx, &rep, duration, grasp_at)?)
+            } else {
+                None
+            };
+            stages.advance();
+            Ok((rep, physics))
+        })
+        .collect::<Result<_, SimError>>()?;
+    stages.end(&format!("{} contexts x 3 methods", contexts.len()));
+    timings.insert("reproduce".into(), t.elapsed().as_secs_f64());
+    let context_entries: Vec<ContextEntry> = results
+        .iter()
+        .map(|(r, p)| ContextEntry {
+            name: r.context.clone(),
+            method: r.method,
+            mean_cost: r.mean_cost,
+            final_error: r.final_error,
+            collisions: r.collision_steps,
+            saturations: r.saturations,
+            physics: p.clone(),
+        })
+        .collect();
+    let reproductions: Vec<Reproduction> = results.into_iter().map(|(r, _)| r).collect();
+
+    // Cost map.
+    let t = Instant::now();
+    let cells = opts.costmap_cells.unwrap_or(scenario.costmap.cells);
+    stages.begin("costmap", Some((cells * cells) as u64));
+    let map = costmap(robot, &chain, &desired, &base_layout, cells, &|| stages.advance());
+    let seconds = t.elapsed().as_secs_f64();
+    stages.end(&format!("{cells} x {cells} cells in {seconds:.2} s"));
+    timings.insert("costmap".into(), seconds);
+    let costmap_summary = CostMapSummary {
+        cells: map.cells.len(),
+        seconds,
+        worst_final_error: map.cells.iter().map(|c| c.final_error).fold(0.0, f64::max),
+        mean_cost_range: [
+            map.cells.iter().map(|c| c.mean_cost).fold(f64::INFINITY, f64::min),
+            map.cells.iter().map(|c| c.mean_cost).fold(f64::NEG_INFINITY, f64::max),
+        ],
+        cells_with_collisions: map.cells.iter().filter(|c| c.collisions > 0).count(),
+    };
+
+    let mut summary = Summary {
+        scenario: scenario.name.clone(),
+        task: scenario.task,
+        states: States { theta: theta_model.states, x: x_model.states },
+        recognition,
+        contexts: context_entries,
+        costmap: costmap_summary,
+        checks: Vec::new(),
+        demos: demos.iter().map(|d| d.summary.clone()).collect(),
+        timings,
+    };
+    summary.checks = super::evaluate(&scenario.checks, &summary);
+    let report = Report { summary, demos, theta_model, x_model, desired, reproductions, costmap: map };
+
+    // Results folder, written whole through a temporary sibling.
+    let t = Instant::now();
+    stages.begin("write", None);
+    let write = |dir: &std::path::Path| -> Result<(), Box<dyn std::error::Error>> {
+        record::write_demos_into(&dir.join("demos"), &report.demos, samples)?;
+        record::write_demos_into(&dir.join("demos/heldout"), std::slice::from_ref(&held_out), samples)?;
+        record::write_demos_into(&dir.join("demos/other"), std::slice::from_ref(&other), samples)?;
+        std::fs::write(dir.join("model_theta.json"), report.theta_model.to_json())?;
+        std::fs::write(dir.join("model_x.json"), report.x_model.to_json())?;
+        std::fs::write(dir.join("desired.csv"), record::desired_csv(&report.desired))?;
+        std::fs::write(dir.join("reproductions.csv"), record::reproductions_csv(&report.reproductions))?;
+        std::fs::write(dir.join("costmap.csv"), record::costmap_csv(&report.costmap))?;
+        Ok(())
+    };
+    let mut summary_text = String::new();
+    crate::atomic::write_dir(&opts.out, |dir| -> Result<(), PipelineError> {
+        write(dir).map_err(|e| PipelineError::Write { path: dir.to_path_buf(), message: e.to_string() })?;
+        let mut s = report.summary.clone();
+        s.timings.insert("write".into(), t.elapsed().as_secs_f64());
+        summary_text = serde_json::to_string_pretty(&s).expect("summary serialises") + "\n";
+        std::fs::write(dir.join("summary.json"), &summary_text).map_err(|e| PipelineError::Write { path: dir.join("summary.json"), message: e.to_string() })
+    })
+    .map_err(|e| match e {
+        e @ PipelineError::Write { .. } => e,
+        other => other,
+    })?;
+    stages.end(&format!("{}", opts.out.display()));
+    Ok(report)
+}
+
+impl From<std::io::Error> for PipelineError {
+    fn from(e: std::io::Error) -> Self {
+        PipelineError::Write { path: PathBuf::from("results"), message: e.to_string() }
+    }
+}

@@ -1,0 +1,69 @@
+use crate::reproduce::{CostMap, Desired, Reproduction};
+use crate::scenario::Task;
+use std::fmt::Write as _;
+
+/// `desired.csv`: `t`, `theta1..theta4`, `x1..x3` (relative to the goal), then the upper
+/// triangles (row-major, diagonal included) of W_theta as `wtheta_<i>_<j>` and of W_x as
+/// `wx_<i>_<j>`, 1-based.
+pub fn desired_csv(d: &Desired) -> String {
+    let mut out = String::from("t,theta1,theta2,theta3,theta4,x1,x2,x3");
+    for i in 1..=4 {
+        for j in i..=4 {
+            write!(out, ",wtheta_{i}_{j}").expect("string write");
+        }
+    }
+    for i in 1..=3 {
+        for j in i..=3 {
+            write!(out, ",wx_{i}_{j}").expect("string write");
+        }
+    }
+    out.push('\n');
+    for k in 0..d.len() {
+        write!(out, "{}", d.times[k]).expect("string write");
+        for v in d.theta[k].iter().chain(d.x[k].iter()) {
+            write!(out, ",{v}").expect("string write");
+        }
+        for i in 0..4 {
+            for j in i..4 {
+                write!(out, ",{}", d.w_theta[k][(i, j)]).expect("string write");
+            }
+        }
+        for i in 0..3 {
+            for j in i..3 {
+                write!(out, ",{}", d.w_x[k][(i, j)]).expect("string write");
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// `reproductions.csv`: `context,method,t,goal1,goal2,goal3,theta1..theta4,x1..x3,cost`, x
+/// relative to the goal, cost H(t) of eq. 2.
+pub fn reproductions_csv(reps: &[Reproduction]) -> String {
+    let mut out = String::from("context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost\n");
+    for r in reps {
+        for k in 0..r.times.len() {
+            write!(out, "{},{},{},{},{},{}", r.context, r.method.name(), r.times[k], r.goal.x, r.goal.y, r.goal.z).expect("string write");
+            for v in r.theta[k].iter().chain(r.x[k].iter()) {
+                write!(out, ",{v}").expect("string write");
+            }
+            writeln!(out, ",{}", r.cost[k]).expect("string write");
+        }
+    }
+    out
+}
+
+/// `costmap.csv`: `goal1,goal2` (chess, world m) or `pan,tilt` (sugar, rad), then
+/// `mean_cost,final_error,collisions,saturations`; one row per cell.
+pub fn costmap_csv(map: &CostMap) -> String {
+    let mut out = String::from(match map.task {
+        Task::Chess => "goal1,goal2",
+        Task::Sugar => "pan,tilt",
+    });
+    out.push_str(",mean_cost,final_error,collisions,saturations\n");
+    for c in &map.cells {
+        writeln!(out, "{},{},{},{},{},{}", c.coords[0], c.coords[1], c.mean_cost, c.final_error, c.collisions, c.saturations).expect("string write");
+    }
+    out
+}

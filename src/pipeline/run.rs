@@ -1,7 +1,7 @@
 use crate::data::{Dataset, Sequence};
 use crate::learn::{LearnError, LearnParams, Progress, TaskModel, fit_task};
 use crate::record;
-use crate::reproduce::{CollisionChecker, Context, CostMap, Desired, Method, PhysicsOutcome, ReproduceError, Reproduction, costmap, replay, reproduce};
+use crate::reproduce::{CollisionChecker, Context, CostMap, Desired, GraspPlan, Method, PhysicsOutcome, ReproduceError, Reproduction, costmap, replay, reproduce};
 use crate::robot::Chain;
 use crate::scenario::{Scenario, Task};
 use crate::sim::SimError;
@@ -101,6 +101,8 @@ pub struct ContextEntry {
     pub collisions: usize,
     /// Joint-steps at a limit.
     pub saturations: usize,
+    /// The distinct `link/other` pairs that collided.
+    pub collided: Vec<String>,
     /// Physics replay outcome (metric reproductions of the named contexts).
     pub physics: Option<PhysicsOutcome>,
 }
@@ -264,6 +266,8 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     }
     let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
     let grasp_at = demos.iter().map(|d| d.summary.grasp_s / d.summary.duration_s).sum::<f64>() / demos.len() as f64;
+    let mean_offset = |i: usize| demos.iter().map(|d| d.summary.grasp_offset_m[i]).sum::<f64>() / demos.len() as f64;
+    let grasp = GraspPlan { duration_s: duration, at: grasp_at, offset_m: Some([mean_offset(0), mean_offset(1), mean_offset(2)]) };
     stages.begin("reproduce", Some((contexts.len() * Method::ALL.len()) as u64));
     let jobs: Vec<(usize, Method)> = (0..contexts.len()).flat_map(|c| Method::ALL.iter().map(move |m| (c, *m))).collect();
     let urdf = scenario.robot_path();
@@ -274,7 +278,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
             let checker = CollisionChecker::new(robot, &ctx.layout);
             let rep = reproduce(robot, &chain, &desired, ctx, m, &checker);
             let physics = if m == Method::Metric && scenario.reproduction.physics {
-                Some(replay(&urdf, robot, ctx, &rep, duration, grasp_at)?)
+                Some(replay(&urdf, robot, ctx, &rep, &grasp)?)
             } else {
                 None
             };
@@ -293,6 +297,12 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
             final_error: r.final_error,
             collisions: r.collision_steps,
             saturations: r.saturations,
+            collided: {
+                let mut v: Vec<String> = r.collisions.iter().map(|c| format!("{}/{}", c.link, c.other)).collect();
+                v.sort();
+                v.dedup();
+                v
+            },
             physics: p.clone(),
         })
         .collect();

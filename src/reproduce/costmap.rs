@@ -48,8 +48,9 @@ pub fn costmap(robot: &Robot, chain: &Chain, desired: &Desired, layout: &SceneLa
             let (sq, half) = (layout.square_m, 4.0 * layout.square_m);
             let [cx, cy] = layout.board_center;
             let dq = [layout.goal[0] - layout.queen[0], layout.goal[1] - layout.queen[1]];
+            // The knight and bishop stand one rank beyond the goal.
             let x_lo = cx - half + 0.5 * sq + dq[0].max(0.0);
-            let x_hi = cx + half - 0.5 * sq + dq[0].min(0.0);
+            let x_hi = cx + half - 1.5 * sq + dq[0].min(0.0);
             (linspace(x_lo, x_hi, n), linspace(cy - half + 1.5 * sq, cy + half - 1.5 * sq, n))
         }
         Task::Sugar => (linspace(-1.0472, 1.0472, n), linspace(-0.2618, 1.0472, n)),

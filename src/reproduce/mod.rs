@@ -11,5 +11,5 @@ mod solver;
 pub use collision::{CollisionChecker, Collision};
 pub use costmap::{CostMap, CostMapCell, costmap};
 pub use desired::{Desired, ReproduceError};
-pub use replay::{PhysicsOutcome, replay};
+pub use replay::{GraspPlan, PhysicsOutcome, replay};
 pub use solver::{Context, Method, Reproduction, cost, reproduce};

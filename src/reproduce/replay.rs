@@ -5,6 +5,18 @@ use crate::sim::{ObjectKind, SimError, World, WorldParams};
 use serde::Serialize;
 use std::path::Path;
 
+/// The timing and grip a replay takes from the demonstrations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspPlan {
+    /// Replay duration (s): the demonstrations' mean.
+    pub duration_s: f64,
+    /// Normalised time of the grasp: the demonstrations' mean.
+    pub at: f64,
+    /// Where the gripper holds the object's centre in the hand frame (m): the demonstrations'
+    /// mean; `None` keeps it where it is when the gripper closes.
+    pub offset_m: Option<[f64; 3]>,
+}
+
 /// What happened when a reproduced joint trajectory was run on the simulated robot.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct PhysicsOutcome {
@@ -24,10 +36,11 @@ pub struct PhysicsOutcome {
 /// Runs `rep`'s joint trajectory in the rapier world of its context: the arm's motors follow
 /// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; in the window
 /// [`grasp_at` - 0.15, `grasp_at` + 0.1] of normalised time around the demonstrations' mean grasp
-/// time, the gripper closes once the hand point is within the grasp tolerance (30 mm) of the
-/// object's centre and has stopped approaching it (or the demonstrated time has come); the chess
-/// piece is released at the end.
-pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, duration_s: f64, grasp_at: f64) -> Result<PhysicsOutcome, SimError> {
+/// time, the gripper closes at the hand point's closest approach to the object's centre, if that
+/// is within the grasp tolerance (30 mm), and centres the object where the demonstrator's grip
+/// held it; the chess piece is released at the end.
+pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, grasp: &GraspPlan) -> Result<PhysicsOutcome, SimError> {
+    let (duration_s, grasp_at) = (grasp.duration_s, grasp.at);
     let q0 = rep.theta[0];
     let mut world = World::new(urdf, robot, &ctx.layout, [q0[0], q0[1], q0[2], q0[3]], WorldParams::default())?;
     let object = match ctx.layout.task {
@@ -58,9 +71,11 @@ pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, dur
         // demonstrated grasp time (the user's "close" of the paper's hard-coded gripper).
         if !grasped && u >= grasp_at - 0.15 && u <= grasp_at + 0.1 {
             let d = (world.object_pose(object).expect("present").translation.vector - world.hand_point()).norm();
-            // Within reach, and either at the demonstrated time or no longer approaching.
-            if d < WorldParams::default().grasp_tolerance_m && (u >= grasp_at || d >= prev_distance) {
-                grasped = world.close(object);
+            // At the closest approach: within reach and no longer getting closer (or at the
+            // window's end).
+            let last = u + 1.0 / steps as f64 > grasp_at + 0.1;
+            if d < WorldParams::default().grasp_tolerance_m && (d >= prev_distance || last) {
+                grasped = world.close_at(object, grasp.offset_m.map(nalgebra::Vector3::from));
             }
             prev_distance = d;
         }

@@ -88,8 +88,10 @@ impl SceneLayout {
             square_m: sq,
             goal: s.goal,
             queen: [s.goal[0] + s.queen_offset[0], s.goal[1] + s.queen_offset[1]],
-            knight: [s.goal[0], s.goal[1] + sq],
-            bishop: [s.goal[0], s.goal[1] - sq],
+            // One square to either side of the goal, one rank beyond it: the goal square lies
+            // between them, and the hand, which trails behind the queen it pushes, passes clear.
+            knight: [s.goal[0] + sq, s.goal[1] + sq],
+            bishop: [s.goal[0] + sq, s.goal[1] - sq],
             sugar: s.sugar,
             head: s.head,
         }

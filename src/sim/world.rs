@@ -384,6 +384,13 @@ impl World {
     /// is within the grasp tolerance of its centre (the paper's hard-coded gripper). Returns
     /// whether it grasped.
     pub fn close(&mut self, kind: ObjectKind) -> bool {
+        self.close_at(kind, None)
+    }
+
+    /// Like [`Self::close`], but the gripper brings the object's centre to `offset` (m, in the
+    /// hand link's frame) as it closes, as a gripper centres what it grasps; its orientation
+    /// relative to the hand is kept.
+    pub fn close_at(&mut self, kind: ObjectKind, offset: Option<Vector3<f64>>) -> bool {
         let Some(&(_, body, _)) = self.objects.iter().find(|o| o.0 == kind) else { return false };
         let Some(hand_body) = self.link_bodies[self.hand_link] else { return false };
         let obj = from_pose(self.physics.bodies[body].position());
@@ -391,7 +398,10 @@ impl World {
             return false;
         }
         let hand = self.link_pose(self.hand_link);
-        let rel = hand.inverse() * obj;
+        let mut rel = hand.inverse() * obj;
+        if let Some(o) = offset {
+            rel.translation.vector = o;
+        }
         let joint = FixedJointBuilder::new().local_frame1(to_pose(&rel)).local_frame2(Pose::IDENTITY).contacts_enabled(false);
         let h = self.physics.impulse_joints.insert(hand_body, body, joint, true);
         self.grasp = Some((kind, h));
@@ -403,6 +413,12 @@ impl World {
         if let Some((_, h)) = self.grasp.take() {
             self.physics.impulse_joints.remove(h, true);
         }
+    }
+
+    /// The centre of `kind` in the hand link's frame (m).
+    pub fn offset_in_hand(&self, kind: ObjectKind) -> Option<Vector3<f64>> {
+        let obj = self.object_pose(kind)?;
+        Some((self.link_pose(self.hand_link).inverse() * obj).translation.vector)
     }
 
     /// The object held, if any.

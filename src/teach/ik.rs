@@ -6,7 +6,7 @@ use nalgebra::{DVector, Matrix3, Vector3};
 pub struct IkParams {
     /// Damping lambda of the least squares (m, default 0.01).
     pub damping: f64,
-    /// Gain of the null-space pull towards the rest posture (default 0.05 per call).
+    /// Gain of the null-space pull towards the rest posture (default 0.2 per call).
     pub posture_gain: f64,
     /// Distance kept from each joint limit (rad, default 0.015).
     pub limit_margin_rad: f64,
@@ -14,7 +14,7 @@ pub struct IkParams {
 
 impl Default for IkParams {
     fn default() -> Self {
-        Self { damping: 0.01, posture_gain: 0.05, limit_margin_rad: 0.015 }
+        Self { damping: 0.01, posture_gain: 0.2, limit_margin_rad: 0.015 }
     }
 }
 

@@ -91,6 +91,8 @@ pub struct DemoSummary {
     pub max_tracking_error_m: f64,
     /// When the gripper closed (s from the start).
     pub grasp_s: f64,
+    /// Where the object's centre was in the hand link's frame when the gripper closed (m).
+    pub grasp_offset_m: [f64; 3],
 }
 
 /// One demonstration: the two recorded modalities at the sensor rate, in seconds, and the frames.
@@ -373,10 +375,12 @@ impl Teacher {
         let sample_step = |k: usize| ((k as f64) * 1000.0 / sensors.rate_hz).round() as u64;
         let mut t_phase_start = 0.0;
         let mut grasp_s = 0.0;
+        let mut grasp_offset = Vector3::zeros();
         for phase in &phases {
             match phase.at_start {
                 Action::Close(kind) => {
                     grasp_s = world.time_s();
+                    grasp_offset = world.offset_in_hand(kind).unwrap_or_default();
                     if !world.close(kind) {
                         let c = world.object_pose(kind).expect("present").translation.vector;
                         return Err(TeachError::GraspFailed { index, object: kind.name(), distance_m: (c - world.hand_point()).norm() });
@@ -451,6 +455,7 @@ impl Teacher {
             contacts: spans,
             max_tracking_error_m: max_tracking,
             grasp_s,
+            grasp_offset_m: [grasp_offset.x, grasp_offset.y, grasp_offset.z],
         };
         Ok(Demonstration {
             index,

@@ -62,7 +62,7 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let s = &report.summary;
     println!("scenario {} ({:?}): K = {} (theta), {} (x); {:.1} s", s.scenario, s.task, s.states.theta, s.states.x, t0.elapsed().as_secs_f64());
     for c in &s.contexts {
-        let mut physics = c.physics.as_ref().map_or(String::new(), |p| format!(", physics: object {:.1} mm from the goal", p.object_error_m * 1000.0));
+        let mut physics = c.physics.as_ref().map_or(String::new(), |p| format!(", physics: grasp at {:.0} mm, object {:.1} mm from the goal", p.grasp_distance_m * 1000.0, p.object_error_m * 1000.0));
         if !c.collided.is_empty() {
             physics.push_str(&format!(", hits {}", c.collided.join(" ")));
         }

@@ -36,8 +36,14 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
         out.push(Check { name: "demos.obstacles_touched".into(), value: json!(touched), threshold: json!(0), passed: touched == 0 });
     }
     if c.recognition == Some(true) {
-        let wrong = s.recognition.iter().filter(|r| r.accepted != r.expected).count();
-        out.push(Check { name: "recognition.wrong_decisions".into(), value: json!(wrong), threshold: json!(0), passed: wrong == 0 });
+        // A demonstration belongs to the task when both of its modalities are accepted.
+        let decide = |expected: bool| {
+            let files: Vec<_> = s.recognition.iter().filter(|r| r.expected == expected).collect();
+            !files.is_empty() && files.iter().all(|r| r.accepted)
+        };
+        let (held_out, other) = (decide(true), decide(false));
+        out.push(Check { name: "recognition.held_out_accepted".into(), value: json!(held_out), threshold: json!(true), passed: held_out });
+        out.push(Check { name: "recognition.other_task_accepted".into(), value: json!(other), threshold: json!(false), passed: !other });
     }
     let metric = |name: &str| s.contexts.iter().find(|e| e.name == name && e.method == Method::Metric);
     if let Some(t) = c.mean_cost_demonstrated {
@@ -56,10 +62,14 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
             out.push(Check { name: format!("{}.collisions", e.name), value: json!(e.collisions), threshold: json!(0), passed: e.collisions == 0 });
         }
     }
-    if let Some(t) = c.physics_error_m {
-        for e in &metrics {
+    for e in &metrics {
+        let limit = if e.name == "demonstrated" { c.physics_error_m } else { c.context_physics_error_m };
+        if let Some(t) = limit {
             if let Some(p) = &e.physics {
                 out.push(at_most(&format!("{}.physics_error_m", e.name), p.object_error_m, t));
+                if s.task != crate::scenario::Task::Chess {
+                    continue;
+                }
                 out.push(Check {
                     name: format!("{}.physics_obstacles_moved", e.name),
                     value: json!(p.obstacles_moved),

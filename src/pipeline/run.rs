@@ -267,7 +267,12 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
     let grasp_at = demos.iter().map(|d| d.summary.grasp_s / d.summary.duration_s).sum::<f64>() / demos.len() as f64;
     let mean_offset = |i: usize| demos.iter().map(|d| d.summary.grasp_offset_m[i]).sum::<f64>() / demos.len() as f64;
-    let grasp = GraspPlan { duration_s: duration, at: grasp_at, offset_m: Some([mean_offset(0), mean_offset(1), mean_offset(2)]) };
+    let grasp = GraspPlan {
+        duration_s: duration,
+        at: grasp_at,
+        offset_m: Some([mean_offset(0), mean_offset(1), mean_offset(2)]),
+        tolerance_m: scenario.reproduction.grasp_tolerance_m,
+    };
     stages.begin("reproduce", Some((contexts.len() * Method::ALL.len()) as u64));
     let jobs: Vec<(usize, Method)> = (0..contexts.len()).flat_map(|c| Method::ALL.iter().map(move |m| (c, *m))).collect();
     let urdf = scenario.robot_path();

@@ -15,6 +15,10 @@ pub struct GraspPlan {
     /// Where the gripper holds the object's centre in the hand frame (m): the demonstrations'
     /// mean; `None` keeps it where it is when the gripper closes.
     pub offset_m: Option<[f64; 3]>,
+    /// Largest hand-point-to-object-centre distance at which the gripper closes (m). The
+    /// reproduction follows the smoothed GMR trajectory, which can pass a little wider of the
+    /// object than the demonstrator's hand did; the distance at the grasp is reported.
+    pub tolerance_m: f64,
 }
 
 /// What happened when a reproduced joint trajectory was run on the simulated robot.
@@ -27,6 +31,9 @@ pub struct PhysicsOutcome {
     pub object_error_m: f64,
     /// Chess: whether the knight or the bishop moved by more than 1 mm.
     pub obstacles_moved: bool,
+    /// Hand-point-to-object-centre distance when the gripper closed (or the closest approach in
+    /// the grasp window if it did not) (m).
+    pub grasp_distance_m: f64,
     /// Physics steps in which an arm link touched the table, the board, the knight or the bishop.
     pub contact_steps: u64,
     /// Replay duration (s).
@@ -37,12 +44,13 @@ pub struct PhysicsOutcome {
 /// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; in the window
 /// [`grasp_at` - 0.15, `grasp_at` + 0.1] of normalised time around the demonstrations' mean grasp
 /// time, the gripper closes at the hand point's closest approach to the object's centre, if that
-/// is within the grasp tolerance (30 mm), and centres the object where the demonstrator's grip
-/// held it; the chess piece is released at the end.
+/// is within the plan's tolerance, and centres the object where the demonstrator's grip held it;
+/// the chess piece is released at the end.
 pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, grasp: &GraspPlan) -> Result<PhysicsOutcome, SimError> {
     let (duration_s, grasp_at) = (grasp.duration_s, grasp.at);
     let q0 = rep.theta[0];
-    let mut world = World::new(urdf, robot, &ctx.layout, [q0[0], q0[1], q0[2], q0[3]], WorldParams::default())?;
+    let params = WorldParams { grasp_tolerance_m: grasp.tolerance_m, ..WorldParams::default() };
+    let mut world = World::new(urdf, robot, &ctx.layout, [q0[0], q0[1], q0[2], q0[3]], params)?;
     let object = match ctx.layout.task {
         Task::Chess => ObjectKind::Queen,
         Task::Sugar => ObjectKind::Sugar,
@@ -58,6 +66,8 @@ pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, gra
     let mut contact_steps = 0;
     let mut grasped = false;
     let mut prev_distance = f64::INFINITY;
+    let mut closest = f64::INFINITY;
+    let mut grasp_distance_m = f64::NAN;
     for s in 0..steps {
         let u = (s + 1) as f64 / steps as f64;
         let pos = u * (n - 1) as f64;
@@ -74,8 +84,10 @@ pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, gra
             // At the closest approach: within reach and no longer getting closer (or at the
             // window's end).
             let last = u + 1.0 / steps as f64 > grasp_at + 0.1;
-            if d < WorldParams::default().grasp_tolerance_m && (d >= prev_distance || last) {
+            closest = closest.min(d);
+            if d < grasp.tolerance_m && (d >= prev_distance || last) {
                 grasped = world.close_at(object, grasp.offset_m.map(nalgebra::Vector3::from));
+                grasp_distance_m = d;
             }
             prev_distance = d;
         }
@@ -96,5 +108,8 @@ pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, gra
         Task::Sugar => (p - ctx.goal).norm(),
     };
     let obstacles_moved = obstacles.iter().any(|(k, p0)| (world.object_pose(*k).expect("present").translation.vector - p0).norm() > 0.001);
-    Ok(PhysicsOutcome { grasped, object_error_m, obstacles_moved, contact_steps, duration_s })
+    if !grasped {
+        grasp_distance_m = closest;
+    }
+    Ok(PhysicsOutcome { grasped, object_error_m, obstacles_moved, grasp_distance_m, contact_steps, duration_s })
 }

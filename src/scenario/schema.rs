@@ -25,6 +25,13 @@ pub struct Demonstrations {
     /// Spread of the demonstrator's habitual humeral rotation (rad, default 0.2): the redundant
     /// degree of freedom (elbow swivel) differs between demonstrations, in joint space only.
     pub posture_spread_rad: f64,
+    /// Chess: spread of the goal square's placement between demonstrations (m per axis, default
+    /// 0.025): the board is set up anew each time, so the joint angles at the goal vary while
+    /// the hand relative to the goal does not.
+    pub goal_spread_m: f64,
+    /// Sugar: spread of the head's pan and tilt between demonstrations (rad, default 0.15),
+    /// which moves the mouth for the same reason.
+    pub head_spread_rad: f64,
     /// Jitter of the approach via-point (m, default 0.03): the loosely constrained phase.
     pub approach_jitter_m: f64,
     /// Jitter of the grasp and goal waypoints (m, default 0.001): the tightly constrained phases.
@@ -42,6 +49,8 @@ impl Default for Demonstrations {
             samples: 100,
             start_spread_rad: 0.25,
             posture_spread_rad: 0.2,
+            goal_spread_m: 0.025,
+            head_spread_rad: 0.15,
             approach_jitter_m: 0.03,
             grasp_jitter_m: 0.001,
             tremor_m: 0.0008,
@@ -58,13 +67,14 @@ pub struct Sensors {
     pub encoder_pulses_per_degree: f64,
     /// Rate the encoders and the vision system are sampled at for learning (Hz, default 15).
     pub rate_hz: f64,
-    /// Standard deviation of the vision system's error per axis (m, default 0.01: "10 mm accuracy").
+    /// Standard deviation of the vision system's error per axis (m, default 0.0058: the paper's
+    /// "10 mm accuracy" read as a 10 mm RMS 3-D error, 0.01 / sqrt(3) per axis).
     pub vision_noise_m: f64,
 }
 
 impl Default for Sensors {
     fn default() -> Self {
-        Self { encoder_pulses_per_degree: 209.0, rate_hz: 15.0, vision_noise_m: 0.01 }
+        Self { encoder_pulses_per_degree: 209.0, rate_hz: 15.0, vision_noise_m: 0.0058 }
     }
 }
 
@@ -77,7 +87,7 @@ pub struct Scene {
     pub table_height_m: f64,
     /// Side of one chessboard square (default 0.025).
     pub square_m: f64,
-    /// Goal square centre [x, y] for the demonstrations (default [0.156, -0.10]: 0.19 m ahead
+    /// Goal square centre [x, y] for the demonstrations (default [0.171, -0.10]: 0.205 m ahead
     /// of the right shoulder).
     pub goal: [f64; 2],
     /// Queen start relative to the goal, [x, y] (default [-0.05, 0]: two squares nearer the robot).
@@ -90,7 +100,7 @@ pub struct Scene {
 
 impl Default for Scene {
     fn default() -> Self {
-        Self { table_height_m: 0.28, square_m: 0.025, goal: [0.156, -0.10], queen_offset: [-0.05, 0.0], sugar: [0.10, -0.13], head: [0.0, 0.0] }
+        Self { table_height_m: 0.28, square_m: 0.025, goal: [0.171, -0.10], queen_offset: [-0.05, 0.0], sugar: [0.10, -0.13], head: [0.0, 0.0] }
     }
 }
 
@@ -150,11 +160,15 @@ pub struct Reproduction {
     pub steps: usize,
     /// Replay the named contexts' metric reproductions in physics (default true).
     pub physics: bool,
+    /// In the replay, the largest hand-to-object distance at which the gripper closes (m,
+    /// default 0.04): the smoothed GMR path can pass wider of the object than the demonstrator's
+    /// hand; the distance at the grasp is reported.
+    pub grasp_tolerance_m: f64,
 }
 
 impl Default for Reproduction {
     fn default() -> Self {
-        Self { steps: 100, physics: true }
+        Self { steps: 100, physics: true, grasp_tolerance_m: 0.04 }
     }
 }
 
@@ -174,8 +188,12 @@ pub struct Checks {
     pub map_worst_final_error_m: Option<f64>,
     /// Require no collision in the metric reproductions at the named contexts.
     pub no_collision: Option<bool>,
-    /// Largest allowed object-to-goal distance after the physics replay (m).
+    /// Largest allowed object-to-goal distance after the physics replay at the demonstrated
+    /// context (m).
     pub physics_error_m: Option<f64>,
+    /// Largest allowed object-to-goal distance after the physics replay at the other named
+    /// contexts (m).
+    pub context_physics_error_m: Option<f64>,
     /// Require the metric solution's mean H to be below both baselines' at every named context.
     pub metric_beats_baselines: Option<bool>,
     /// Require recognition to accept the held-out demonstration and reject the other task's.
@@ -295,6 +313,8 @@ impl Scenario {
         let nonneg = [
             ("start_spread_rad", d.start_spread_rad, 1.0),
             ("posture_spread_rad", d.posture_spread_rad, 1.0),
+            ("goal_spread_m", d.goal_spread_m, 0.05),
+            ("head_spread_rad", d.head_spread_rad, 0.3),
             ("approach_jitter_m", d.approach_jitter_m, 0.1),
             ("grasp_jitter_m", d.grasp_jitter_m, 0.01),
             ("tremor_m", d.tremor_m, 0.01),
@@ -338,6 +358,10 @@ impl Scenario {
         }
         if !(2..=10_000).contains(&self.reproduction.steps) {
             return Err(err("reproduction", "steps", self.reproduction.steps.to_string(), "between 2 and 10000"));
+        }
+        let g = self.reproduction.grasp_tolerance_m;
+        if !(g > 0.0 && g <= 0.1) {
+            return Err(err("reproduction", "grasp_tolerance_m", g.to_string(), "between 0 and 0.1"));
         }
         if let Some([lo, hi]) = self.checks.states {
             if lo > hi || lo == 0 {

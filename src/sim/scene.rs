@@ -104,6 +104,14 @@ impl SceneLayout {
         Self { goal, queen: mv(self.queen), knight: mv(self.knight), bishop: mv(self.bishop), ..self.clone() }
     }
 
+    /// The whole chess set-up (board, goal, pieces) translated by `d` = [dx, dy] on the table, as
+    /// when the board is set down anew.
+    pub fn shifted(&self, d: [f64; 2]) -> Self {
+        let mut l = self.with_goal([self.goal[0] + d[0], self.goal[1] + d[1]]);
+        l.board_center = [self.board_center[0] + d[0], self.board_center[1] + d[1]];
+        l
+    }
+
     /// The same layout with the head at `head` = [pan, tilt].
     pub fn with_head(&self, head: [f64; 2]) -> Self {
         Self { head, ..self.clone() }

@@ -208,7 +208,7 @@ impl Teacher {
     /// redrawn until the hand is clear above the table and in front of the body.
     fn start_posture(&self, rng: &mut ChaCha8Rng) -> [f64; 4] {
         let spread = Normal::new(0.0, self.scenario.demonstrations.start_spread_rad.max(1e-12)).expect("valid");
-        let clear_z = self.layout.board_top() + 0.05;
+        let clear_z = self.layout.board_top() + 0.08;
         for _ in 0..1000 {
             let mut q = [0.0; 4];
             for k in 0..4 {
@@ -229,16 +229,22 @@ impl Teacher {
     }
 
     /// The script: task-space phases from the start hand position.
-    fn script(&self, start: Vector3<f64>, rng: &mut ChaCha8Rng) -> Vec<Phase> {
+    fn script(&self, layout: &SceneLayout, start: Vector3<f64>, rng: &mut ChaCha8Rng) -> Vec<Phase> {
         let d = &self.scenario.demonstrations;
         let mut rng2 = seed::stream(self.scenario.seed, "teach-jitter", rng.random::<u64>());
         let mut dur = |base: f64| base * (1.0 + d.duration_spread * (2.0 * rng.random::<f64>() - 1.0));
         let (object, grasp_offset, pre_offset) = match self.scenario.task {
-            Task::Chess => (ObjectKind::Queen, Vector3::new(-0.011, 0.0, 0.015), Vector3::new(0.0, 0.0, 0.02)),
+            Task::Chess => (ObjectKind::Queen, Vector3::new(-0.011, 0.0, 0.015), Vector3::new(0.0, 0.0, 0.03)),
             Task::Sugar => (ObjectKind::Sugar, Vector3::new(-0.007, 0.0, 0.012), Vector3::new(0.0, 0.0, 0.03)),
         };
-        let (d_approach, d_descend, d_grasp) = (dur(1.3), dur(0.55), dur(0.3));
-        let c = self.layout.object_center(object);
+        // The demonstrator pauses while the gripper closes: longer on the sugar, which is picked
+        // up, than on the queen, which is pushed on.
+        let pause = match self.scenario.task {
+            Task::Chess => 0.3,
+            Task::Sugar => 0.6,
+        };
+        let (d_approach, d_descend, d_grasp) = (dur(1.3), dur(0.55), dur(pause));
+        let c = layout.object_center(object);
         let grasp = c + grasp_offset + Self::jitter(&mut rng2, d.grasp_jitter_m);
         let pre = grasp + pre_offset + Self::jitter(&mut rng2, d.grasp_jitter_m * 3.0);
         let mut bump = Self::jitter(&mut rng2, d.approach_jitter_m);
@@ -264,7 +270,7 @@ impl Teacher {
                 // so that it slides on its felt instead of being pressed into the board when the
                 // hand's orientation changes (a 4-DOF arm cannot keep it).
                 let skim = Vector3::new(0.0, 0.0, 0.001);
-                let goal = self.layout.chess_goal()
+                let goal = layout.chess_goal()
                     + skim
                     + Self::jitter(&mut rng2, d.grasp_jitter_m).component_mul(&Vector3::new(1.0, 1.0, 0.0));
                 let c = c + skim;
@@ -283,7 +289,7 @@ impl Teacher {
             }
             Task::Sugar => {
                 let lift = c + Vector3::new(0.0, 0.0, 0.05);
-                let mouth = self.goal_marker();
+                let mouth = layout.goal_marker(&self.robot);
                 let near = mouth + Self::jitter(&mut rng2, d.grasp_jitter_m);
                 let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
                 bring_bump.z = bring_bump.z.abs();
@@ -310,6 +316,23 @@ impl Teacher {
         phases
     }
 
+    /// The layout of one demonstration: the demonstrated one with the goal (chess) or the head
+    /// (sugar) placed with the scenario's spread.
+    fn demonstration_layout(&self, rng: &mut ChaCha8Rng) -> SceneLayout {
+        let d = &self.scenario.demonstrations;
+        match self.scenario.task {
+            Task::Chess => {
+                let n = Normal::new(0.0, d.goal_spread_m.max(1e-12)).expect("valid");
+                self.layout.shifted([n.sample(rng), n.sample(rng)])
+            }
+            Task::Sugar => {
+                let n = Normal::new(0.0, d.head_spread_rad.max(1e-12)).expect("valid");
+                let h = self.layout.head;
+                self.layout.with_head([(h[0] + n.sample(rng)).clamp(-1.0472, 1.0472), (h[1] + n.sample(rng)).clamp(-0.2618, 1.0472)])
+            }
+        }
+    }
+
     /// The goal marker of the task in the demonstrated layout.
     pub fn goal_marker(&self) -> Vector3<f64> {
         self.layout.goal_marker(&self.robot)
@@ -318,10 +341,11 @@ impl Teacher {
     /// Demonstration `index` (1-based): the script run in physics and recorded by the sensors.
     pub fn demonstrate(&self, index: usize) -> Result<Demonstration, TeachError> {
         let mut rng = seed::stream(self.scenario.seed, "teach", index as u64);
+        let layout = self.demonstration_layout(&mut seed::stream(self.scenario.seed, "teach-layout", index as u64));
         let q0 = self.start_posture(&mut rng);
-        let mut world = World::new(&self.urdf, &self.robot, &self.layout, q0, WorldParams::default())?;
+        let mut world = World::new(&self.urdf, &self.robot, &layout, q0, WorldParams::default())?;
         let start = world.hand_point();
-        let phases = self.script(start, &mut rng);
+        let phases = self.script(&layout, start, &mut rng);
         let tremor = Tremor::new(self.scenario.demonstrations.tremor_m, &mut rng);
         let habit = Normal::new(0.0, self.scenario.demonstrations.posture_spread_rad.max(1e-12)).expect("valid");
         // The habit is the humeral rotation the demonstrator prefers: the arm's redundant
@@ -329,7 +353,7 @@ impl Teacher {
         let habit: [f64; 4] = [0.0, 0.0, habit.sample(&mut rng), 0.0];
         let mut vision_rng = seed::stream(self.scenario.seed, "vision", index as u64);
         let sensors = &self.scenario.sensors;
-        let marker = self.goal_marker();
+        let marker = layout.goal_marker(&self.robot);
         let total: f64 = phases.iter().map(Phase::duration).sum();
         let dt = 0.001;
         let ik = IkParams::default();

@@ -113,8 +113,13 @@ fn chess_constraints_tighten_along_the_task() {
     for modality in ["theta", "x"] {
         let demos: Vec<Vec<Vec<f64>>> = (1..=5).map(|i| read_rows(&dir.join(format!("{modality}_{i}.csv")))).collect();
         let (first, last) = (spread(&demos, 0..33), spread(&demos, 67..100));
-        // At the end the hand-path spread is mostly the 10 mm vision noise.
-        assert!(first > 1.5 * last, "{modality}: first third {first}, last third {last}");
+        assert!(first > last, "{modality}: first third {first}, last third {last}");
+        if modality == "x" {
+            // Relative to the goal the hand path is what the task constrains; at the end its
+            // spread is mostly the vision noise. The joint angles at the end vary with where the
+            // board was set down, by design.
+            assert!(first > 1.5 * last, "{modality}: first third {first}, last third {last}");
+        }
     }
 }
 

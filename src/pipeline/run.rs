@@ -358,6 +358,8 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
         std::fs::write(dir.join("desired.csv"), record::desired_csv(&report.desired))?;
         std::fs::write(dir.join("reproductions.csv"), record::reproductions_csv(&report.reproductions))?;
         std::fs::write(dir.join("costmap.csv"), record::costmap_csv(&report.costmap))?;
+        #[cfg(feature = "rerun")]
+        record::write_recording(&dir.join("recording.rrd"), &report, robot, &base_layout)?;
         Ok(())
     };
     let mut summary_text = String::new();

@@ -82,6 +82,8 @@ pub struct Reproduction {
     pub desired_joints_hand_world: Vec<Vector3<f64>>,
     /// x'(t) in the world frame (m).
     pub hand_world: Vec<Vector3<f64>>,
+    /// The context's layout.
+    pub layout: SceneLayout,
 }
 
 /// The metric of imitation H at one time (paper eq. 2):
@@ -212,6 +214,7 @@ pub fn reproduce(robot: &Robot, chain: &Chain, desired: &Desired, ctx: &Context,
         collision_steps,
         collisions,
         hand_world,
+        layout: ctx.layout.clone(),
     }
 }
 

@@ -95,7 +95,7 @@ pub fn recognize(a: RecognizeArgs) -> anyhow::Result<ExitCode> {
         let r = model.recognize(&file, &header, &seq)?;
         writeln!(out, "{},{},{},{}", csv_field(&file), r.log_likelihood, r.per_sample, r.accepted).expect("string write");
     }
-    print!("{out}");
+    super::emit(&out)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -129,7 +129,7 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<ExitCode> {
         (None, Some(path)) => data::read_times(path)?,
         (None, None) => unreachable!("clap requires --steps or --times"),
     };
-    print!("{}", regression_csv(&model, &times));
+    super::emit(&regression_csv(&model, &times))?;
     Ok(ExitCode::SUCCESS)
 }
 

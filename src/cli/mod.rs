@@ -4,6 +4,7 @@ mod demos;
 mod learn;
 mod progress;
 mod run;
+mod stages;
 
 use clap::Subcommand;
 use std::process::ExitCode;
@@ -20,6 +21,13 @@ pub enum Command {
     /// Run the scripted kinesthetic teacher of a scenario in physics and write the demonstrations
     /// (`theta_<i>.csv`, `x_<i>.csv`, time-normalised; `raw/` at the sensor rate; `summary.json`).
     Demos(demos::DemosArgs),
+    /// Reproduce the task at the scenario's contexts with every method, from the models of a
+    /// previous run; prints reproductions CSV.
+    Reproduce(stages::StageArgs),
+    /// The cost map of the metric reproduction over the scenario's grid of contexts; prints costmap CSV.
+    Costmap(stages::CostMapArgs),
+    /// Open a run's recording.rrd in the Rerun viewer.
+    View(stages::ViewArgs),
     /// Fit a task model (GMM by EM with BIC over K, HMM by Baum-Welch, GMR) on demonstration CSVs.
     Learn(learn::LearnArgs),
     /// Score demonstration CSVs against a model with the forward algorithm; prints
@@ -29,11 +37,24 @@ pub enum Command {
     Regress(learn::RegressArgs),
 }
 
+/// Writes command output to stdout; a closed pipe (`| head`) ends the output quietly.
+pub fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
+    }
+}
+
 /// Runs a command; `Ok` carries the exit code (1 for a failed check), `Err` means bad input (2).
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<ExitCode> {
     match command {
         Command::Run(a) => run::run(a, quiet),
         Command::Demos(a) => demos::demos(a, quiet),
+        Command::Reproduce(a) => stages::reproduce_cmd(a),
+        Command::Costmap(a) => stages::costmap_cmd(a, quiet),
+        Command::View(a) => stages::view(a),
         Command::Learn(a) => learn::learn(a, quiet),
         Command::Recognize(a) => learn::recognize(a),
         Command::Regress(a) => learn::regress(a),

@@ -349,6 +349,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     // Results folder, written whole through a temporary sibling.
     let t = Instant::now();
     stages.begin("write", None);
+    let recording_s = std::cell::Cell::new(0.0);
     let write = |dir: &std::path::Path| -> Result<(), Box<dyn std::error::Error>> {
         record::write_demos_into(&dir.join("demos"), &report.demos, samples)?;
         record::write_demos_into(&dir.join("demos/heldout"), std::slice::from_ref(&held_out), samples)?;
@@ -358,8 +359,13 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
         std::fs::write(dir.join("desired.csv"), record::desired_csv(&report.desired))?;
         std::fs::write(dir.join("reproductions.csv"), record::reproductions_csv(&report.reproductions))?;
         std::fs::write(dir.join("costmap.csv"), record::costmap_csv(&report.costmap))?;
+        record::write_figures(dir, &report)?;
         #[cfg(feature = "rerun")]
-        record::write_recording(&dir.join("recording.rrd"), &report, robot, &base_layout)?;
+        {
+            let t = Instant::now();
+            record::write_recording(&dir.join("recording.rrd"), &report, robot, &base_layout)?;
+            recording_s.set(t.elapsed().as_secs_f64());
+        }
         Ok(())
     };
     let mut summary_text = String::new();
@@ -367,6 +373,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
         write(dir).map_err(|e| PipelineError::Write { path: dir.to_path_buf(), message: e.to_string() })?;
         let mut s = report.summary.clone();
         s.timings.insert("write".into(), t.elapsed().as_secs_f64());
+        s.timings.insert("recording".into(), recording_s.get());
         summary_text = serde_json::to_string_pretty(&s).expect("summary serialises") + "\n";
         std::fs::write(dir.join("summary.json"), &summary_text).map_err(|e| PipelineError::Write { path: dir.join("summary.json"), message: e.to_string() })
     })

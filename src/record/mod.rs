@@ -1,12 +1,16 @@
 //! Results on disk: demonstration folders, results CSV and JSON files, Rerun recordings and PNG
 //! figures. Everything is written to a temporary path and renamed.
 
+mod colors;
 mod demos;
+mod figures;
 #[cfg(feature = "rerun")]
 mod recording;
 mod results;
 
 pub use demos::{write_demos, write_demos_into};
+pub use colors::cost_color_plain;
+pub use figures::{FIGURE_SIZE, FigureError, write_figures};
 pub use results::{costmap_csv, desired_csv, reproductions_csv};
 #[cfg(feature = "rerun")]
-pub use recording::{RecordingError, cost_color, write_recording};
+pub use recording::{RecordingError, write_recording};

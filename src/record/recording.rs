@@ -15,6 +15,7 @@
 //! - `costmap/grid` (cells in the board plane, or the pan-tilt plane in front of the face),
 //!   `costmap/image` (the map as an image), `costmap/contexts` (the named contexts).
 
+use super::cost_color_plain as cost_color;
 use crate::pipeline::Report;
 use crate::reproduce::Method;
 use crate::robot::{Robot, Shape};
@@ -94,19 +95,6 @@ fn ellipsoids(c: &Vector3<f64>, cov: &Matrix3<f64>, color: [u8; 3], sigmas: &[f6
         .with_quaternions(sigmas.iter().map(|_| rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)])))
         .with_colors(sigmas.iter().map(|s| if *s <= 1.0 { color } else { [color[0] / 2, color[1] / 2, color[2] / 2] }))
         .with_fill_mode(rerun::components::FillMode::MajorWireframe)
-}
-
-/// A colour for a cost, on a log scale between `lo` and `hi` (blue, cheap, to yellow, dear).
-pub fn cost_color(v: f64, lo: f64, hi: f64) -> [u8; 3] {
-    let (l, h) = (lo.max(1e-9).ln(), hi.max(lo * 1.0001).max(1e-9).ln());
-    let u = ((v.max(1e-9).ln() - l) / (h - l)).clamp(0.0, 1.0);
-    // A short viridis-like ramp.
-    let stops = [[68.0, 1.0, 84.0], [59.0, 82.0, 139.0], [33.0, 145.0, 140.0], [94.0, 201.0, 98.0], [253.0, 231.0, 37.0]];
-    let x = u * 4.0;
-    let i = (x.floor() as usize).min(3);
-    let w = x - i as f64;
-    let c = |k: usize| (stops[i][k] + w * (stops[i + 1][k] - stops[i][k])) as u8;
-    [c(0), c(1), c(2)]
 }
 
 /// Writes the recording of a run to `path` (through a temporary file, then renamed).

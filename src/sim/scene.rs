@@ -76,9 +76,10 @@ impl SceneLayout {
     /// The layout of the demonstrations.
     pub fn demonstrated(task: Task, s: &Scene) -> Self {
         let sq = s.square_m;
-        // The goal is the centre of the third rank's square nearest the board's middle, so
-        // goals can move in every direction on the board.
-        let board_center = [s.goal[0] + 1.5 * sq, s.goal[1] + 0.5 * sq];
+        // The goal square is the one just nearer the robot than the board's centre (fifth rank):
+        // with the queen two ranks nearer and the knight and bishop one rank beyond, goals can
+        // move two squares in every direction on the board.
+        let board_center = [s.goal[0] + 0.5 * sq, s.goal[1] + 0.5 * sq];
         Self {
             task,
             table_height_m: s.table_height_m,

@@ -1,0 +1,111 @@
+use clap::Args;
+use imitate::learn::TaskModel;
+use imitate::reproduce::{CollisionChecker, Context, Desired, Method, costmap, reproduce};
+use imitate::robot::{Chain, RIGHT_ARM};
+use imitate::scenario::Scenario;
+use imitate::teach::Teacher;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments shared by `reproduce` and `costmap`.
+#[derive(Debug, Args)]
+pub struct StageArgs {
+    /// The scenario TOML.
+    scenario: PathBuf,
+    /// Folder with model_theta.json and model_x.json (default: results/<name>, as written by `imitate run`).
+    #[arg(long, value_name = "DIR")]
+    results: Option<PathBuf>,
+}
+
+/// `imitate costmap`.
+#[derive(Debug, Args)]
+pub struct CostMapArgs {
+    #[command(flatten)]
+    stage: StageArgs,
+    /// Cells per axis (default: the scenario's `costmap.cells`).
+    #[arg(long, value_name = "N")]
+    cells: Option<usize>,
+}
+
+struct Loaded {
+    scenario: Scenario,
+    teacher: Teacher,
+    desired: Desired,
+    chain: Chain,
+}
+
+fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
+    let scenario = Scenario::from_file(&a.scenario)?;
+    let dir = a.results.clone().unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
+    let theta: TaskModel = super::learn::load_model(&dir.join("model_theta.json"))?;
+    let x: TaskModel = super::learn::load_model(&dir.join("model_x.json"))?;
+    let desired = Desired::from_models(&theta, &x, scenario.reproduction.steps)?;
+    let teacher = Teacher::new(&scenario)?;
+    let chain = Chain::try_new(teacher.robot(), "waist", "rarm_hand_point", &RIGHT_ARM, |_| 0.0)?;
+    Ok(Loaded { scenario, teacher, desired, chain })
+}
+
+/// `imitate reproduce`: the three methods at every named context; reproductions CSV to stdout.
+pub fn reproduce_cmd(a: StageArgs) -> anyhow::Result<ExitCode> {
+    let l = load(&a)?;
+    let robot = l.teacher.robot();
+    let base = l.teacher.layout().clone();
+    let mut contexts = vec![Context::new("demonstrated", base.clone(), robot)];
+    for c in &l.scenario.contexts {
+        let layout = match (c.goal, c.head) {
+            (Some(g), _) => base.with_goal(g),
+            (None, Some(h)) => base.with_head(h),
+            (None, None) => base.clone(),
+        };
+        contexts.push(Context::new(c.name.clone(), layout, robot));
+    }
+    let mut reps = Vec::new();
+    for ctx in &contexts {
+        let checker = CollisionChecker::new(robot, &ctx.layout);
+        for m in Method::ALL {
+            reps.push(reproduce(robot, &l.chain, &l.desired, ctx, m, &checker));
+        }
+    }
+    super::emit(&imitate::record::reproductions_csv(&reps))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `imitate costmap`: the metric reproduction over the grid; costmap CSV to stdout.
+pub fn costmap_cmd(a: CostMapArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+    let l = load(&a.stage)?;
+    let n = a.cells.unwrap_or(l.scenario.costmap.cells);
+    anyhow::ensure!((2..=201).contains(&n), "--cells must be between 2 and 201, got {n}");
+    let bar = super::Bar::new("costmap", quiet);
+    imitate::learn::Progress::start(&bar, (n * n) as u64);
+    let map = costmap(l.teacher.robot(), &l.chain, &l.desired, l.teacher.layout(), n, &|| imitate::learn::Progress::advance(&bar));
+    bar.finish(&format!("{} cells", map.cells.len()));
+    super::emit(&imitate::record::costmap_csv(&map))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `imitate view`.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// A results folder (with recording.rrd) or an .rrd file.
+    path: PathBuf,
+}
+
+/// The rerun-sdk version whose viewer reads our recordings.
+pub const RERUN_VERSION: &str = "0.36.3";
+
+/// Opens the recording in the Rerun viewer if `rerun` is on PATH; otherwise says how to get it.
+pub fn view(a: ViewArgs) -> anyhow::Result<ExitCode> {
+    let rrd = if a.path.is_dir() { a.path.join("recording.rrd") } else { a.path.clone() };
+    anyhow::ensure!(rrd.is_file(), "{}: no recording here; run `imitate run SCENARIO.toml` first", rrd.display());
+    match std::process::Command::new("rerun").arg(&rrd).status() {
+        Ok(s) if s.success() => Ok(ExitCode::SUCCESS),
+        Ok(s) => anyhow::bail!("the Rerun viewer exited with {s}"),
+        Err(_) => {
+            eprintln!(
+                "imitate: no Rerun viewer on PATH. Install the matching one with\n    pip install rerun-sdk=={RERUN_VERSION}\nthen run `rerun {}`.",
+                rrd.display()
+            );
+            Ok(ExitCode::from(1))
+        }
+    }
+}

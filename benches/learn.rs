@@ -1,11 +1,12 @@
 //! The full `learn` (BIC over K = 1..15 with 5 restarts each, HMM, GMR, leave-one-out
 //! recognition threshold) on paper-sized data and on a larger set.
 
-use criterion::{BenchmarkId, Criterion, black_box, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use imitate::data::{Dataset, Sequence};
 use imitate::learn::{LearnParams, fit_task};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
+use std::hint::black_box;
 
 /// `demos` demonstrations of `rows` samples of `dim` smooth signals with jitter and noise.
 fn dataset(demos: usize, rows: usize, dim: usize) -> Dataset {
@@ -18,13 +19,19 @@ fn dataset(demos: usize, rows: usize, dim: usize) -> Dataset {
             for &t in &times {
                 for j in 0..dim {
                     let noise: f64 = StandardNormal.sample(&mut rng);
-                    values.push(amp * ((j + 1) as f64 * std::f64::consts::PI * t + j as f64).sin() + 0.01 * noise);
+                    values.push(
+                        amp * ((j + 1) as f64 * std::f64::consts::PI * t + j as f64).sin()
+                            + 0.01 * noise,
+                    );
                 }
             }
             Sequence::new(format!("demo{s}"), times, values, dim)
         })
         .collect();
-    Dataset { columns: (1..=dim).map(|j| format!("s{j}")).collect(), sequences }
+    Dataset {
+        columns: (1..=dim).map(|j| format!("s{j}")).collect(),
+        sequences,
+    }
 }
 
 fn learn(c: &mut Criterion) {
@@ -32,9 +39,13 @@ fn learn(c: &mut Criterion) {
     group.sample_size(10);
     for (demos, rows, dim) in [(5, 100, 4), (5, 1000, 7)] {
         let data = dataset(demos, rows, dim);
-        group.bench_with_input(BenchmarkId::from_parameter(format!("{demos}x{rows}x{dim}")), &data, |b, data| {
-            b.iter(|| fit_task(black_box(data), &LearnParams::default(), &()).expect("fits"))
-        });
+        group.bench_with_input(
+            BenchmarkId::from_parameter(format!("{demos}x{rows}x{dim}")),
+            &data,
+            |b, data| {
+                b.iter(|| fit_task(black_box(data), &LearnParams::default(), &()).expect("fits"))
+            },
+        );
     }
     group.finish();
 }

@@ -23,8 +23,37 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// The temporary sibling of `path` used by [`write_atomic`]: `.<name>.tmp-<pid>`.
 pub fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Fills a folder through a temporary sibling, then swaps it in for `dir`.
+///
+/// `fill` writes into the temporary folder; on success any old `dir` is removed and the
+/// temporary one renamed to `dir`; on failure the temporary folder is removed and `dir` is left
+/// as it was.
+pub fn write_dir<E: From<std::io::Error>>(
+    dir: &Path,
+    fill: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), E> {
+    let tmp = temp_path(dir);
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp)?;
+    if let Err(e) = fill(&tmp) {
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(e);
+    }
+    if dir.exists() {
+        std::fs::remove_dir_all(dir)?;
+    }
+    if let Some(parent) = dir.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    std::fs::rename(&tmp, dir)?;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -48,27 +77,4 @@ mod tests {
         assert!(write_atomic(path, b"x").is_err());
         assert!(!path.exists());
     }
-}
-
-/// Fills a folder through a temporary sibling, then swaps it in for `dir`.
-///
-/// `fill` writes into the temporary folder; on success any old `dir` is removed and the
-/// temporary one renamed to `dir`; on failure the temporary folder is removed and `dir` is left
-/// as it was.
-pub fn write_dir<E: From<std::io::Error>>(dir: &Path, fill: impl FnOnce(&Path) -> Result<(), E>) -> Result<(), E> {
-    let tmp = temp_path(dir);
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp)?;
-    if let Err(e) = fill(&tmp) {
-        let _ = std::fs::remove_dir_all(&tmp);
-        return Err(e);
-    }
-    if dir.exists() {
-        std::fs::remove_dir_all(dir)?;
-    }
-    if let Some(parent) = dir.parent() {
-        std::fs::create_dir_all(parent)?;
-    }
-    std::fs::rename(&tmp, dir)?;
-    Ok(())
 }

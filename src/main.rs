@@ -27,7 +27,10 @@ fn main() -> ExitCode {
             eprintln!("imitate: --threads must be at least 1");
             return ExitCode::from(2);
         }
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
             eprintln!("imitate: cannot start {n} threads: {e}");
             return ExitCode::from(2);
         }

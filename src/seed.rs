@@ -31,8 +31,14 @@ mod tests {
 
     #[test]
     fn same_name_and_index_give_the_same_numbers() {
-        let a: Vec<u64> = (0..4).map(|_| 0).scan(stream(7, "kmeans", 3), |r, _: u64| Some(r.random())).collect();
-        let b: Vec<u64> = (0..4).map(|_| 0).scan(stream(7, "kmeans", 3), |r, _: u64| Some(r.random())).collect();
+        let a: Vec<u64> = (0..4)
+            .map(|_| 0)
+            .scan(stream(7, "kmeans", 3), |r, _: u64| Some(r.random()))
+            .collect();
+        let b: Vec<u64> = (0..4)
+            .map(|_| 0)
+            .scan(stream(7, "kmeans", 3), |r, _: u64| Some(r.random()))
+            .collect();
         assert_eq!(a, b);
     }
 

@@ -10,7 +10,11 @@ fn learn_fails(dir: &Path, files: &[PathBuf], extra: &[&str]) -> String {
     let model = dir.join("model.json");
     let mut args: Vec<String> = vec!["learn".into()];
     args.extend(files.iter().map(|p| p.display().to_string()));
-    args.extend(["--out".into(), model.display().to_string(), "--quiet".into()]);
+    args.extend([
+        "--out".into(),
+        model.display().to_string(),
+        "--quiet".into(),
+    ]);
     args.extend(extra.iter().map(|s| s.to_string()));
     let out = imitate(&args);
     let err = stderr(&out);
@@ -18,7 +22,11 @@ fn learn_fails(dir: &Path, files: &[PathBuf], extra: &[&str]) -> String {
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
     assert!(!model.exists(), "no model may be left behind");
-    let leftovers: Vec<_> = std::fs::read_dir(dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
     assert!(leftovers.is_empty());
     err
 }
@@ -43,7 +51,11 @@ fn missing_file() {
 #[test]
 fn header_differs() {
     let dir = scratch("bad-header");
-    let files = with_bad(&dir, "h.csv", "t,theta1,theta2,theta3,x\n0,1,2,3,4\n1,2,3,4,5\n");
+    let files = with_bad(
+        &dir,
+        "h.csv",
+        "t,theta1,theta2,theta3,x\n0,1,2,3,4\n1,2,3,4,5\n",
+    );
     let e = learn_fails(&dir, &files, &[]);
     assert!(e.contains("h.csv") && e.contains("same columns"), "{e}");
 }
@@ -51,15 +63,26 @@ fn header_differs() {
 #[test]
 fn nan_value() {
     let dir = scratch("bad-nan");
-    let files = with_bad(&dir, "n.csv", "t,theta1,theta2,theta3,theta4\n0,1,2,3,4\n1,2,NaN,4,5\n");
+    let files = with_bad(
+        &dir,
+        "n.csv",
+        "t,theta1,theta2,theta3,theta4\n0,1,2,3,4\n1,2,NaN,4,5\n",
+    );
     let e = learn_fails(&dir, &files, &[]);
-    assert!(e.contains("n.csv") && e.contains("line 3") && e.contains("theta2"), "{e}");
+    assert!(
+        e.contains("n.csv") && e.contains("line 3") && e.contains("theta2"),
+        "{e}"
+    );
 }
 
 #[test]
 fn infinite_value() {
     let dir = scratch("bad-inf");
-    let files = with_bad(&dir, "i.csv", "t,theta1,theta2,theta3,theta4\n0,1,2,3,4\n1,2,3,inf,5\n");
+    let files = with_bad(
+        &dir,
+        "i.csv",
+        "t,theta1,theta2,theta3,theta4\n0,1,2,3,4\n1,2,3,inf,5\n",
+    );
     let e = learn_fails(&dir, &files, &[]);
     assert!(e.contains("i.csv") && e.contains("theta3"), "{e}");
 }
@@ -67,7 +90,11 @@ fn infinite_value() {
 #[test]
 fn non_numeric_value() {
     let dir = scratch("bad-text");
-    let files = with_bad(&dir, "x.csv", "t,theta1,theta2,theta3,theta4\n0,1,2,3,4\n1,2,3,4,five\n");
+    let files = with_bad(
+        &dir,
+        "x.csv",
+        "t,theta1,theta2,theta3,theta4\n0,1,2,3,4\n1,2,3,4,five\n",
+    );
     let e = learn_fails(&dir, &files, &[]);
     assert!(e.contains("x.csv") && e.contains("five"), "{e}");
 }
@@ -83,9 +110,16 @@ fn fewer_than_two_rows() {
 #[test]
 fn time_not_increasing() {
     let dir = scratch("bad-time");
-    let files = with_bad(&dir, "t.csv", "t,theta1,theta2,theta3,theta4\n0,1,2,3,4\n0.5,1,2,3,4\n0.5,2,3,4,5\n");
+    let files = with_bad(
+        &dir,
+        "t.csv",
+        "t,theta1,theta2,theta3,theta4\n0,1,2,3,4\n0.5,1,2,3,4\n0.5,2,3,4,5\n",
+    );
     let e = learn_fails(&dir, &files, &[]);
-    assert!(e.contains("t.csv") && e.contains("line 4") && e.contains("increasing"), "{e}");
+    assert!(
+        e.contains("t.csv") && e.contains("line 4") && e.contains("increasing"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -94,7 +128,11 @@ fn zero_variance_signal() {
     let files: Vec<PathBuf> = (0..3)
         .map(|i| {
             let p = dir.join(format!("c{i}.csv"));
-            std::fs::write(&p, format!("t,a,b\n0,{i},7\n1,{},7\n2,{},7\n", i + 1, i + 3)).unwrap();
+            std::fs::write(
+                &p,
+                format!("t,a,b\n0,{i},7\n1,{},7\n2,{},7\n", i + 1, i + 3),
+            )
+            .unwrap();
             p
         })
         .collect();
@@ -115,7 +153,12 @@ fn good_model(dir: &Path) -> PathBuf {
     let model = dir.join("good.json");
     let mut args: Vec<String> = vec!["--quiet".into(), "learn".into()];
     args.extend(files.iter().map(|p| p.display().to_string()));
-    args.extend(["--out".into(), model.display().to_string(), "--states".into(), "2".into()]);
+    args.extend([
+        "--out".into(),
+        model.display().to_string(),
+        "--states".into(),
+        "2".into(),
+    ]);
     assert!(imitate(&args).status.success());
     model
 }
@@ -135,23 +178,34 @@ fn model_fails(args: &[&str], needle: &[&str]) {
 fn model_of_another_format() {
     let dir = scratch("bad-format");
     let model = good_model(&dir);
-    let text = std::fs::read_to_string(&model).unwrap().replace("imitate-model/1", "imitate-model/0");
+    let text = std::fs::read_to_string(&model)
+        .unwrap()
+        .replace("imitate-model/1", "imitate-model/0");
     let bad = dir.join("other.json");
     std::fs::write(&bad, text).unwrap();
-    model_fails(&["regress", "--model", bad.to_str().unwrap(), "--steps", "3"], &["other.json", "format", "imitate-model/0"]);
+    model_fails(
+        &["regress", "--model", bad.to_str().unwrap(), "--steps", "3"],
+        &["other.json", "format", "imitate-model/0"],
+    );
 }
 
 #[test]
 fn model_with_non_positive_definite_covariance() {
     let dir = scratch("bad-pd");
     let model = good_model(&dir);
-    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
     v["gmm"]["covariances"][1][0][0] = serde_json::json!(-1.0);
     let bad = dir.join("notpd.json");
     std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
     let demo = write_demos(&dir, 0, 20, 1);
     model_fails(
-        &["recognize", "--model", bad.to_str().unwrap(), demo[0].to_str().unwrap()],
+        &[
+            "recognize",
+            "--model",
+            bad.to_str().unwrap(),
+            demo[0].to_str().unwrap(),
+        ],
         &["notpd.json", "gmm.covariances[1]", "positive definite"],
     );
 }
@@ -162,5 +216,13 @@ fn recognize_file_with_other_columns() {
     let model = good_model(&dir);
     let f = dir.join("cols.csv");
     std::fs::write(&f, "t,x1,x2,x3\n0,1,2,3\n1,2,3,4\n").unwrap();
-    model_fails(&["recognize", "--model", model.to_str().unwrap(), f.to_str().unwrap()], &["cols.csv", "columns"]);
+    model_fails(
+        &[
+            "recognize",
+            "--model",
+            model.to_str().unwrap(),
+            f.to_str().unwrap(),
+        ],
+        &["cols.csv", "columns"],
+    );
 }

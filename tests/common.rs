@@ -39,7 +39,12 @@ pub fn demo(kind: u32, index: u64, rows: usize) -> String {
         let t = i as f64 / (rows - 1) as f64;
         let s = |f: f64, p: f64| amp * (f * std::f64::consts::PI * t + p + phase).sin();
         let v = match kind {
-            0 => [s(1.0, 0.0), 0.5 * s(2.0, 0.3) - 0.2, t * t + 0.1 * s(1.0, 1.0), -0.8 * t + 0.1],
+            0 => [
+                s(1.0, 0.0),
+                0.5 * s(2.0, 0.3) - 0.2,
+                t * t + 0.1 * s(1.0, 1.0),
+                -0.8 * t + 0.1,
+            ],
             _ => [-s(3.0, 0.0), 0.8 * s(0.5, 1.0), 1.0 - t, 0.4 * s(4.0, 0.0)],
         };
         out.push_str(&t.to_string());
@@ -68,7 +73,10 @@ where
     I: IntoIterator<Item = S>,
     S: AsRef<std::ffi::OsStr>,
 {
-    Command::new(env!("CARGO_BIN_EXE_imitate")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_imitate"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 /// Stdout as text.

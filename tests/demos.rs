@@ -12,16 +12,35 @@ fn scenario(name: &str) -> PathBuf {
 }
 
 fn run_demos(name: &str, out: &Path, threads: &str) {
-    let o = imitate(["--quiet", "--threads", threads, "demos", scenario(name).to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = imitate([
+        "--quiet",
+        "--threads",
+        threads,
+        "demos",
+        scenario(name).to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
 fn summary(dir: &Path) -> Vec<serde_json::Value> {
-    serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap().as_array().unwrap().clone()
+    serde_json::from_str::<serde_json::Value>(
+        &std::fs::read_to_string(dir.join("summary.json")).unwrap(),
+    )
+    .unwrap()
+    .as_array()
+    .unwrap()
+    .clone()
 }
 
 fn read_rows(path: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path).unwrap().lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect()
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
 }
 
 #[test]
@@ -45,7 +64,12 @@ fn chess_demonstrations_push_the_queen_to_its_square_without_touching_the_others
     // The raw recordings are at 15 Hz.
     let raw = read_rows(&dir.join("raw/x_1.csv"));
     for w in raw.windows(2) {
-        assert!((w[1][0] - w[0][0] - 1.0 / 15.0).abs() < 0.0011, "{} -> {}", w[0][0], w[1][0]);
+        assert!(
+            (w[1][0] - w[0][0] - 1.0 / 15.0).abs() < 0.0011,
+            "{} -> {}",
+            w[0][0],
+            w[1][0]
+        );
     }
 }
 
@@ -61,19 +85,30 @@ fn sugar_demonstrations_bring_the_sugar_to_the_mouth() {
     // vision noise and the grasp offset).
     let x = read_rows(&dir.join("raw/x_2.csv"));
     let last = x.last().unwrap();
-    assert!((last[1].powi(2) + last[2].powi(2) + last[3].powi(2)).sqrt() < 0.05, "{last:?}");
+    assert!(
+        (last[1].powi(2) + last[2].powi(2) + last[3].powi(2)).sqrt() < 0.05,
+        "{last:?}"
+    );
 }
 
 #[test]
 fn joint_angles_never_leave_the_urdf_limits() {
-    let robot = Robot::from_file(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf"))).unwrap();
+    let robot = Robot::from_file(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/robots/hoap2.urdf"
+    )))
+    .unwrap();
     let chain = Chain::try_new(&robot, "torso", "rarm_hand_point", &RIGHT_ARM, |_| 0.0).unwrap();
     for name in ["chess", "sugar"] {
         let dir = scratch(&format!("demos-limits-{name}"));
         run_demos(name, &dir, "2");
         for i in 1..=5 {
             for row in read_rows(&dir.join(format!("raw/theta_{i}.csv"))) {
-                assert!(chain.within_limits(&row[1..], 1e-9), "{name} demo {i}: {row:?} outside {:?}", chain.limits());
+                assert!(
+                    chain.within_limits(&row[1..], 1e-9),
+                    "{name} demo {i}: {row:?} outside {:?}",
+                    chain.limits()
+                );
             }
         }
     }
@@ -84,8 +119,20 @@ fn same_seed_gives_byte_identical_files_whatever_the_thread_count() {
     let (a, b) = (scratch("demos-same-a"), scratch("demos-same-b"));
     run_demos("chess", &a, "1");
     run_demos("chess", &b, "2");
-    for f in ["theta_1.csv", "x_1.csv", "theta_5.csv", "x_5.csv", "raw/theta_2.csv", "raw/x_4.csv", "summary.json"] {
-        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f}");
+    for f in [
+        "theta_1.csv",
+        "x_1.csv",
+        "theta_5.csv",
+        "x_5.csv",
+        "raw/theta_2.csv",
+        "raw/x_4.csv",
+        "summary.json",
+    ] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
     }
 }
 
@@ -111,14 +158,22 @@ fn chess_constraints_tighten_along_the_task() {
     let dir = scratch("demos-spread");
     run_demos("chess", &dir, "2");
     for modality in ["theta", "x"] {
-        let demos: Vec<Vec<Vec<f64>>> = (1..=5).map(|i| read_rows(&dir.join(format!("{modality}_{i}.csv")))).collect();
+        let demos: Vec<Vec<Vec<f64>>> = (1..=5)
+            .map(|i| read_rows(&dir.join(format!("{modality}_{i}.csv"))))
+            .collect();
         let (first, last) = (spread(&demos, 0..33), spread(&demos, 67..100));
-        assert!(first > last, "{modality}: first third {first}, last third {last}");
+        assert!(
+            first > last,
+            "{modality}: first third {first}, last third {last}"
+        );
         if modality == "x" {
             // Relative to the goal the hand path is what the task constrains; at the end its
             // spread is mostly the vision noise. The joint angles at the end vary with where the
             // board was set down, by design.
-            assert!(first > 1.5 * last, "{modality}: first third {first}, last third {last}");
+            assert!(
+                first > 1.5 * last,
+                "{modality}: first third {first}, last third {last}"
+            );
         }
     }
 }
@@ -127,10 +182,22 @@ fn chess_constraints_tighten_along_the_task() {
 fn a_bad_scenario_is_a_one_line_error_with_the_field() {
     let dir = scratch("demos-bad");
     let s = dir.join("bad.toml");
-    std::fs::write(&s, "name = \"b\"\ntask = \"chess\"\n\n[demonstrations]\ncount = 0\n").unwrap();
-    let o = imitate(["demos", s.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+    std::fs::write(
+        &s,
+        "name = \"b\"\ntask = \"chess\"\n\n[demonstrations]\ncount = 0\n",
+    )
+    .unwrap();
+    let o = imitate([
+        "demos",
+        s.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
-    assert!(e.contains("bad.toml") && e.contains("line 5") && e.contains("demonstrations.count"), "{e}");
+    assert!(
+        e.contains("bad.toml") && e.contains("line 5") && e.contains("demonstrations.count"),
+        "{e}"
+    );
     assert!(!dir.join("out").exists());
 }

@@ -4,7 +4,11 @@ mod common;
 use common::*;
 use std::path::PathBuf;
 
-fn learn(dir: &std::path::Path, demos: &[PathBuf], extra: &[&str]) -> (std::process::Output, PathBuf) {
+fn learn(
+    dir: &std::path::Path,
+    demos: &[PathBuf],
+    extra: &[&str],
+) -> (std::process::Output, PathBuf) {
     let model = dir.join("model.json");
     let mut args: Vec<String> = vec!["--quiet".into(), "learn".into()];
     args.extend(demos.iter().map(|p| p.display().to_string()));
@@ -19,21 +23,37 @@ fn learn_writes_a_model_with_the_documented_fields() {
     let demos = write_demos(&dir, 0, 0, 5);
     let (out, model) = learn(&dir, &demos, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
     assert_eq!(v["format"], "imitate-model/1");
-    assert_eq!(v["columns"], serde_json::json!(["t", "theta1", "theta2", "theta3", "theta4"]));
+    assert_eq!(
+        v["columns"],
+        serde_json::json!(["t", "theta1", "theta2", "theta3", "theta4"])
+    );
     let k = v["states"].as_u64().unwrap() as usize;
     assert!((2..=15).contains(&k), "K = {k}");
     let sel = v["selection"].as_array().unwrap();
     assert_eq!(sel.len(), 15);
     // BIC recomputed from the stored numbers: -L + n/2 ln N with N = 500.
     for c in sel {
-        let (ll, n, bic) = (c["log_likelihood"].as_f64().unwrap(), c["parameters"].as_f64().unwrap(), c["bic"].as_f64().unwrap());
+        let (ll, n, bic) = (
+            c["log_likelihood"].as_f64().unwrap(),
+            c["parameters"].as_f64().unwrap(),
+            c["bic"].as_f64().unwrap(),
+        );
         let kk = c["states"].as_f64().unwrap();
         assert_eq!(n, (kk - 1.0) + kk * (4.0 + 10.0));
         assert!((bic - (-ll + n / 2.0 * 500f64.ln())).abs() < 1e-9 * bic.abs().max(1.0));
     }
-    let best = sel.iter().min_by(|a, b| a["bic"].as_f64().unwrap().total_cmp(&b["bic"].as_f64().unwrap())).unwrap();
+    let best = sel
+        .iter()
+        .min_by(|a, b| {
+            a["bic"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["bic"].as_f64().unwrap())
+        })
+        .unwrap();
     assert_eq!(best["states"].as_u64().unwrap() as usize, k);
     assert_eq!(v["gmm"]["means"].as_array().unwrap().len(), k);
     assert_eq!(v["gmr"]["means"][0].as_array().unwrap().len(), 5);
@@ -50,9 +70,19 @@ fn same_seed_same_bytes_whatever_the_thread_count() {
     let mut models = Vec::new();
     for threads in ["1", "2"] {
         let model = dir.join(format!("m{threads}.json"));
-        let mut args: Vec<String> = vec!["--quiet".into(), "--threads".into(), threads.into(), "learn".into()];
+        let mut args: Vec<String> = vec![
+            "--quiet".into(),
+            "--threads".into(),
+            threads.into(),
+            "learn".into(),
+        ];
         args.extend(demos.iter().map(|p| p.display().to_string()));
-        args.extend(["--out".into(), model.display().to_string(), "--max-states".into(), "6".into()]);
+        args.extend([
+            "--out".into(),
+            model.display().to_string(),
+            "--max-states".into(),
+            "6".into(),
+        ]);
         assert!(imitate(&args).status.success());
         models.push(std::fs::read(model).unwrap());
     }
@@ -67,8 +97,17 @@ fn recognition_accepts_held_out_and_rejects_another_process() {
     let other = write_demos(&dir, 1, 0, 2);
     let (out, model) = learn(&dir, &train, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let mut args = vec!["recognize".to_string(), "--model".into(), model.display().to_string()];
-    args.extend(held_out.iter().chain(&other).map(|p| p.display().to_string()));
+    let mut args = vec![
+        "recognize".to_string(),
+        "--model".into(),
+        model.display().to_string(),
+    ];
+    args.extend(
+        held_out
+            .iter()
+            .chain(&other)
+            .map(|p| p.display().to_string()),
+    );
     let out = imitate(&args);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
@@ -80,7 +119,10 @@ fn recognition_accepts_held_out_and_rejects_another_process() {
         assert_eq!(f[3], expected, "{text}");
         let (ll, per): (f64, f64) = (f[1].parse().unwrap(), f[2].parse().unwrap());
         // An impossible sequence under the learned transitions scores -inf.
-        assert!(per == ll / 100.0 || (per - ll / 100.0).abs() < 1e-9 * ll.abs().max(1.0), "{line}");
+        assert!(
+            per == ll / 100.0 || (per - ll / 100.0).abs() < 1e-9 * ll.abs().max(1.0),
+            "{line}"
+        );
     }
 }
 
@@ -90,7 +132,13 @@ fn regress_prints_means_and_upper_triangle() {
     let demos = write_demos(&dir, 0, 0, 5);
     let (out, model) = learn(&dir, &demos, &["--states", "3"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let out = imitate(["regress", "--model", model.to_str().unwrap(), "--steps", "11"]);
+    let out = imitate([
+        "regress",
+        "--model",
+        model.to_str().unwrap(),
+        "--steps",
+        "11",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
     let mut lines = text.lines();
@@ -100,21 +148,37 @@ fn regress_prints_means_and_upper_triangle() {
     assert_eq!(header[6], "cov_theta1_theta2");
     assert_eq!(header.last().unwrap(), &"cov_theta4_theta4");
     assert_eq!(header.len(), 5 + 10);
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     assert_eq!(rows.len(), 11);
     assert_eq!(rows[0][0], 0.0);
     assert_eq!(rows[10][0], 1.0);
     // The regression follows the demonstrated process: theta1 ~ sin(pi t), theta4 ~ 0.1 - 0.8 t.
     let mid = &rows[5];
     assert!((mid[1] - 1.0).abs() < 0.15, "theta1(0.5) = {}", mid[1]);
-    assert!((mid[4] - (0.1 - 0.4)).abs() < 0.05, "theta4(0.5) = {}", mid[4]);
+    assert!(
+        (mid[4] - (0.1 - 0.4)).abs() < 0.05,
+        "theta4(0.5) = {}",
+        mid[4]
+    );
     // Variances positive.
     assert!(rows.iter().all(|r| r[5] > 0.0 && r[14] > 0.0));
     // --times gives the same numbers at the same times.
     let times = dir.join("times.csv");
     std::fs::write(&times, "t\n0\n0.5\n").unwrap();
-    let out = imitate(["regress", "--model", model.to_str().unwrap(), "--times", times.to_str().unwrap()]);
-    let again: Vec<Vec<f64>> = stdout(&out).lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let out = imitate([
+        "regress",
+        "--model",
+        model.to_str().unwrap(),
+        "--times",
+        times.to_str().unwrap(),
+    ]);
+    let again: Vec<Vec<f64>> = stdout(&out)
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     assert_eq!(again[0], rows[0]);
     assert_eq!(again[1], rows[5]);
 }
@@ -123,10 +187,24 @@ fn regress_prints_means_and_upper_triangle() {
 fn model_file_round_trips_bit_for_bit() {
     let dir = scratch("roundtrip");
     let demos = write_demos(&dir, 0, 0, 5);
-    let (out, model) = learn(&dir, &demos, &["--max-states", "5", "--encoding", "joint", "--covariance", "total"]);
+    let (out, model) = learn(
+        &dir,
+        &demos,
+        &[
+            "--max-states",
+            "5",
+            "--encoding",
+            "joint",
+            "--covariance",
+            "total",
+        ],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = std::fs::read_to_string(&model).unwrap();
     let parsed = imitate::learn::TaskModel::from_json(&text).unwrap();
     assert_eq!(parsed.to_json(), text);
-    assert_eq!(imitate::learn::TaskModel::from_json(&parsed.to_json()).unwrap(), parsed);
+    assert_eq!(
+        imitate::learn::TaskModel::from_json(&parsed.to_json()).unwrap(),
+        parsed
+    );
 }

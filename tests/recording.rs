@@ -8,8 +8,17 @@ use std::path::{Path, PathBuf};
 
 fn run_small(name: &str) -> PathBuf {
     let dir = scratch(&format!("rec-{name}"));
-    let s = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")).join(format!("{name}.toml"));
-    let out = imitate(["--quiet", "run", s.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--cells", "5"]);
+    let s = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios"))
+        .join(format!("{name}.toml"));
+    let out = imitate([
+        "--quiet",
+        "run",
+        s.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--cells",
+        "5",
+    ]);
     assert!(out.status.success(), "{}\n{}", stdout(&out), stderr(&out));
     dir
 }
@@ -17,26 +26,44 @@ fn run_small(name: &str) -> PathBuf {
 /// Width and height from a PNG's IHDR chunk, after checking the signature.
 fn png_size(path: &Path) -> (u32, u32) {
     let b = std::fs::read(path).unwrap();
-    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{} is not a PNG", path.display());
+    assert_eq!(
+        &b[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{} is not a PNG",
+        path.display()
+    );
     assert_eq!(&b[12..16], b"IHDR");
-    (u32::from_be_bytes(b[16..20].try_into().unwrap()), u32::from_be_bytes(b[20..24].try_into().unwrap()))
+    (
+        u32::from_be_bytes(b[16..20].try_into().unwrap()),
+        u32::from_be_bytes(b[20..24].try_into().unwrap()),
+    )
 }
 
 #[test]
 fn figures_are_pngs_of_the_stated_size() {
     let dir = run_small("sugar");
-    for f in ["fig_demos_theta.png", "fig_demos_x.png", "fig_costmap.png", "fig_bic.png"] {
+    for f in [
+        "fig_demos_theta.png",
+        "fig_demos_x.png",
+        "fig_costmap.png",
+        "fig_bic.png",
+    ] {
         assert_eq!(png_size(&dir.join(f)), imitate::record::FIGURE_SIZE, "{f}");
-        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 20_000, "{f} looks empty");
+        assert!(
+            std::fs::metadata(dir.join(f)).unwrap().len() > 20_000,
+            "{f} looks empty"
+        );
     }
 }
 
 /// Rows per entity path in the recording: (static rows, rows per timeline).
 #[cfg(feature = "rerun")]
-fn entity_rows(rrd: &Path) -> std::collections::BTreeMap<String, (usize, std::collections::BTreeMap<String, usize>)> {
-    use std::collections::BTreeMap;
+fn entity_rows(
+    rrd: &Path,
+) -> std::collections::BTreeMap<String, (usize, std::collections::BTreeMap<String, usize>)> {
     use rerun::external::re_log_encoding::DecoderApp;
     use rerun::external::re_log_types::LogMsg;
+    use std::collections::BTreeMap;
     let file = std::io::BufReader::new(std::fs::File::open(rrd).unwrap());
     let mut out: BTreeMap<String, (usize, BTreeMap<String, usize>)> = BTreeMap::new();
     for msg in DecoderApp::decode_lazy(file) {
@@ -60,7 +87,12 @@ fn recording_holds_the_documented_entities() {
     let dir = run_small("chess");
     let rows = entity_rows(&dir.join("recording.rrd"));
     let has = |p: &str| rows.contains_key(p) || rows.contains_key(&format!("/{p}"));
-    let get = |p: &str| rows.get(p).or_else(|| rows.get(&format!("/{p}"))).cloned().unwrap_or_default();
+    let get = |p: &str| {
+        rows.get(p)
+            .or_else(|| rows.get(&format!("/{p}")))
+            .cloned()
+            .unwrap_or_default()
+    };
     for p in [
         "world/table",
         "world/board",
@@ -80,15 +112,39 @@ fn recording_holds_the_documented_entities() {
         "costmap/image",
         "costmap/contexts",
     ] {
-        assert!(has(p), "{p} missing; have {:?}", rows.keys().take(40).collect::<Vec<_>>());
+        assert!(
+            has(p),
+            "{p} missing; have {:?}",
+            rows.keys().take(40).collect::<Vec<_>>()
+        );
     }
     // One arm pose and one joint-angle scalar per vision sample of each demonstration.
-    let samples = std::fs::read_to_string(dir.join("demos/raw/x_1.csv")).unwrap().lines().count() - 1;
-    assert_eq!(get("demos/1/arm/rarm_forearm").1.get("sim_time").copied(), Some(samples));
-    assert_eq!(get("demos/1/theta/theta2").1.get("sim_time").copied(), Some(samples));
-    assert_eq!(get("demos/1/objects/queen").1.get("sim_time").copied(), Some(samples));
+    let samples = std::fs::read_to_string(dir.join("demos/raw/x_1.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(
+        get("demos/1/arm/rarm_forearm").1.get("sim_time").copied(),
+        Some(samples)
+    );
+    assert_eq!(
+        get("demos/1/theta/theta2").1.get("sim_time").copied(),
+        Some(samples)
+    );
+    assert_eq!(
+        get("demos/1/objects/queen").1.get("sim_time").copied(),
+        Some(samples)
+    );
     // H(t) of each named context's reproduction on the `step` timeline: 100 steps.
     for c in ["demonstrated", "farther", "left", "right"] {
-        assert_eq!(get(&format!("reproductions/{c}/cost")).1.get("step").copied(), Some(100), "{c}");
+        assert_eq!(
+            get(&format!("reproductions/{c}/cost"))
+                .1
+                .get("step")
+                .copied(),
+            Some(100),
+            "{c}"
+        );
     }
 }

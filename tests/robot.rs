@@ -6,7 +6,11 @@ use nalgebra::Vector3;
 use std::path::Path;
 
 fn hoap2() -> Robot {
-    Robot::from_file(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf"))).expect("the shipped URDF loads")
+    Robot::from_file(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/robots/hoap2.urdf"
+    )))
+    .expect("the shipped URDF loads")
 }
 
 fn arm(robot: &Robot) -> Chain {
@@ -22,7 +26,13 @@ fn whole_body_has_25_dofs_and_one_root() {
     for (i, l) in r.links.iter().enumerate() {
         assert_eq!(r.parent_joint(i).is_some(), i != r.root, "{}", l.name);
     }
-    for name in ["rarm_hand_point", "mouth", "camera", "head_link", "lleg_foot"] {
+    for name in [
+        "rarm_hand_point",
+        "mouth",
+        "camera",
+        "head_link",
+        "lleg_foot",
+    ] {
         r.link_index(name).unwrap();
     }
 }
@@ -32,7 +42,10 @@ fn zero_pose_puts_the_hand_point_231_mm_ahead_of_the_shoulder() {
     let r = hoap2();
     let p = arm(&r).position(&[0.0; 4]);
     let shoulder = Vector3::new(-0.034, -0.0995, 0.090);
-    assert!((p - (shoulder + Vector3::new(0.231, 0.0, 0.0))).norm() < 1e-12, "{p}");
+    assert!(
+        (p - (shoulder + Vector3::new(0.231, 0.0, 0.0))).norm() < 1e-12,
+        "{p}"
+    );
 }
 
 #[test]
@@ -52,11 +65,17 @@ fn jacobian_matches_central_differences() {
     let c = arm(&r);
     let mut seed = 12345u64;
     let mut uniform = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     for _ in 0..50 {
-        let q: Vec<f64> = c.limits().iter().map(|[lo, hi]| lo + (hi - lo) * uniform()).collect();
+        let q: Vec<f64> = c
+            .limits()
+            .iter()
+            .map(|[lo, hi]| lo + (hi - lo) * uniform())
+            .collect();
         let (p, j) = c.position_jacobian(&q);
         assert!((p - c.position(&q)).norm() < 1e-15);
         let h = 1e-6;
@@ -65,21 +84,36 @@ fn jacobian_matches_central_differences() {
             a[i] += h;
             b[i] -= h;
             let fd = (c.position(&a) - c.position(&b)) / (2.0 * h);
-            assert!((fd - j.column(i)).norm() < 1e-6, "joint {i} at {q:?}: {fd} vs {}", j.column(i));
+            assert!(
+                (fd - j.column(i)).norm() < 1e-6,
+                "joint {i} at {q:?}: {fd} vs {}",
+                j.column(i)
+            );
         }
     }
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // 1.0472 is the value written in the URDF
 fn limits_come_from_the_file() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf")).unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf")).unwrap();
     let r = Robot::from_urdf_str(&text, "hoap2.urdf").unwrap();
     assert_eq!(arm(&r).limits()[3], [-2.0071, 0.01745]);
-    let changed = text.replace(r#"lower="-2.0071" upper="0.01745""#, r#"lower="-1.5" upper="0.25""#);
+    let changed = text.replace(
+        r#"lower="-2.0071" upper="0.01745""#,
+        r#"lower="-1.5" upper="0.25""#,
+    );
     let r2 = Robot::from_urdf_str(&changed, "changed.urdf").unwrap();
     assert_eq!(arm(&r2).limits()[3], [-1.5, 0.25]);
     let j = r.joint_index("head_joint_2").unwrap();
-    assert!(matches!(r.joints[j].kind, JointKind::Revolute { limits: [-0.2618, 1.0472], .. }));
+    assert!(matches!(
+        r.joints[j].kind,
+        JointKind::Revolute {
+            limits: [-0.2618, 1.0472],
+            ..
+        }
+    ));
 }
 
 #[test]
@@ -96,23 +130,36 @@ fn unsupported_joint_types_are_errors_not_fixed_joints() {
     let urdf = r#"<robot name="r"><link name="a"/><link name="b"/>
         <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/>
         <limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>"#;
-    let e = Robot::from_urdf_str(urdf, "r.urdf").unwrap_err().to_string();
+    let e = Robot::from_urdf_str(urdf, "r.urdf")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("slide") && e.contains("Prismatic"), "{e}");
 }
 
 #[test]
 fn two_roots_are_rejected() {
     let urdf = r#"<robot name="r"><link name="a"/><link name="b"/></robot>"#;
-    let e = Robot::from_urdf_str(urdf, "r.urdf").unwrap_err().to_string();
+    let e = Robot::from_urdf_str(urdf, "r.urdf")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("one root"), "{e}");
 }
 
 #[test]
 fn loads_in_rapier3d_urdf_with_every_link_and_joint() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf");
-    let (robot, urdf) = rapier3d_urdf::UrdfRobot::from_file(path, rapier3d_urdf::UrdfLoaderOptions::default(), None).unwrap();
+    let (robot, urdf) = rapier3d_urdf::UrdfRobot::from_file(
+        path,
+        rapier3d_urdf::UrdfLoaderOptions::default(),
+        None,
+    )
+    .unwrap();
     // Frame-only links (hand points, mouth, camera) are squeezed into their parents.
-    let frames = urdf.links.iter().filter(|l| l.inertial.mass.value == 0.0 && l.visual.is_empty()).count();
+    let frames = urdf
+        .links
+        .iter()
+        .filter(|l| l.inertial.mass.value == 0.0 && l.visual.is_empty())
+        .count();
     assert_eq!(robot.links.len(), urdf.links.len() - frames);
     assert_eq!(robot.joints.len(), urdf.joints.len() - frames);
 }

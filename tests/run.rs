@@ -10,32 +10,75 @@ fn scenario(name: &str) -> PathBuf {
 }
 
 fn run(name: &str, out: &Path, threads: &str) -> std::process::Output {
-    imitate(["--quiet", "--threads", threads, "run", scenario(name).to_str().unwrap(), "--out", out.to_str().unwrap(), "--cells", "7"])
+    imitate([
+        "--quiet",
+        "--threads",
+        threads,
+        "run",
+        scenario(name).to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--cells",
+        "7",
+    ])
 }
 
 fn header(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap().lines().next().unwrap().to_string()
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string()
 }
 
 fn check_run(name: &str) {
     let dir = scratch(&format!("run-{name}"));
     let out = run(name, &dir, "2");
     let text = stdout(&out);
-    assert!(out.status.success(), "a check failed:\n{text}\n{}", stderr(&out));
+    assert!(
+        out.status.success(),
+        "a check failed:\n{text}\n{}",
+        stderr(&out)
+    );
     assert!(!text.contains("FAIL"), "{text}");
-    for f in ["demos/theta_1.csv", "demos/x_5.csv", "demos/summary.json", "model_theta.json", "model_x.json", "desired.csv", "reproductions.csv", "costmap.csv", "summary.json"] {
+    for f in [
+        "demos/theta_1.csv",
+        "demos/x_5.csv",
+        "demos/summary.json",
+        "model_theta.json",
+        "model_x.json",
+        "desired.csv",
+        "reproductions.csv",
+        "costmap.csv",
+        "summary.json",
+    ] {
         assert!(dir.join(f).exists(), "{f} missing");
     }
     let desired = header(&dir.join("desired.csv"));
-    assert!(desired.starts_with("t,theta1,theta2,theta3,theta4,x1,x2,x3,wtheta_1_1,wtheta_1_2,"), "{desired}");
+    assert!(
+        desired.starts_with("t,theta1,theta2,theta3,theta4,x1,x2,x3,wtheta_1_1,wtheta_1_2,"),
+        "{desired}"
+    );
     assert!(desired.ends_with(",wx_2_2,wx_2_3,wx_3_3"), "{desired}");
     assert_eq!(desired.split(',').count(), 8 + 10 + 6);
-    assert_eq!(header(&dir.join("reproductions.csv")), "context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost");
+    assert_eq!(
+        header(&dir.join("reproductions.csv")),
+        "context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost"
+    );
     let costmap = std::fs::read_to_string(dir.join("costmap.csv")).unwrap();
-    let first = if name == "chess" { "goal1,goal2," } else { "pan,tilt," };
-    assert_eq!(costmap.lines().next().unwrap(), format!("{first}mean_cost,final_error,collisions,saturations"));
+    let first = if name == "chess" {
+        "goal1,goal2,"
+    } else {
+        "pan,tilt,"
+    };
+    assert_eq!(
+        costmap.lines().next().unwrap(),
+        format!("{first}mean_cost,final_error,collisions,saturations")
+    );
     assert_eq!(costmap.lines().count(), 1 + 49);
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["scenario"], name);
     assert!(s["states"]["theta"].as_u64().unwrap() >= 1 && s["states"]["x"].as_u64().unwrap() >= 1);
     assert_eq!(s["recognition"].as_array().unwrap().len(), 4);
@@ -47,13 +90,33 @@ fn check_run(name: &str) {
         assert_eq!(c["physics"].is_null(), c["method"] != "metric", "{c}");
     }
     let checks = s["checks"].as_array().unwrap();
-    assert!(checks.len() > 10 && checks.iter().all(|c| c["passed"] == true), "{checks:?}");
+    assert!(
+        checks.len() > 10 && checks.iter().all(|c| c["passed"] == true),
+        "{checks:?}"
+    );
     // The paper's claim: the farther the goal, the higher the cost (the map spans both).
-    let [lo, hi] = [s["costmap"]["mean_cost_range"][0].as_f64().unwrap(), s["costmap"]["mean_cost_range"][1].as_f64().unwrap()];
-    let demonstrated = contexts.iter().find(|c| c["name"] == "demonstrated" && c["method"] == "metric").unwrap()["mean_cost"].as_f64().unwrap();
-    assert!(lo <= demonstrated * 1.5 && hi > 3.0 * demonstrated, "map [{lo}, {hi}], demonstrated {demonstrated}");
+    let [lo, hi] = [
+        s["costmap"]["mean_cost_range"][0].as_f64().unwrap(),
+        s["costmap"]["mean_cost_range"][1].as_f64().unwrap(),
+    ];
+    let demonstrated = contexts
+        .iter()
+        .find(|c| c["name"] == "demonstrated" && c["method"] == "metric")
+        .unwrap()["mean_cost"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        lo <= demonstrated * 1.5 && hi > 3.0 * demonstrated,
+        "map [{lo}, {hi}], demonstrated {demonstrated}"
+    );
     // The model files reload through the CLI.
-    let out = imitate(["regress", "--model", dir.join("model_x.json").to_str().unwrap(), "--steps", "3"]);
+    let out = imitate([
+        "regress",
+        "--model",
+        dir.join("model_x.json").to_str().unwrap(),
+        "--steps",
+        "3",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
 }
 
@@ -72,21 +135,53 @@ fn results_do_not_depend_on_the_thread_count() {
     let (a, b) = (scratch("run-threads-1"), scratch("run-threads-2"));
     let _ = run("chess", &a, "1");
     let _ = run("chess", &b, "2");
-    for f in ["costmap.csv", "reproductions.csv", "desired.csv", "model_theta.json", "model_x.json", "demos/x_3.csv"] {
-        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f}");
+    for f in [
+        "costmap.csv",
+        "reproductions.csv",
+        "desired.csv",
+        "model_theta.json",
+        "model_x.json",
+        "demos/x_3.csv",
+    ] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
     }
 }
 
 #[test]
 fn a_failed_check_exits_with_1() {
     let dir = scratch("run-failing");
-    let text = std::fs::read_to_string(scenario("chess")).unwrap().replace("mean_cost_demonstrated = 5.0", "mean_cost_demonstrated = 0.000001");
-    let text = text.replace("robot = \"../robots/hoap2.urdf\"", &format!("robot = \"{}/robots/hoap2.urdf\"", env!("CARGO_MANIFEST_DIR")));
+    let text = std::fs::read_to_string(scenario("chess")).unwrap().replace(
+        "mean_cost_demonstrated = 5.0",
+        "mean_cost_demonstrated = 0.000001",
+    );
+    let text = text.replace(
+        "robot = \"../robots/hoap2.urdf\"",
+        &format!(
+            "robot = \"{}/robots/hoap2.urdf\"",
+            env!("CARGO_MANIFEST_DIR")
+        ),
+    );
     let s = dir.join("strict.toml");
     std::fs::write(&s, text).unwrap();
-    let out = imitate(["--quiet", "run", s.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "--cells", "3"]);
+    let out = imitate([
+        "--quiet",
+        "run",
+        s.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+        "--cells",
+        "3",
+    ]);
     assert_eq!(out.status.code(), Some(1), "{}", stdout(&out));
-    assert!(stdout(&out).contains("[FAIL] demonstrated.mean_cost"), "{}", stdout(&out));
+    assert!(
+        stdout(&out).contains("[FAIL] demonstrated.mean_cost"),
+        "{}",
+        stdout(&out)
+    );
     // Results are still written: the run completed, a threshold was not met.
     assert!(dir.join("out/summary.json").exists());
 }

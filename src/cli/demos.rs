@@ -20,8 +20,14 @@ pub fn demos(a: DemosArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let bar = super::Bar::spinner("demos", quiet);
     let t0 = std::time::Instant::now();
     let demos = teacher.demonstrate_all()?;
-    bar.finish(&format!("{} demonstrations in {:.2} s", demos.len(), t0.elapsed().as_secs_f64()));
-    let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&scenario.name).join("demos"));
+    bar.finish(&format!(
+        "{} demonstrations in {:.2} s",
+        demos.len(),
+        t0.elapsed().as_secs_f64()
+    ));
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(&scenario.name).join("demos"));
     imitate::record::write_demos(&out, &demos, scenario.demonstrations.samples)?;
     if !quiet {
         for d in &demos {

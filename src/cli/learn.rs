@@ -81,7 +81,8 @@ pub struct RecognizeArgs {
 
 /// Reads and validates a model file.
 pub fn load_model(path: &Path) -> anyhow::Result<TaskModel> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the model", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read the model", path.display()))?;
     TaskModel::from_json(&text).with_context(|| format!("{}", path.display()))
 }
 
@@ -90,10 +91,22 @@ pub fn recognize(a: RecognizeArgs) -> anyhow::Result<ExitCode> {
     let mut out = String::from("file,log_likelihood,per_sample,accepted\n");
     for path in &a.demos {
         let (header, seq) = data::read_sequence(path)?;
-        let seq = if a.normalize_time { seq.normalized_time() } else { seq };
+        let seq = if a.normalize_time {
+            seq.normalized_time()
+        } else {
+            seq
+        };
         let file = path.display().to_string();
         let r = model.recognize(&file, &header, &seq)?;
-        writeln!(out, "{},{},{},{}", csv_field(&file), r.log_likelihood, r.per_sample, r.accepted).expect("string write");
+        writeln!(
+            out,
+            "{},{},{},{}",
+            csv_field(&file),
+            r.log_likelihood,
+            r.per_sample,
+            r.accepted
+        )
+        .expect("string write");
     }
     super::emit(&out)?;
     Ok(ExitCode::SUCCESS)
@@ -101,7 +114,11 @@ pub fn recognize(a: RecognizeArgs) -> anyhow::Result<ExitCode> {
 
 /// A CSV field, quoted when it holds a comma, quote or newline.
 fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
 }
 
 /// `imitate regress`.
@@ -111,7 +128,12 @@ pub struct RegressArgs {
     #[arg(long, value_name = "MODEL.json")]
     model: PathBuf,
     /// N times evenly spaced over the model's time_range (both ends included).
-    #[arg(long, value_name = "N", conflicts_with = "times", required_unless_present = "times")]
+    #[arg(
+        long,
+        value_name = "N",
+        conflicts_with = "times",
+        required_unless_present = "times"
+    )]
     steps: Option<usize>,
     /// A CSV file with a `t` column giving the times.
     #[arg(long, value_name = "FILE.csv")]
@@ -124,7 +146,15 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<ExitCode> {
         (Some(n), _) => {
             anyhow::ensure!(n >= 1, "--steps must be at least 1");
             let [t0, t1] = model.time_range;
-            (0..n).map(|i| if n == 1 { t0 } else { t0 + (t1 - t0) * i as f64 / (n - 1) as f64 }).collect()
+            (0..n)
+                .map(|i| {
+                    if n == 1 {
+                        t0
+                    } else {
+                        t0 + (t1 - t0) * i as f64 / (n - 1) as f64
+                    }
+                })
+                .collect()
         }
         (None, Some(path)) => data::read_times(path)?,
         (None, None) => unreachable!("clap requires --steps or --times"),

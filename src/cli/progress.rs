@@ -6,11 +6,20 @@ pub struct Bar(ProgressBar);
 impl Bar {
     /// A bar labelled `stage`; hidden when `quiet`.
     pub fn new(stage: &str, quiet: bool) -> Self {
-        let bar = ProgressBar::with_draw_target(Some(0), if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
+        let bar = ProgressBar::with_draw_target(
+            Some(0),
+            if quiet {
+                ProgressDrawTarget::hidden()
+            } else {
+                ProgressDrawTarget::stderr()
+            },
+        );
         bar.set_style(
-            ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} {elapsed_precise} {msg}")
-                .expect("valid template")
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "{prefix:>12} [{bar:30}] {pos}/{len} {elapsed_precise} {msg}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
         );
         bar.set_prefix(stage.to_string());
         Self(bar)
@@ -18,8 +27,18 @@ impl Bar {
 
     /// A spinner for work of unknown length, labelled `stage`.
     pub fn spinner(stage: &str, quiet: bool) -> Self {
-        let bar = ProgressBar::with_draw_target(None, if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
-        bar.set_style(ProgressStyle::with_template("{prefix:>12} {spinner} {elapsed_precise} {msg}").expect("valid template"));
+        let bar = ProgressBar::with_draw_target(
+            None,
+            if quiet {
+                ProgressDrawTarget::hidden()
+            } else {
+                ProgressDrawTarget::stderr()
+            },
+        );
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>12} {spinner} {elapsed_precise} {msg}")
+                .expect("valid template"),
+        );
         bar.set_prefix(stage.to_string());
         bar.enable_steady_tick(std::time::Duration::from_millis(100));
         Self(bar)

@@ -27,11 +27,20 @@ struct StageBars {
 
 impl Stages for StageBars {
     fn begin(&self, stage: &str, total: Option<u64>) {
-        let target = if self.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() };
+        let target = if self.quiet {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr()
+        };
         let bar = ProgressBar::with_draw_target(total, target);
         let style = match total {
-            Some(_) => ProgressStyle::with_template("{prefix:>10} [{bar:30}] {pos}/{len} {elapsed_precise} {msg}").expect("valid").progress_chars("=> "),
-            None => ProgressStyle::with_template("{prefix:>10} {spinner} {elapsed_precise} {msg}").expect("valid"),
+            Some(_) => ProgressStyle::with_template(
+                "{prefix:>10} [{bar:30}] {pos}/{len} {elapsed_precise} {msg}",
+            )
+            .expect("valid")
+            .progress_chars("=> "),
+            None => ProgressStyle::with_template("{prefix:>10} {spinner} {elapsed_precise} {msg}")
+                .expect("valid"),
         };
         bar.set_style(style);
         bar.set_prefix(stage.to_string());
@@ -53,16 +62,44 @@ impl Stages for StageBars {
 pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let scenario = Scenario::from_file(&a.scenario)?;
     if let Some(n) = a.cells {
-        anyhow::ensure!((2..=201).contains(&n), "--cells must be between 2 and 201, got {n}");
+        anyhow::ensure!(
+            (2..=201).contains(&n),
+            "--cells must be between 2 and 201, got {n}"
+        );
     }
-    let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
-    let bars = StageBars { quiet, current: Mutex::new(None) };
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
+    let bars = StageBars {
+        quiet,
+        current: Mutex::new(None),
+    };
     let t0 = std::time::Instant::now();
-    let report = run_pipeline(&scenario, &RunOptions { out: out.clone(), costmap_cells: a.cells }, &bars)?;
+    let report = run_pipeline(
+        &scenario,
+        &RunOptions {
+            out: out.clone(),
+            costmap_cells: a.cells,
+        },
+        &bars,
+    )?;
     let s = &report.summary;
-    println!("scenario {} ({:?}): K = {} (theta), {} (x); {:.1} s", s.scenario, s.task, s.states.theta, s.states.x, t0.elapsed().as_secs_f64());
+    println!(
+        "scenario {} ({:?}): K = {} (theta), {} (x); {:.1} s",
+        s.scenario,
+        s.task,
+        s.states.theta,
+        s.states.x,
+        t0.elapsed().as_secs_f64()
+    );
     for c in &s.contexts {
-        let mut physics = c.physics.as_ref().map_or(String::new(), |p| format!(", physics: grasp at {:.0} mm, object {:.1} mm from the goal", p.grasp_distance_m * 1000.0, p.object_error_m * 1000.0));
+        let mut physics = c.physics.as_ref().map_or(String::new(), |p| {
+            format!(
+                ", physics: grasp at {:.0} mm, object {:.1} mm from the goal",
+                p.grasp_distance_m * 1000.0,
+                p.object_error_m * 1000.0
+            )
+        });
         if !c.collided.is_empty() {
             physics.push_str(&format!(", hits {}", c.collided.join(" ")));
         }
@@ -77,8 +114,18 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         );
     }
     for c in &s.checks {
-        println!("  [{}] {} = {} (threshold {})", if c.passed { "pass" } else { "FAIL" }, c.name, c.value, c.threshold);
+        println!(
+            "  [{}] {} = {} (threshold {})",
+            if c.passed { "pass" } else { "FAIL" },
+            c.name,
+            c.value,
+            c.threshold
+        );
     }
     println!("results in {}", out.display());
-    Ok(if report.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if report.passed() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

@@ -36,13 +36,27 @@ struct Loaded {
 
 fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
     let scenario = Scenario::from_file(&a.scenario)?;
-    let dir = a.results.clone().unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
+    let dir = a
+        .results
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
     let theta: TaskModel = super::learn::load_model(&dir.join("model_theta.json"))?;
     let x: TaskModel = super::learn::load_model(&dir.join("model_x.json"))?;
     let desired = Desired::from_models(&theta, &x, scenario.reproduction.steps)?;
     let teacher = Teacher::new(&scenario)?;
-    let chain = Chain::try_new(teacher.robot(), "waist", "rarm_hand_point", &RIGHT_ARM, |_| 0.0)?;
-    Ok(Loaded { scenario, teacher, desired, chain })
+    let chain = Chain::try_new(
+        teacher.robot(),
+        "waist",
+        "rarm_hand_point",
+        &RIGHT_ARM,
+        |_| 0.0,
+    )?;
+    Ok(Loaded {
+        scenario,
+        teacher,
+        desired,
+        chain,
+    })
 }
 
 /// `imitate reproduce`: the three methods at every named context; reproductions CSV to stdout.
@@ -74,10 +88,20 @@ pub fn reproduce_cmd(a: StageArgs) -> anyhow::Result<ExitCode> {
 pub fn costmap_cmd(a: CostMapArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let l = load(&a.stage)?;
     let n = a.cells.unwrap_or(l.scenario.costmap.cells);
-    anyhow::ensure!((2..=201).contains(&n), "--cells must be between 2 and 201, got {n}");
+    anyhow::ensure!(
+        (2..=201).contains(&n),
+        "--cells must be between 2 and 201, got {n}"
+    );
     let bar = super::Bar::new("costmap", quiet);
     imitate::learn::Progress::start(&bar, (n * n) as u64);
-    let map = costmap(l.teacher.robot(), &l.chain, &l.desired, l.teacher.layout(), n, &|| imitate::learn::Progress::advance(&bar));
+    let map = costmap(
+        l.teacher.robot(),
+        &l.chain,
+        &l.desired,
+        l.teacher.layout(),
+        n,
+        &|| imitate::learn::Progress::advance(&bar),
+    );
     bar.finish(&format!("{} cells", map.cells.len()));
     super::emit(&imitate::record::costmap_csv(&map))?;
     Ok(ExitCode::SUCCESS)
@@ -95,8 +119,16 @@ pub const RERUN_VERSION: &str = "0.36.3";
 
 /// Opens the recording in the Rerun viewer if `rerun` is on PATH; otherwise says how to get it.
 pub fn view(a: ViewArgs) -> anyhow::Result<ExitCode> {
-    let rrd = if a.path.is_dir() { a.path.join("recording.rrd") } else { a.path.clone() };
-    anyhow::ensure!(rrd.is_file(), "{}: no recording here; run `imitate run SCENARIO.toml` first", rrd.display());
+    let rrd = if a.path.is_dir() {
+        a.path.join("recording.rrd")
+    } else {
+        a.path.clone()
+    };
+    anyhow::ensure!(
+        rrd.is_file(),
+        "{}: no recording here; run `imitate run SCENARIO.toml` first",
+        rrd.display()
+    );
     match std::process::Command::new("rerun").arg(&rrd).status() {
         Ok(s) if s.success() => Ok(ExitCode::SUCCESS),
         Ok(s) => anyhow::bail!("the Rerun viewer exited with {s}"),

@@ -7,29 +7,49 @@ use std::path::{Path, PathBuf};
 /// signal, no repeated column, every row as long as the header, every value a finite number,
 /// at least 2 rows, time strictly increasing.
 pub fn read_sequence(path: &Path) -> Result<(Vec<String>, Sequence), DataError> {
-    let text = std::fs::read_to_string(path).map_err(|source| DataError::Io { path: path.into(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| DataError::Io {
+        path: path.into(),
+        source,
+    })?;
     parse_sequence(path, &text)
 }
 
 fn parse_sequence(path: &Path, text: &str) -> Result<(Vec<String>, Sequence), DataError> {
     let p = || PathBuf::from(path);
-    let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).trim(csv::Trim::All).from_reader(text.as_bytes());
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
     let csv_err = |e: csv::Error| DataError::Csv {
         path: p(),
         line: e.position().map_or(1, |pos| pos.line()),
         message: e.to_string(),
     };
-    let header: Vec<String> = reader.headers().map_err(csv_err)?.iter().map(str::to_owned).collect();
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(csv_err)?
+        .iter()
+        .map(str::to_owned)
+        .collect();
     match header.first() {
         Some(first) if first == "t" => {}
-        first => return Err(DataError::NoTimeColumn { path: p(), found: first.cloned().unwrap_or_default() }),
+        first => {
+            return Err(DataError::NoTimeColumn {
+                path: p(),
+                found: first.cloned().unwrap_or_default(),
+            });
+        }
     }
     if header.len() < 2 {
         return Err(DataError::NoSignals { path: p() });
     }
     for (i, name) in header.iter().enumerate() {
         if header[..i].contains(name) {
-            return Err(DataError::DuplicateColumn { path: p(), column: name.clone() });
+            return Err(DataError::DuplicateColumn {
+                path: p(),
+                column: name.clone(),
+            });
         }
     }
     let dim = header.len() - 1;
@@ -39,20 +59,34 @@ fn parse_sequence(path: &Path, text: &str) -> Result<(Vec<String>, Sequence), Da
         let record = record.map_err(csv_err)?;
         let line = record.position().map_or(0, |pos| pos.line());
         if record.len() != header.len() {
-            return Err(DataError::RowLength { path: p(), line, found: record.len(), expected: header.len() });
-        }
-        for (field, column) in record.iter().zip(&header) {
-            let value = field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| DataError::BadValue {
+            return Err(DataError::RowLength {
                 path: p(),
                 line,
-                column: column.clone(),
-                value: field.to_owned(),
-            })?;
+                found: record.len(),
+                expected: header.len(),
+            });
+        }
+        for (field, column) in record.iter().zip(&header) {
+            let value = field
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| DataError::BadValue {
+                    path: p(),
+                    line,
+                    column: column.clone(),
+                    value: field.to_owned(),
+                })?;
             if column == "t" {
-                if let Some(&previous) = times.last() {
-                    if value <= previous {
-                        return Err(DataError::TimeNotIncreasing { path: p(), line, t: value, previous });
-                    }
+                if let Some(&previous) = times.last()
+                    && value <= previous
+                {
+                    return Err(DataError::TimeNotIncreasing {
+                        path: p(),
+                        line,
+                        t: value,
+                        previous,
+                    });
                 }
                 times.push(value);
             } else {
@@ -61,7 +95,10 @@ fn parse_sequence(path: &Path, text: &str) -> Result<(Vec<String>, Sequence), Da
         }
     }
     if times.len() < 2 {
-        return Err(DataError::TooFewRows { path: p(), rows: times.len() });
+        return Err(DataError::TooFewRows {
+            path: p(),
+            rows: times.len(),
+        });
     }
     let name = path.display().to_string();
     Ok((header, Sequence::new(name, times, values, dim)))
@@ -87,7 +124,11 @@ pub fn read_dataset(paths: &[PathBuf], normalize_time: bool) -> Result<Dataset, 
             }
             Some(_) => {}
         }
-        sequences.push(if normalize_time { seq.normalized_time() } else { seq });
+        sequences.push(if normalize_time {
+            seq.normalized_time()
+        } else {
+            seq
+        });
     }
     let columns = header.expect("at least one file was read")[1..].to_vec();
     Ok(Dataset { columns, sequences })
@@ -95,33 +136,48 @@ pub fn read_dataset(paths: &[PathBuf], normalize_time: bool) -> Result<Dataset, 
 
 /// Reads the `t` column of a CSV file (other columns are ignored), e.g. for `regress --times`.
 pub fn read_times(path: &Path) -> Result<Vec<f64>, DataError> {
-    let text = std::fs::read_to_string(path).map_err(|source| DataError::Io { path: path.into(), source })?;
-    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+    let text = std::fs::read_to_string(path).map_err(|source| DataError::Io {
+        path: path.into(),
+        source,
+    })?;
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
     let csv_err = |e: csv::Error| DataError::Csv {
         path: path.into(),
         line: e.position().map_or(1, |pos| pos.line()),
         message: e.to_string(),
     };
     let header = reader.headers().map_err(csv_err)?.clone();
-    let column = header.iter().position(|h| h == "t").ok_or_else(|| DataError::NoTimeColumn {
-        path: path.into(),
-        found: header.iter().collect::<Vec<_>>().join(","),
-    })?;
+    let column = header
+        .iter()
+        .position(|h| h == "t")
+        .ok_or_else(|| DataError::NoTimeColumn {
+            path: path.into(),
+            found: header.iter().collect::<Vec<_>>().join(","),
+        })?;
     let mut times = Vec::new();
     for record in reader.records() {
         let record = record.map_err(csv_err)?;
         let line = record.position().map_or(0, |pos| pos.line());
         let field = record.get(column).unwrap_or("");
-        let t = field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| DataError::BadValue {
-            path: path.into(),
-            line,
-            column: "t".into(),
-            value: field.into(),
-        })?;
+        let t = field
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| DataError::BadValue {
+                path: path.into(),
+                line,
+                column: "t".into(),
+                value: field.into(),
+            })?;
         times.push(t);
     }
     if times.is_empty() {
-        return Err(DataError::TooFewRows { path: path.into(), rows: 0 });
+        return Err(DataError::TooFewRows {
+            path: path.into(),
+            rows: 0,
+        });
     }
     Ok(times)
 }
@@ -148,8 +204,12 @@ pub fn sequence_to_csv(columns: &[String], seq: &Sequence) -> String {
 
 /// Writes a sequence to `path` atomically (temporary file, then rename).
 pub fn write_sequence(path: &Path, columns: &[String], seq: &Sequence) -> Result<(), DataError> {
-    crate::atomic::write_atomic(path, sequence_to_csv(columns, seq).as_bytes())
-        .map_err(|source| DataError::Write { path: path.into(), source })
+    crate::atomic::write_atomic(path, sequence_to_csv(columns, seq).as_bytes()).map_err(|source| {
+        DataError::Write {
+            path: path.into(),
+            source,
+        }
+    })
 }
 
 #[cfg(test)]
@@ -178,30 +238,54 @@ mod tests {
     #[test]
     fn rejects_nan_with_line_and_column() {
         let e = parse("t,a\n0,1\n1,NaN\n").unwrap_err().to_string();
-        assert!(e.contains("line 3") && e.contains("`a`") && e.contains("NaN"), "{e}");
+        assert!(
+            e.contains("line 3") && e.contains("`a`") && e.contains("NaN"),
+            "{e}"
+        );
     }
 
     #[test]
     fn rejects_infinity_and_text() {
-        assert!(matches!(parse("t,a\n0,inf\n1,2\n"), Err(DataError::BadValue { .. })));
-        assert!(matches!(parse("t,a\n0,abc\n1,2\n"), Err(DataError::BadValue { .. })));
+        assert!(matches!(
+            parse("t,a\n0,inf\n1,2\n"),
+            Err(DataError::BadValue { .. })
+        ));
+        assert!(matches!(
+            parse("t,a\n0,abc\n1,2\n"),
+            Err(DataError::BadValue { .. })
+        ));
     }
 
     #[test]
     fn rejects_a_single_row() {
-        assert!(matches!(parse("t,a\n0,1\n"), Err(DataError::TooFewRows { rows: 1, .. })));
+        assert!(matches!(
+            parse("t,a\n0,1\n"),
+            Err(DataError::TooFewRows { rows: 1, .. })
+        ));
     }
 
     #[test]
     fn rejects_time_going_back() {
         let e = parse("t,a\n0,1\n1,2\n1,3\n").unwrap_err();
-        assert!(matches!(e, DataError::TimeNotIncreasing { line: 4, .. }), "{e}");
+        assert!(
+            matches!(e, DataError::TimeNotIncreasing { line: 4, .. }),
+            "{e}"
+        );
     }
 
     #[test]
     fn rejects_missing_time_column_and_short_rows() {
-        assert!(matches!(parse("a,t\n0,1\n1,2\n"), Err(DataError::NoTimeColumn { .. })));
-        assert!(matches!(parse("t,a\n0,1\n1\n"), Err(DataError::RowLength { line: 3, .. })));
-        assert!(matches!(parse("t\n0\n1\n"), Err(DataError::NoSignals { .. })));
+        assert!(matches!(
+            parse("a,t\n0,1\n1,2\n"),
+            Err(DataError::NoTimeColumn { .. })
+        ));
+        assert!(matches!(
+            parse("t,a\n0,1\n1\n"),
+            Err(DataError::RowLength { line: 3, .. })
+        ));
+        assert!(matches!(
+            parse("t\n0\n1\n"),
+            Err(DataError::NoSignals { .. })
+        ));
     }
 }

@@ -15,7 +15,12 @@ impl Sequence {
     /// A sequence from rows of signal values; `values.len()` must be `times.len() * dim`.
     pub fn new(name: impl Into<String>, times: Vec<f64>, values: Vec<f64>, dim: usize) -> Self {
         assert_eq!(values.len(), times.len() * dim, "values must be rows x dim");
-        Self { name: name.into(), times, values, dim }
+        Self {
+            name: name.into(),
+            times,
+            values,
+            dim,
+        }
     }
 
     /// Number of samples.
@@ -38,7 +43,10 @@ impl Sequence {
         let (t0, t1) = (self.times[0], self.times[self.times.len() - 1]);
         let span = t1 - t0;
         let times = self.times.iter().map(|t| (t - t0) / span).collect();
-        Self { times, ..self.clone() }
+        Self {
+            times,
+            ..self.clone()
+        }
     }
 
     /// Linear interpolation of the signals at `samples` evenly spaced times over the sequence's
@@ -60,8 +68,15 @@ impl Sequence {
             let (a, b) = (self.row(j), self.row(j + 1));
             values.extend(a.iter().zip(b).map(|(a, b)| a + w * (b - a)));
         }
-        let times = (0..samples).map(|i| i as f64 / (samples - 1) as f64).collect();
-        Self { name: self.name.clone(), times, values, dim: self.dim }
+        let times = (0..samples)
+            .map(|i| i as f64 / (samples - 1) as f64)
+            .collect();
+        Self {
+            name: self.name.clone(),
+            times,
+            values,
+            dim: self.dim,
+        }
     }
 }
 
@@ -89,14 +104,26 @@ impl Dataset {
     pub fn normalized_time(&self) -> Self {
         Self {
             columns: self.columns.clone(),
-            sequences: self.sequences.iter().map(Sequence::normalized_time).collect(),
+            sequences: self
+                .sequences
+                .iter()
+                .map(Sequence::normalized_time)
+                .collect(),
         }
     }
 
     /// The smallest and largest time over all sequences.
     pub fn time_range(&self) -> [f64; 2] {
-        let lo = self.sequences.iter().map(|s| s.times[0]).fold(f64::INFINITY, f64::min);
-        let hi = self.sequences.iter().map(|s| s.times[s.len() - 1]).fold(f64::NEG_INFINITY, f64::max);
+        let lo = self
+            .sequences
+            .iter()
+            .map(|s| s.times[0])
+            .fold(f64::INFINITY, f64::min);
+        let hi = self
+            .sequences
+            .iter()
+            .map(|s| s.times[s.len() - 1])
+            .fold(f64::NEG_INFINITY, f64::max);
         [lo, hi]
     }
 

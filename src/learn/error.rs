@@ -4,7 +4,9 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum LearnError {
     /// A signal is constant over all data, so no covariance can be estimated for it.
-    #[error("signal `{column}` has zero variance across all demonstrations; remove the column or record it moving")]
+    #[error(
+        "signal `{column}` has zero variance across all demonstrations; remove the column or record it moving"
+    )]
     ZeroVariance {
         /// The column.
         column: String,
@@ -23,7 +25,9 @@ pub enum LearnError {
         samples: usize,
     },
     /// No candidate K is supported by the data.
-    #[error("no state count from 1 to {max_states} fits {samples} samples of {dim} signals; record more data")]
+    #[error(
+        "no state count from 1 to {max_states} fits {samples} samples of {dim} signals; record more data"
+    )]
     NoCandidate {
         /// Largest K tried.
         max_states: usize,

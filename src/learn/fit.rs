@@ -1,8 +1,8 @@
 use super::hmm::emission_table;
 use super::model::{GmrJson, HmmJson, sequence_log_likelihood};
 use super::{
-    BaumWelchParams, Candidate, CovarianceRule, GmmParams, GmrComponent, Hmm, LearnError, MODEL_FORMAT, MixtureJson, Points,
-    Recognition, Selection, SelectionParams, TaskModel,
+    BaumWelchParams, Candidate, CovarianceRule, GmmParams, GmrComponent, Hmm, LearnError,
+    MODEL_FORMAT, MixtureJson, Points, Recognition, Selection, SelectionParams, TaskModel,
 };
 use crate::data::Dataset;
 use nalgebra::{DMatrix, DVector};
@@ -83,12 +83,18 @@ pub struct Learned {
 /// moments, GMR mixture, recognition threshold.
 ///
 /// States are renumbered by increasing time mean, so state 0 is the first phase of the task.
-pub fn fit_task(data: &Dataset, params: &LearnParams, progress: &dyn Progress) -> Result<Learned, LearnError> {
+pub fn fit_task(
+    data: &Dataset,
+    params: &LearnParams,
+    progress: &dyn Progress,
+) -> Result<Learned, LearnError> {
     check_params(params)?;
     let pooled = pool(data, params.encoding);
     for (column, v) in data.columns.iter().zip(signal_variances(data)) {
-        if !(v > 0.0) {
-            return Err(LearnError::ZeroVariance { column: column.clone() });
+        if v.is_nan() || v <= 0.0 {
+            return Err(LearnError::ZeroVariance {
+                column: column.clone(),
+            });
         }
     }
     let var = pooled.variance();
@@ -101,9 +107,17 @@ pub fn fit_task(data: &Dataset, params: &LearnParams, progress: &dyn Progress) -
         seed: params.seed,
         ..GmmParams::default()
     };
-    let selection_params = SelectionParams { max_states: params.max_states, states: params.states, gmm: gmm_params.clone() };
+    let selection_params = SelectionParams {
+        max_states: params.max_states,
+        states: params.states,
+        gmm: gmm_params.clone(),
+    };
     let n_candidates = params.states.map_or(params.max_states, |_| 1);
-    let loo = if data.sequences.len() >= 3 { data.sequences.len() } else { 0 };
+    let loo = if data.sequences.len() >= 3 {
+        data.sequences.len()
+    } else {
+        0
+    };
     progress.start((n_candidates * params.restarts.max(1) + loo) as u64);
     let selection = Selection::run(&pooled, &selection_params, &|| progress.advance())?;
     let chosen = selection.chosen();
@@ -118,27 +132,45 @@ pub fn fit_task(data: &Dataset, params: &LearnParams, progress: &dyn Progress) -
     let recognition = calibrate(data, params, &gmm_params, k, &gmm, &hmm, progress);
     let model = TaskModel {
         format: MODEL_FORMAT.into(),
-        columns: std::iter::once("t".to_string()).chain(data.columns.iter().cloned()).collect(),
+        columns: std::iter::once("t".to_string())
+            .chain(data.columns.iter().cloned())
+            .collect(),
         states: k,
         encoding: params.encoding,
         time_range: data.time_range(),
         gmm: MixtureJson::from_gmm(&gmm),
-        hmm: HmmJson { initial: hmm.initial().to_vec(), transition: hmm.transition() },
+        hmm: HmmJson {
+            initial: hmm.initial().to_vec(),
+            transition: hmm.transition(),
+        },
         gmr: GmrJson::from_components(&gmr, params.covariance),
         selection: selection
             .candidates
             .iter()
-            .map(|c| Candidate { states: c.states, log_likelihood: c.fit.log_likelihood, parameters: c.parameters, bic: c.bic })
+            .map(|c| Candidate {
+                states: c.states,
+                log_likelihood: c.fit.log_likelihood,
+                parameters: c.parameters,
+                bic: c.bic,
+            })
             .collect(),
         regularization,
         recognition,
     };
     model.validate()?;
-    Ok(Learned { model, skipped: selection.skipped })
+    Ok(Learned {
+        model,
+        skipped: selection.skipped,
+    })
 }
 
 fn check_params(p: &LearnParams) -> Result<(), LearnError> {
-    let bad = |name, message: &str| Err(LearnError::BadParameter { name, message: message.into() });
+    let bad = |name, message: &str| {
+        Err(LearnError::BadParameter {
+            name,
+            message: message.into(),
+        })
+    };
     if p.max_states == 0 {
         return bad("max_states", "must be at least 1");
     }
@@ -148,7 +180,7 @@ fn check_params(p: &LearnParams) -> Result<(), LearnError> {
     if !(p.regularization_factor >= 0.0 && p.regularization_factor.is_finite()) {
         return bad("regularization", "must be a non-negative number");
     }
-    if !(p.tolerance > 0.0) {
+    if p.tolerance.is_nan() || p.tolerance <= 0.0 {
         return bad("tolerance", "must be positive");
     }
     Ok(())
@@ -156,17 +188,34 @@ fn check_params(p: &LearnParams) -> Result<(), LearnError> {
 
 /// Per-signal variance over all samples of all sequences.
 fn signal_variances(data: &Dataset) -> Vec<f64> {
-    Points::new(data.sequences.iter().flat_map(|s| s.values.iter().copied()).collect(), data.dim()).variance()
+    Points::new(
+        data.sequences
+            .iter()
+            .flat_map(|s| s.values.iter().copied())
+            .collect(),
+        data.dim(),
+    )
+    .variance()
 }
 
 /// All samples stacked: signals only (`Hmm`) or [t, signals] (`Joint`).
 fn pool(data: &Dataset, encoding: Encoding) -> Points {
     match encoding {
-        Encoding::Hmm => Points::new(data.sequences.iter().flat_map(|s| s.values.iter().copied()).collect(), data.dim()),
+        Encoding::Hmm => Points::new(
+            data.sequences
+                .iter()
+                .flat_map(|s| s.values.iter().copied())
+                .collect(),
+            data.dim(),
+        ),
         Encoding::Joint => Points::new(
             data.sequences
                 .iter()
-                .flat_map(|s| (0..s.len()).flat_map(move |n| std::iter::once(s.times[n]).chain(s.row(n).iter().copied())))
+                .flat_map(|s| {
+                    (0..s.len()).flat_map(move |n| {
+                        std::iter::once(s.times[n]).chain(s.row(n).iter().copied())
+                    })
+                })
                 .collect(),
             data.dim() + 1,
         ),
@@ -186,23 +235,39 @@ fn encode(data: &Dataset, fitted: &super::Gmm, params: &LearnParams, reg: f64) -
         Encoding::Hmm => fitted.clone(),
         Encoding::Joint => {
             let keep: Vec<usize> = (1..=d).collect();
-            fitted.marginal(&keep).expect("a marginal of a positive definite covariance is positive definite")
+            fitted
+                .marginal(&keep)
+                .expect("a marginal of a positive definite covariance is positive definite")
         }
     };
-    let tables: Vec<Vec<f64>> =
-        data.sequences.iter().map(|s| emission_table(&emissions, &Points::new(s.values.clone(), s.dim))).collect();
-    let bw = BaumWelchParams { tolerance: params.tolerance, ..Default::default() };
+    let tables: Vec<Vec<f64>> = data
+        .sequences
+        .iter()
+        .map(|s| emission_table(&emissions, &Points::new(s.values.clone(), s.dim)))
+        .collect();
+    let bw = BaumWelchParams {
+        tolerance: params.tolerance,
+        ..Default::default()
+    };
     let hmm = Hmm::baum_welch(Hmm::uniform(emissions.states()), &tables, &bw).hmm;
     let gmr = match params.encoding {
         Encoding::Joint => fitted
             .priors()
             .iter()
             .zip(fitted.components())
-            .map(|(p, c)| GmrComponent { prior: *p, mean: c.mean().clone(), covariance: c.covariance().clone() })
+            .map(|(p, c)| GmrComponent {
+                prior: *p,
+                mean: c.mean().clone(),
+                covariance: c.covariance().clone(),
+            })
             .collect(),
         Encoding::Hmm => time_moments(data, &emissions, &hmm, &tables, reg),
     };
-    Encoded { emissions, hmm, gmr }
+    Encoded {
+        emissions,
+        hmm,
+        gmr,
+    }
 }
 
 /// Time mean, time variance and time/signal covariances of each state, weighted by the HMM's
@@ -212,11 +277,21 @@ fn encode(data: &Dataset, fitted: &super::Gmm, params: &LearnParams, reg: f64) -
 /// `S_tt - S_tx S_xx^-1 S_xt` must stay positive. Where it would not (posterior weights differ
 /// from the GMM's responsibilities, so nothing guarantees it), S_tx is shrunk towards 0 so that
 /// the complement keeps 1e-3 of S_tt.
-fn time_moments(data: &Dataset, gmm: &super::Gmm, hmm: &Hmm, tables: &[Vec<f64>], reg: f64) -> Vec<GmrComponent> {
+fn time_moments(
+    data: &Dataset,
+    gmm: &super::Gmm,
+    hmm: &Hmm,
+    tables: &[Vec<f64>],
+    reg: f64,
+) -> Vec<GmrComponent> {
     let (k, d) = (gmm.states(), data.dim());
     let posteriors: Vec<Vec<f64>> = tables.iter().map(|t| hmm.posteriors(t).gamma).collect();
     let total: f64 = data.samples() as f64;
-    let all_t: Vec<f64> = data.sequences.iter().flat_map(|s| s.times.iter().copied()).collect();
+    let all_t: Vec<f64> = data
+        .sequences
+        .iter()
+        .flat_map(|s| s.times.iter().copied())
+        .collect();
     let t_mean = all_t.iter().sum::<f64>() / total;
     let t_var = all_t.iter().map(|t| (t - t_mean).powi(2)).sum::<f64>() / total;
     (0..k)
@@ -255,12 +330,13 @@ fn time_moments(data: &Dataset, gmm: &super::Gmm, hmm: &Hmm, tables: &[Vec<f64>]
             };
             s_tt += reg;
             let s_xx = comp.covariance();
-            let chol = nalgebra::Cholesky::new(s_xx.clone()).expect("GMM covariances are positive definite");
+            let chol = nalgebra::Cholesky::new(s_xx.clone())
+                .expect("GMM covariances are positive definite");
             let q = s_tx.dot(&chol.solve(&s_tx));
             if q > (1.0 - 1e-3) * s_tt {
                 s_tx *= ((1.0 - 1e-3) * s_tt / q).sqrt();
             }
-            if !(s_tt > 0.0) {
+            if s_tt.is_nan() || s_tt <= 0.0 {
                 s_tt = t_var.max(reg).max(f64::MIN_POSITIVE);
             }
             let mut mean = DVector::zeros(d + 1);
@@ -273,7 +349,11 @@ fn time_moments(data: &Dataset, gmm: &super::Gmm, hmm: &Hmm, tables: &[Vec<f64>]
                 cov[(i + 1, 0)] = s_tx[i];
             }
             cov.view_mut((1, 1), (d, d)).copy_from(s_xx);
-            GmrComponent { prior: w_sum / total, mean, covariance: cov }
+            GmrComponent {
+                prior: w_sum / total,
+                mean,
+                covariance: cov,
+            }
         })
         .collect()
 }
@@ -307,19 +387,34 @@ fn calibrate(
             .map(|i| {
                 let rest = data.without(i);
                 let pooled = pool(&rest, params.encoding);
-                let p = GmmParams { states: k, seed: gmm_params.seed ^ (0x100 + i as u64), ..gmm_params.clone() };
+                let p = GmmParams {
+                    states: k,
+                    seed: gmm_params.seed ^ (0x100 + i as u64),
+                    ..gmm_params.clone()
+                };
                 let fit = super::Gmm::fit(&pooled, &p);
                 let enc = encode(&rest, &fit.gmm, params, gmm_params.regularization);
                 let seq = &data.sequences[i];
-                let score = sequence_log_likelihood(&enc.emissions, &enc.hmm, seq) / seq.len() as f64;
+                let score =
+                    sequence_log_likelihood(&enc.emissions, &enc.hmm, seq) / seq.len() as f64;
                 progress.advance();
                 score
             })
             .collect();
-        (scores, "leave-one-out: each training demonstration scored by a model of the same K fitted on the others")
+        (
+            scores,
+            "leave-one-out: each training demonstration scored by a model of the same K fitted on the others",
+        )
     } else {
-        let scores = data.sequences.iter().map(|seq| sequence_log_likelihood(gmm, hmm, seq) / seq.len() as f64).collect();
-        (scores, "in-sample (fewer than 3 demonstrations): each training demonstration scored by the model")
+        let scores = data
+            .sequences
+            .iter()
+            .map(|seq| sequence_log_likelihood(gmm, hmm, seq) / seq.len() as f64)
+            .collect();
+        (
+            scores,
+            "in-sample (fewer than 3 demonstrations): each training demonstration scored by the model",
+        )
     };
     let finite: Vec<f64> = scores.iter().copied().filter(|v| v.is_finite()).collect();
     // JSON has no infinities: an impossible score is stored as the most negative f64.
@@ -328,7 +423,8 @@ fn calibrate(
         f64::MIN
     } else {
         let mean = finite.iter().sum::<f64>() / finite.len() as f64;
-        let sd = (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / finite.len() as f64).sqrt();
+        let sd =
+            (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / finite.len() as f64).sqrt();
         (finite.iter().copied().fold(f64::INFINITY, f64::min) - (3.0 * sd).max(1.0)).max(f64::MIN)
     };
     Recognition {

@@ -33,7 +33,10 @@ impl Gaussian {
     /// A Gaussian, or `None` when `covariance` is not symmetric positive definite.
     pub fn new(mean: DVector<f64>, covariance: DMatrix<f64>) -> Option<Self> {
         let d = mean.len();
-        if covariance.nrows() != d || covariance.ncols() != d || covariance.iter().any(|v| !v.is_finite()) {
+        if covariance.nrows() != d
+            || covariance.ncols() != d
+            || covariance.iter().any(|v| !v.is_finite())
+        {
             return None;
         }
         let chol = Cholesky::new(covariance.clone())?;
@@ -61,14 +64,28 @@ impl Gaussian {
         }
     }
 
-    fn from_cholesky(mean: DVector<f64>, covariance: DMatrix<f64>, chol: Cholesky<f64, Dyn>) -> Self {
+    fn from_cholesky(
+        mean: DVector<f64>,
+        covariance: DMatrix<f64>,
+        chol: Cholesky<f64, Dyn>,
+    ) -> Self {
         let lower = chol.l();
         let d = mean.len() as f64;
         let log_det = 2.0 * lower.diagonal().iter().map(|v| v.ln()).sum::<f64>();
         let n = mean.len();
-        let packed = (0..n).flat_map(|i| (0..i).map(move |j| (i, j))).map(|(i, j)| lower[(i, j)]).collect();
+        let packed = (0..n)
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .map(|(i, j)| lower[(i, j)])
+            .collect();
         let inv_diag = (0..n).map(|i| 1.0 / lower[(i, i)]).collect();
-        Self { mean, covariance, lower, packed, inv_diag, log_norm: -0.5 * (d * LN_2PI + log_det) }
+        Self {
+            mean,
+            covariance,
+            lower,
+            packed,
+            inv_diag,
+            log_norm: -0.5 * (d * LN_2PI + log_det),
+        }
     }
 
     /// Dimension D.
@@ -130,9 +147,17 @@ impl Gaussian {
     /// The marginal over the coordinates `keep` (in that order).
     pub fn marginal(&self, keep: &[usize]) -> Option<Self> {
         let mean = DVector::from_iterator(keep.len(), keep.iter().map(|&i| self.mean[i]));
-        let cov = DMatrix::from_fn(keep.len(), keep.len(), |r, c| self.covariance[(keep[r], keep[c])]);
+        let cov = DMatrix::from_fn(keep.len(), keep.len(), |r, c| {
+            self.covariance[(keep[r], keep[c])]
+        });
         Self::new(mean, cov)
     }
+}
+
+/// `ln 2 pi`, for tests elsewhere in the module.
+#[cfg(test)]
+pub(crate) fn tests_ln_2pi() -> f64 {
+    LN_2PI
 }
 
 #[cfg(test)]
@@ -176,10 +201,4 @@ mod tests {
         assert!(added >= 1e-8);
         assert!(g.log_density(&[0.1, -0.1]).is_finite());
     }
-}
-
-/// `ln 2 pi`, for tests elsewhere in the module.
-#[cfg(test)]
-pub(crate) fn tests_ln_2pi() -> f64 {
-    LN_2PI
 }

@@ -24,7 +24,15 @@ pub struct GmmParams {
 
 impl Default for GmmParams {
     fn default() -> Self {
-        Self { states: 1, restarts: 5, max_iterations: 500, tolerance: 1e-6, regularization: 0.0, kmeans_restarts: 3, seed: 0 }
+        Self {
+            states: 1,
+            restarts: 5,
+            max_iterations: 500,
+            tolerance: 1e-6,
+            regularization: 0.0,
+            kmeans_restarts: 3,
+            seed: 0,
+        }
     }
 }
 
@@ -57,7 +65,10 @@ impl Gmm {
     pub fn new(priors: Vec<f64>, components: Vec<Gaussian>) -> Self {
         assert_eq!(priors.len(), components.len());
         let s: f64 = priors.iter().sum();
-        Self { priors: priors.iter().map(|p| p / s).collect(), components }
+        Self {
+            priors: priors.iter().map(|p| p / s).collect(),
+            components,
+        }
     }
 
     /// K.
@@ -92,7 +103,10 @@ impl Gmm {
         let mut best: Option<GmmFit> = None;
         for r in 0..params.restarts.max(1) {
             let fit = Self::fit_once(points, params, r);
-            if best.as_ref().is_none_or(|b| fit.log_likelihood > b.log_likelihood) {
+            if best
+                .as_ref()
+                .is_none_or(|b| fit.log_likelihood > b.log_likelihood)
+            {
                 best = Some(fit);
             }
         }
@@ -105,7 +119,11 @@ impl Gmm {
         let mut rng = seed::stream(params.seed, "gmm", (k * 1000 + restart) as u64);
         let km = KMeans::fit(
             &standardized(points),
-            &KMeansParams { clusters: k, restarts: params.kmeans_restarts, ..Default::default() },
+            &KMeansParams {
+                clusters: k,
+                restarts: params.kmeans_restarts,
+                ..Default::default()
+            },
             &mut rng,
         );
         let init = Self::from_labels(points, &km.labels, k, params.regularization);
@@ -118,13 +136,20 @@ impl Gmm {
         let var = points.variance();
         let mut priors = vec![0.0; k];
         let mut components = Vec::with_capacity(k);
-        for j in 0..k {
-            let members: Vec<&[f64]> = points.rows().zip(labels).filter(|(_, l)| **l == j).map(|(r, _)| r).collect();
-            priors[j] = members.len().max(1) as f64;
+        for (j, prior) in priors.iter_mut().enumerate() {
+            let members: Vec<&[f64]> = points
+                .rows()
+                .zip(labels)
+                .filter(|(_, l)| **l == j)
+                .map(|(r, _)| r)
+                .collect();
+            *prior = members.len().max(1) as f64;
             let mean = if members.is_empty() {
                 DVector::from_column_slice(&points.mean())
             } else {
-                DVector::from_fn(d, |i, _| members.iter().map(|r| r[i]).sum::<f64>() / members.len() as f64)
+                DVector::from_fn(d, |i, _| {
+                    members.iter().map(|r| r[i]).sum::<f64>() / members.len() as f64
+                })
             };
             let cov = if members.len() < 2 {
                 DMatrix::from_diagonal(&DVector::from_column_slice(&var))
@@ -154,12 +179,12 @@ impl Gmm {
         let mut iterations = 0;
         while iterations < params.max_iterations {
             let ll = gmm.e_step(points, &mut resp, &mut sample_ll, &mut scratch);
-            if let Some(&prev) = trace.last() {
-                if (ll - prev) / (n as f64) < params.tolerance {
-                    trace.push(ll);
-                    converged = true;
-                    break;
-                }
+            if let Some(&prev) = trace.last()
+                && (ll - prev) / (n as f64) < params.tolerance
+            {
+                trace.push(ll);
+                converged = true;
+                break;
             }
             trace.push(ll);
             repairs += gmm.m_step(points, &resp, &sample_ll, params.regularization);
@@ -169,12 +194,25 @@ impl Gmm {
         if !converged {
             trace.push(log_likelihood);
         }
-        GmmFit { gmm, log_likelihood, iterations, converged, trace, repairs }
+        GmmFit {
+            gmm,
+            log_likelihood,
+            iterations,
+            converged,
+            trace,
+            repairs,
+        }
     }
 
     /// Fills `resp` (N x K, row-major) with responsibilities and `sample_ll` with `ln p(x_n)`;
     /// returns the total log-likelihood. No allocation.
-    fn e_step(&self, points: &Points, resp: &mut [f64], sample_ll: &mut [f64], scratch: &mut [f64]) -> f64 {
+    fn e_step(
+        &self,
+        points: &Points,
+        resp: &mut [f64],
+        sample_ll: &mut [f64],
+        scratch: &mut [f64],
+    ) -> f64 {
         let k = self.states();
         let log_priors: Vec<f64> = self.priors.iter().map(|p| p.ln()).collect();
         let mut total = 0.0;
@@ -224,7 +262,9 @@ impl Gmm {
         }
         for j in 0..k {
             if nk[j] > 0.0 {
-                means[j * d..(j + 1) * d].iter_mut().for_each(|m| *m /= nk[j]);
+                means[j * d..(j + 1) * d]
+                    .iter_mut()
+                    .for_each(|m| *m /= nk[j]);
             }
         }
         let mut scatter = vec![0.0; k * d * d];
@@ -261,7 +301,8 @@ impl Gmm {
                     .unwrap_or(0);
                 taken[worst] = true;
                 let mean = DVector::from_column_slice(points.row(worst));
-                let cov = DMatrix::from_diagonal(&DVector::from_column_slice(&points.variance())) + DMatrix::identity(d, d) * reg;
+                let cov = DMatrix::from_diagonal(&DVector::from_column_slice(&points.variance()))
+                    + DMatrix::identity(d, d) * reg;
                 self.components[j] = Gaussian::repaired(mean, cov, reg.max(1e-12)).0;
                 self.priors[j] = 1.0 / n as f64;
                 repairs += 1;
@@ -308,8 +349,12 @@ impl Gmm {
     /// Responsibilities `p(k | x)` of every component for one sample.
     pub fn responsibilities(&self, x: &[f64]) -> Vec<f64> {
         let mut scratch = vec![0.0; self.dim()];
-        let mut row: Vec<f64> =
-            self.components.iter().zip(&self.priors).map(|(c, p)| p.ln() + c.log_density_with(x, &mut scratch)).collect();
+        let mut row: Vec<f64> = self
+            .components
+            .iter()
+            .zip(&self.priors)
+            .map(|(c, p)| p.ln() + c.log_density_with(x, &mut scratch))
+            .collect();
         let lse = log_sum_exp(&row);
         row.iter_mut().for_each(|v| *v = (*v - lse).exp());
         row
@@ -317,12 +362,19 @@ impl Gmm {
 
     /// The same mixture with components reordered: new component i is old `order[i]`.
     pub fn permuted(&self, order: &[usize]) -> Self {
-        Self::new(order.iter().map(|&i| self.priors[i]).collect(), order.iter().map(|&i| self.components[i].clone()).collect())
+        Self::new(
+            order.iter().map(|&i| self.priors[i]).collect(),
+            order.iter().map(|&i| self.components[i].clone()).collect(),
+        )
     }
 
     /// The marginal mixture over the coordinates `keep`.
     pub fn marginal(&self, keep: &[usize]) -> Option<Self> {
-        let comps = self.components.iter().map(|c| c.marginal(keep)).collect::<Option<Vec<_>>>()?;
+        let comps = self
+            .components
+            .iter()
+            .map(|c| c.marginal(keep))
+            .collect::<Option<Vec<_>>>()?;
         Some(Self::new(self.priors.clone(), comps))
     }
 }
@@ -330,8 +382,14 @@ impl Gmm {
 /// Columns scaled to zero mean and unit variance (constant columns left centred).
 fn standardized(points: &Points) -> Points {
     let (m, v) = (points.mean(), points.variance());
-    let s: Vec<f64> = v.iter().map(|v| if *v > 0.0 { v.sqrt() } else { 1.0 }).collect();
-    let values = points.rows().flat_map(|r| r.iter().zip(&m).zip(&s).map(|((x, m), s)| (x - m) / s)).collect();
+    let s: Vec<f64> = v
+        .iter()
+        .map(|v| if *v > 0.0 { v.sqrt() } else { 1.0 })
+        .collect();
+    let values = points
+        .rows()
+        .flat_map(|r| r.iter().zip(&m).zip(&s).map(|((x, m), s)| (x - m) / s))
+        .collect();
     Points::new(values, points.dim())
 }
 
@@ -348,7 +406,10 @@ mod tests {
             let c = if i % 2 == 0 { [0.0, 0.0] } else { [5.0, 3.0] };
             let a: f64 = StandardNormal.sample(&mut rng);
             let b: f64 = StandardNormal.sample(&mut rng);
-            v.extend([c[0] + a, c[1] + 0.5 * a + 0.3 * b + 0.0 * rng.random::<f64>()]);
+            v.extend([
+                c[0] + a,
+                c[1] + 0.5 * a + 0.3 * b + 0.0 * rng.random::<f64>(),
+            ]);
         }
         Points::new(v, 2)
     }
@@ -357,7 +418,13 @@ mod tests {
     fn one_component_log_likelihood_is_the_closed_form() {
         // K = 1, no regularisation: L = -N/2 (D ln 2 pi + ln|Sigma_ML| + D).
         let pts = blobs(200, 3);
-        let fit = Gmm::fit(&pts, &GmmParams { states: 1, ..Default::default() });
+        let fit = Gmm::fit(
+            &pts,
+            &GmmParams {
+                states: 1,
+                ..Default::default()
+            },
+        );
         let (n, d) = (pts.len() as f64, 2.0);
         let m = pts.mean();
         let mut s = [[0.0; 2]; 2];
@@ -370,22 +437,43 @@ mod tests {
         }
         let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
         let want = -n / 2.0 * (d * super::super::gaussian::tests_ln_2pi() + det.ln() + d);
-        assert!((fit.log_likelihood - want).abs() < 1e-8 * want.abs(), "{} vs {want}", fit.log_likelihood);
+        assert!(
+            (fit.log_likelihood - want).abs() < 1e-8 * want.abs(),
+            "{} vs {want}",
+            fit.log_likelihood
+        );
     }
 
     #[test]
     fn finds_two_separated_components() {
-        let fit = Gmm::fit(&blobs(400, 5), &GmmParams { states: 2, regularization: 1e-6, ..Default::default() });
+        let fit = Gmm::fit(
+            &blobs(400, 5),
+            &GmmParams {
+                states: 2,
+                regularization: 1e-6,
+                ..Default::default()
+            },
+        );
         let mut means: Vec<f64> = fit.gmm.components().iter().map(|c| c.mean()[0]).collect();
         means.sort_by(f64::total_cmp);
-        assert!((means[0] - 0.0).abs() < 0.3 && (means[1] - 5.0).abs() < 0.3, "{means:?}");
+        assert!(
+            (means[0] - 0.0).abs() < 0.3 && (means[1] - 5.0).abs() < 0.3,
+            "{means:?}"
+        );
         assert!((fit.gmm.priors()[0] - 0.5).abs() < 0.05);
     }
 
     #[test]
     fn more_states_than_structure_never_gives_nan() {
         let pts = Points::new(vec![0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.5, 0.5], 2);
-        let fit = Gmm::fit(&pts, &GmmParams { states: 4, regularization: 1e-6, ..Default::default() });
+        let fit = Gmm::fit(
+            &pts,
+            &GmmParams {
+                states: 4,
+                regularization: 1e-6,
+                ..Default::default()
+            },
+        );
         assert!(fit.log_likelihood.is_finite());
         assert!(fit.gmm.priors().iter().all(|p| p.is_finite() && *p >= 0.0));
     }

@@ -80,23 +80,47 @@ impl Gmr {
     /// Prepares regression of all other coordinates on coordinate `input`.
     ///
     /// Errors (as text) when a component's input variance is not positive.
-    pub fn new(components: Vec<GmrComponent>, input: usize, rule: CovarianceRule) -> Result<Self, String> {
+    pub fn new(
+        components: Vec<GmrComponent>,
+        input: usize,
+        rule: CovarianceRule,
+    ) -> Result<Self, String> {
         let dim = components.first().ok_or("no components")?.mean.len();
         let outputs: Vec<usize> = (0..dim).filter(|&i| i != input).collect();
         let mut prepared = Vec::with_capacity(components.len());
         for (k, c) in components.iter().enumerate() {
             let var_in = c.covariance[(input, input)];
-            if !(var_in > 0.0) || !c.prior.is_finite() || c.prior < 0.0 {
-                return Err(format!("component {k}: input variance {var_in} or prior {} is not usable", c.prior));
+            if var_in.is_nan() || var_in <= 0.0 || !c.prior.is_finite() || c.prior < 0.0 {
+                return Err(format!(
+                    "component {k}: input variance {var_in} or prior {} is not usable",
+                    c.prior
+                ));
             }
             let mu_out = DVector::from_iterator(outputs.len(), outputs.iter().map(|&i| c.mean[i]));
-            let s_oi = DVector::from_iterator(outputs.len(), outputs.iter().map(|&i| c.covariance[(i, input)]));
-            let s_oo = DMatrix::from_fn(outputs.len(), outputs.len(), |r, q| c.covariance[(outputs[r], outputs[q])]);
+            let s_oi = DVector::from_iterator(
+                outputs.len(),
+                outputs.iter().map(|&i| c.covariance[(i, input)]),
+            );
+            let s_oo = DMatrix::from_fn(outputs.len(), outputs.len(), |r, q| {
+                c.covariance[(outputs[r], outputs[q])]
+            });
             let gain = &s_oi / var_in;
             let cond_cov = &s_oo - &gain * s_oi.transpose();
-            prepared.push(Prepared { log_prior: c.prior.ln(), mu_in: c.mean[input], var_in, mu_out, gain, cond_cov });
+            prepared.push(Prepared {
+                log_prior: c.prior.ln(),
+                mu_in: c.mean[input],
+                var_in,
+                mu_out,
+                gain,
+                cond_cov,
+            });
         }
-        Ok(Self { input, rule, components, prepared })
+        Ok(Self {
+            input,
+            rule,
+            components,
+            prepared,
+        })
     }
 
     /// The input coordinate.
@@ -124,7 +148,12 @@ impl Gmr {
         let logs: Vec<f64> = self
             .prepared
             .iter()
-            .map(|p| p.log_prior - 0.5 * ((2.0 * std::f64::consts::PI * p.var_in).ln() + (t - p.mu_in).powi(2) / p.var_in))
+            .map(|p| {
+                p.log_prior
+                    - 0.5
+                        * ((2.0 * std::f64::consts::PI * p.var_in).ln()
+                            + (t - p.mu_in).powi(2) / p.var_in)
+            })
             .collect();
         let lse = log_sum_exp(&logs);
         logs.iter().map(|l| (l - lse).exp()).collect()
@@ -152,7 +181,11 @@ impl Gmr {
         if self.rule == CovarianceRule::Total {
             covariance += second - &mean * mean.transpose();
         }
-        Regression { mean, covariance, weights }
+        Regression {
+            mean,
+            covariance,
+            weights,
+        }
     }
 }
 
@@ -177,7 +210,10 @@ mod tests {
         ];
         let gmr = Gmr::new(comps, 1, CovarianceRule::Linear).unwrap();
         let w = gmr.weights(1.0);
-        assert!((w[0] - 0.945_251_830_9).abs() < 1e-9 && (w[1] - 0.054_748_169_1).abs() < 1e-9, "{w:?}");
+        assert!(
+            (w[0] - 0.945_251_830_9).abs() < 1e-9 && (w[1] - 0.054_748_169_1).abs() < 1e-9,
+            "{w:?}"
+        );
     }
 
     #[test]
@@ -185,7 +221,16 @@ mod tests {
         // x | t ~ N(mu_x + S_xt/S_tt (t - mu_t), S_xx - S_xt S_tx / S_tt)
         let cov = DMatrix::from_row_slice(3, 3, &[2.0, 0.8, -0.4, 0.8, 1.5, 0.3, -0.4, 0.3, 1.0]);
         let mean = DVector::from_vec(vec![1.0, -2.0, 0.5]);
-        let gmr = Gmr::new(vec![GmrComponent { prior: 1.0, mean, covariance: cov }], 0, CovarianceRule::Linear).unwrap();
+        let gmr = Gmr::new(
+            vec![GmrComponent {
+                prior: 1.0,
+                mean,
+                covariance: cov,
+            }],
+            0,
+            CovarianceRule::Linear,
+        )
+        .unwrap();
         let r = gmr.condition(2.0);
         assert!((r.mean[0] - (-2.0 + 0.4 * 1.0)).abs() < 1e-14);
         assert!((r.mean[1] - (0.5 - 0.2 * 1.0)).abs() < 1e-14);
@@ -202,9 +247,15 @@ mod tests {
             mean: DVector::from_vec(vec![0.0, m]),
             covariance: DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.1]),
         };
-        let lin = Gmr::new(vec![mk(-1.0), mk(1.0)], 0, CovarianceRule::Linear).unwrap().condition(0.0);
-        let tot = Gmr::new(vec![mk(-1.0), mk(1.0)], 0, CovarianceRule::Total).unwrap().condition(0.0);
-        let sq = Gmr::new(vec![mk(-1.0), mk(1.0)], 0, CovarianceRule::Squared).unwrap().condition(0.0);
+        let lin = Gmr::new(vec![mk(-1.0), mk(1.0)], 0, CovarianceRule::Linear)
+            .unwrap()
+            .condition(0.0);
+        let tot = Gmr::new(vec![mk(-1.0), mk(1.0)], 0, CovarianceRule::Total)
+            .unwrap()
+            .condition(0.0);
+        let sq = Gmr::new(vec![mk(-1.0), mk(1.0)], 0, CovarianceRule::Squared)
+            .unwrap()
+            .condition(0.0);
         assert!((lin.covariance[(0, 0)] - 0.1).abs() < 1e-14);
         assert!((tot.covariance[(0, 0)] - 1.1).abs() < 1e-14); // 0.1 + variance of {-1, 1}
         assert!((sq.covariance[(0, 0)] - 0.05).abs() < 1e-14);

@@ -21,7 +21,10 @@ pub struct BaumWelchParams {
 
 impl Default for BaumWelchParams {
     fn default() -> Self {
-        Self { max_iterations: 200, tolerance: 1e-6 }
+        Self {
+            max_iterations: 200,
+            tolerance: 1e-6,
+        }
     }
 }
 
@@ -53,14 +56,23 @@ impl Hmm {
     /// An HMM from an initial distribution and row-major transition rows.
     pub fn new(initial: Vec<f64>, transition: Vec<Vec<f64>>) -> Self {
         let k = initial.len();
-        assert!(transition.len() == k && transition.iter().all(|r| r.len() == k), "transition must be K x K");
-        Self { initial, transition: transition.concat() }
+        assert!(
+            transition.len() == k && transition.iter().all(|r| r.len() == k),
+            "transition must be K x K"
+        );
+        Self {
+            initial,
+            transition: transition.concat(),
+        }
     }
 
     /// Uniform Pi and A: the unbiased start of Baum-Welch.
     pub fn uniform(states: usize) -> Self {
         let p = 1.0 / states as f64;
-        Self { initial: vec![p; states], transition: vec![p; states * states] }
+        Self {
+            initial: vec![p; states],
+            transition: vec![p; states * states],
+        }
     }
 
     /// K.
@@ -75,14 +87,20 @@ impl Hmm {
 
     /// A as rows.
     pub fn transition(&self) -> Vec<Vec<f64>> {
-        self.transition.chunks(self.states()).map(<[f64]>::to_vec).collect()
+        self.transition
+            .chunks(self.states())
+            .map(<[f64]>::to_vec)
+            .collect()
     }
 
     /// The same HMM with states reordered: new state i is old `order[i]`.
     pub fn permuted(&self, order: &[usize]) -> Self {
         let k = self.states();
         let initial = order.iter().map(|&i| self.initial[i]).collect();
-        let transition = order.iter().map(|&i| order.iter().map(|&j| self.transition[i * k + j]).collect()).collect();
+        let transition = order
+            .iter()
+            .map(|&i| order.iter().map(|&j| self.transition[i * k + j]).collect())
+            .collect();
         Self::new(initial, transition)
     }
 
@@ -154,7 +172,11 @@ impl Hmm {
             }
             let c: f64 = cur.iter().sum();
             if c <= 0.0 || !m.is_finite() {
-                return Posteriors { gamma: vec![f64::NAN; t_len * k], xi_sum: vec![0.0; k * k], log_likelihood: f64::NEG_INFINITY };
+                return Posteriors {
+                    gamma: vec![f64::NAN; t_len * k],
+                    xi_sum: vec![0.0; k * k],
+                    log_likelihood: f64::NEG_INFINITY,
+                };
             }
             cur.iter_mut().for_each(|v| *v /= c);
             scale[t] = c;
@@ -189,7 +211,11 @@ impl Hmm {
                 beta[i] = s;
             }
         }
-        Posteriors { gamma, xi_sum, log_likelihood }
+        Posteriors {
+            gamma,
+            xi_sum,
+            log_likelihood,
+        }
     }
 
     /// Baum-Welch over several sequences with the emissions held fixed: re-estimates Pi (mean
@@ -218,21 +244,32 @@ impl Hmm {
                 if !p.log_likelihood.is_finite() {
                     continue;
                 }
-                for j in 0..k {
-                    initial[j] += p.gamma[j];
+                for (v, g) in initial.iter_mut().zip(&p.gamma[..k]) {
+                    *v += g;
                 }
                 for (c, x) in counts.iter_mut().zip(&p.xi_sum) {
                     *c += x;
                 }
             }
-            let done = trace.last().is_some_and(|prev: &f64| (total - prev) / (samples as f64) < params.tolerance);
+            let done = trace
+                .last()
+                .is_some_and(|prev: &f64| (total - prev) / (samples as f64) < params.tolerance);
             trace.push(total);
             if done || iterations >= params.max_iterations || !total.is_finite() {
-                return HmmFit { hmm, log_likelihood: total, iterations, trace };
+                return HmmFit {
+                    hmm,
+                    log_likelihood: total,
+                    iterations,
+                    trace,
+                };
             }
             let s: f64 = initial.iter().sum();
             if s > 0.0 {
-                hmm.initial = initial.iter().zip(&allowed_initial).map(|(v, a)| if *a { (v / s).max(FLOOR) } else { 0.0 }).collect();
+                hmm.initial = initial
+                    .iter()
+                    .zip(&allowed_initial)
+                    .map(|(v, a)| if *a { (v / s).max(FLOOR) } else { 0.0 })
+                    .collect();
                 let s: f64 = hmm.initial.iter().sum();
                 hmm.initial.iter_mut().for_each(|v| *v /= s);
             }
@@ -241,10 +278,16 @@ impl Hmm {
                 let s: f64 = row.iter().sum();
                 if s > 0.0 {
                     for j in 0..k {
-                        hmm.transition[i * k + j] = if allowed[i * k + j] { (row[j] / s).max(FLOOR) } else { 0.0 };
+                        hmm.transition[i * k + j] = if allowed[i * k + j] {
+                            (row[j] / s).max(FLOOR)
+                        } else {
+                            0.0
+                        };
                     }
                     let s: f64 = hmm.transition[i * k..(i + 1) * k].iter().sum();
-                    hmm.transition[i * k..(i + 1) * k].iter_mut().for_each(|v| *v /= s);
+                    hmm.transition[i * k..(i + 1) * k]
+                        .iter_mut()
+                        .for_each(|v| *v /= s);
                 }
             }
             iterations += 1;
@@ -279,7 +322,12 @@ mod tests {
     fn umbrella() -> (Hmm, Vec<f64>) {
         let hmm = Hmm::new(vec![0.5, 0.5], vec![vec![0.7, 0.3], vec![0.3, 0.7]]);
         let obs = [(0.9, 0.2), (0.9, 0.2), (0.1, 0.8), (0.9, 0.2), (0.9, 0.2)];
-        (hmm, obs.iter().flat_map(|(a, b)| [f64::ln(*a), f64::ln(*b)]).collect())
+        (
+            hmm,
+            obs.iter()
+                .flat_map(|(a, b)| [f64::ln(*a), f64::ln(*b)])
+                .collect(),
+        )
     }
 
     #[test]
@@ -315,7 +363,12 @@ mod tests {
     #[test]
     fn long_sequences_do_not_underflow() {
         let (hmm, log_b) = umbrella();
-        let long: Vec<f64> = log_b.iter().cycle().take(2 * 20_000).map(|v| v - 50.0).collect();
+        let long: Vec<f64> = log_b
+            .iter()
+            .cycle()
+            .take(2 * 20_000)
+            .map(|v| v - 50.0)
+            .collect();
         let ll = hmm.log_likelihood(&long);
         assert!(ll.is_finite() && ll < -1e6);
     }
@@ -327,7 +380,14 @@ mod tests {
         let seq: Vec<f64> = (0..30)
             .flat_map(|t| (0..k).map(move |j| if j == t / 10 { -0.1 } else { -4.0 }))
             .collect();
-        let init = Hmm::new(vec![1.0, 0.0, 0.0], vec![vec![0.5, 0.5, 0.0], vec![0.0, 0.5, 0.5], vec![0.0, 0.0, 1.0]]);
+        let init = Hmm::new(
+            vec![1.0, 0.0, 0.0],
+            vec![
+                vec![0.5, 0.5, 0.0],
+                vec![0.0, 0.5, 0.5],
+                vec![0.0, 0.0, 1.0],
+            ],
+        );
         let fit = Hmm::baum_welch(init, &[seq.clone(), seq], &BaumWelchParams::default());
         let a = fit.hmm.transition();
         assert_eq!(a[1][0], 0.0);

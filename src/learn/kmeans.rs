@@ -15,7 +15,11 @@ pub struct KMeansParams {
 
 impl Default for KMeansParams {
     fn default() -> Self {
-        Self { clusters: 1, restarts: 3, max_iterations: 100 }
+        Self {
+            clusters: 1,
+            restarts: 3,
+            max_iterations: 100,
+        }
     }
 }
 
@@ -44,7 +48,11 @@ impl KMeans {
         assert!(k >= 1 && k <= points.len(), "k-means needs 1 <= k <= N");
         let mut best: Option<KMeans> = None;
         for _ in 0..params.restarts.max(1) {
-            let run = Self::lloyd(points, Self::seed_plus_plus(points, k, rng), params.max_iterations);
+            let run = Self::lloyd(
+                points,
+                Self::seed_plus_plus(points, k, rng),
+                params.max_iterations,
+            );
             if best.as_ref().is_none_or(|b| run.inertia < b.inertia) {
                 best = Some(run);
             }
@@ -135,7 +143,11 @@ impl KMeans {
             labels[i] = best;
             inertia += bd;
         }
-        Self { centers, labels, inertia }
+        Self {
+            centers,
+            labels,
+            inertia,
+        }
     }
 }
 
@@ -146,8 +158,17 @@ mod tests {
 
     #[test]
     fn separates_two_obvious_blobs() {
-        let rows: Vec<Vec<f64>> = (0..20).map(|i| vec![if i < 10 { 0.0 } else { 10.0 } + 0.01 * i as f64]).collect();
-        let km = KMeans::fit(&Points::from_rows(&rows), &KMeansParams { clusters: 2, ..Default::default() }, &mut stream(1, "t", 0));
+        let rows: Vec<Vec<f64>> = (0..20)
+            .map(|i| vec![if i < 10 { 0.0 } else { 10.0 } + 0.01 * i as f64])
+            .collect();
+        let km = KMeans::fit(
+            &Points::from_rows(&rows),
+            &KMeansParams {
+                clusters: 2,
+                ..Default::default()
+            },
+            &mut stream(1, "t", 0),
+        );
         assert!(km.labels[..10].iter().all(|&l| l == km.labels[0]));
         assert!(km.labels[10..].iter().all(|&l| l == km.labels[10]));
         assert_ne!(km.labels[0], km.labels[10]);
@@ -156,7 +177,14 @@ mod tests {
     #[test]
     fn more_clusters_than_distinct_points_gives_no_nan() {
         let rows = vec![vec![1.0, 1.0]; 5];
-        let km = KMeans::fit(&Points::from_rows(&rows), &KMeansParams { clusters: 4, ..Default::default() }, &mut stream(1, "t", 0));
+        let km = KMeans::fit(
+            &Points::from_rows(&rows),
+            &KMeansParams {
+                clusters: 4,
+                ..Default::default()
+            },
+            &mut stream(1, "t", 0),
+        );
         assert!(km.centers.iter().flatten().all(|v| v.is_finite()));
         assert_eq!(km.inertia, 0.0);
     }

@@ -23,7 +23,7 @@ pub use gmm::{Gmm, GmmFit, GmmParams};
 pub use gmr::{CovarianceRule, Gmr, GmrComponent, Regression};
 pub use hmm::{BaumWelchParams, Hmm, HmmFit, Posteriors};
 pub use kmeans::{KMeans, KMeansParams};
-pub use model::{Candidate, MixtureJson, Recognition, Recognized, TaskModel, MODEL_FORMAT};
+pub use model::{Candidate, MODEL_FORMAT, MixtureJson, Recognition, Recognized, TaskModel};
 pub use points::Points;
 pub use select::{Selection, SelectionParams, free_parameters};
 

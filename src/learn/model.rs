@@ -1,4 +1,6 @@
-use super::{CovarianceRule, Encoding, Gaussian, Gmm, Gmr, GmrComponent, Hmm, LearnError, Points, Regression};
+use super::{
+    CovarianceRule, Encoding, Gaussian, Gmm, Gmr, GmrComponent, Hmm, LearnError, Points, Regression,
+};
 use crate::data::Sequence;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -105,7 +107,10 @@ pub struct TaskModel {
 }
 
 fn bad(field: impl Into<String>, message: impl Into<String>) -> LearnError {
-    LearnError::BadModel { field: field.into(), message: message.into() }
+    LearnError::BadModel {
+        field: field.into(),
+        message: message.into(),
+    }
 }
 
 fn matrix(rows: &[Vec<f64>], d: usize, field: &str) -> Result<DMatrix<f64>, LearnError> {
@@ -115,31 +120,59 @@ fn matrix(rows: &[Vec<f64>], d: usize, field: &str) -> Result<DMatrix<f64>, Lear
     Ok(DMatrix::from_fn(d, d, |r, c| rows[r][c]))
 }
 
-fn check_mixture(m: &MixtureJson, k: usize, d: usize, name: &str) -> Result<Vec<Gaussian>, LearnError> {
+fn check_mixture(
+    m: &MixtureJson,
+    k: usize,
+    d: usize,
+    name: &str,
+) -> Result<Vec<Gaussian>, LearnError> {
     if m.priors.len() != k || m.means.len() != k || m.covariances.len() != k {
-        return Err(bad(name, format!("expected {k} priors, means and covariances")));
+        return Err(bad(
+            name,
+            format!("expected {k} priors, means and covariances"),
+        ));
     }
-    if m.priors.iter().any(|p| !p.is_finite() || *p < 0.0) || (m.priors.iter().sum::<f64>() - 1.0).abs() > 1e-6 {
-        return Err(bad(format!("{name}.priors"), "must be non-negative and sum to 1"));
+    if m.priors.iter().any(|p| !p.is_finite() || *p < 0.0)
+        || (m.priors.iter().sum::<f64>() - 1.0).abs() > 1e-6
+    {
+        return Err(bad(
+            format!("{name}.priors"),
+            "must be non-negative and sum to 1",
+        ));
     }
     (0..k)
         .map(|i| {
             if m.means[i].len() != d || m.means[i].iter().any(|v| !v.is_finite()) {
-                return Err(bad(format!("{name}.means[{i}]"), format!("expected {d} finite numbers")));
+                return Err(bad(
+                    format!("{name}.means[{i}]"),
+                    format!("expected {d} finite numbers"),
+                ));
             }
             let field = format!("{name}.covariances[{i}]");
             let cov = matrix(&m.covariances[i], d, &field)?;
             if (&cov - cov.transpose()).amax() > 1e-9 * cov.amax().max(1e-300) {
                 return Err(bad(field, "not symmetric"));
             }
-            Gaussian::new(DVector::from_column_slice(&m.means[i]), cov).ok_or_else(|| bad(field, "not positive definite"))
+            Gaussian::new(DVector::from_column_slice(&m.means[i]), cov)
+                .ok_or_else(|| bad(field, "not positive definite"))
         })
         .collect()
 }
 
-fn to_json(priors: &[f64], comps: impl Iterator<Item = (DVector<f64>, DMatrix<f64>)>) -> (Vec<f64>, Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>) {
+/// Priors, means and covariance rows, as stored in JSON.
+type MixtureRows = (Vec<f64>, Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>);
+
+fn to_json(
+    priors: &[f64],
+    comps: impl Iterator<Item = (DVector<f64>, DMatrix<f64>)>,
+) -> MixtureRows {
     let (means, covs) = comps
-        .map(|(m, c)| (m.iter().copied().collect(), c.row_iter().map(|r| r.iter().copied().collect()).collect()))
+        .map(|(m, c)| {
+            (
+                m.iter().copied().collect(),
+                c.row_iter().map(|r| r.iter().copied().collect()).collect(),
+            )
+        })
         .unzip();
     (priors.to_vec(), means, covs)
 }
@@ -147,9 +180,17 @@ fn to_json(priors: &[f64], comps: impl Iterator<Item = (DVector<f64>, DMatrix<f6
 impl MixtureJson {
     /// From a fitted mixture.
     pub fn from_gmm(gmm: &Gmm) -> Self {
-        let (priors, means, covariances) =
-            to_json(gmm.priors(), gmm.components().iter().map(|c| (c.mean().clone(), c.covariance().clone())));
-        Self { priors, means, covariances }
+        let (priors, means, covariances) = to_json(
+            gmm.priors(),
+            gmm.components()
+                .iter()
+                .map(|c| (c.mean().clone(), c.covariance().clone())),
+        );
+        Self {
+            priors,
+            means,
+            covariances,
+        }
     }
 }
 
@@ -157,21 +198,31 @@ impl GmrJson {
     /// From GMR components.
     pub fn from_components(comps: &[GmrComponent], rule: CovarianceRule) -> Self {
         let priors: Vec<f64> = comps.iter().map(|c| c.prior).collect();
-        let (priors, means, covariances) = to_json(&priors, comps.iter().map(|c| (c.mean.clone(), c.covariance.clone())));
-        Self { priors, means, covariances, covariance: rule }
+        let (priors, means, covariances) = to_json(
+            &priors,
+            comps.iter().map(|c| (c.mean.clone(), c.covariance.clone())),
+        );
+        Self {
+            priors,
+            means,
+            covariances,
+            covariance: rule,
+        }
     }
 }
 
 impl TaskModel {
     /// Parses and validates a model file's text.
     pub fn from_json(text: &str) -> Result<Self, LearnError> {
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(MODEL_FORMAT) => {}
             Some(other) => return Err(bad("format", format!("`{other}` is not `{MODEL_FORMAT}`"))),
             None => return Err(bad("format", format!("missing; expected `{MODEL_FORMAT}`"))),
         }
-        let model: Self = serde_json::from_value(value).map_err(|e| bad("(file)", e.to_string()))?;
+        let model: Self =
+            serde_json::from_value(value).map_err(|e| bad("(file)", e.to_string()))?;
         model.validate()?;
         Ok(model)
     }
@@ -188,24 +239,49 @@ impl TaskModel {
             return Err(bad("states", "must be at least 1"));
         }
         if self.columns.first().map(String::as_str) != Some("t") || self.columns.len() < 2 {
-            return Err(bad("columns", "must be `t` followed by at least one signal"));
+            return Err(bad(
+                "columns",
+                "must be `t` followed by at least one signal",
+            ));
         }
         let d = self.columns.len() - 1;
         check_mixture(&self.gmm, k, d, "gmm")?;
-        let gmr = MixtureJson { priors: self.gmr.priors.clone(), means: self.gmr.means.clone(), covariances: self.gmr.covariances.clone() };
+        let gmr = MixtureJson {
+            priors: self.gmr.priors.clone(),
+            means: self.gmr.means.clone(),
+            covariances: self.gmr.covariances.clone(),
+        };
         check_mixture(&gmr, k, d + 1, "gmr")?;
-        if self.hmm.initial.len() != k || self.hmm.transition.len() != k || self.hmm.transition.iter().any(|r| r.len() != k) {
-            return Err(bad("hmm", format!("expected {k} initial probabilities and a {k} x {k} transition matrix")));
+        if self.hmm.initial.len() != k
+            || self.hmm.transition.len() != k
+            || self.hmm.transition.iter().any(|r| r.len() != k)
+        {
+            return Err(bad(
+                "hmm",
+                format!("expected {k} initial probabilities and a {k} x {k} transition matrix"),
+            ));
         }
-        let stochastic = |v: &[f64]| v.iter().all(|p| p.is_finite() && *p >= 0.0) && (v.iter().sum::<f64>() - 1.0).abs() < 1e-6;
+        let stochastic = |v: &[f64]| {
+            v.iter().all(|p| p.is_finite() && *p >= 0.0)
+                && (v.iter().sum::<f64>() - 1.0).abs() < 1e-6
+        };
         if !stochastic(&self.hmm.initial) {
             return Err(bad("hmm.initial", "must be non-negative and sum to 1"));
         }
         if let Some(i) = self.hmm.transition.iter().position(|r| !stochastic(r)) {
-            return Err(bad(format!("hmm.transition[{i}]"), "must be non-negative and sum to 1"));
+            return Err(bad(
+                format!("hmm.transition[{i}]"),
+                "must be non-negative and sum to 1",
+            ));
         }
-        if !(self.time_range[0].is_finite() && self.time_range[1].is_finite() && self.time_range[0] <= self.time_range[1]) {
-            return Err(bad("time_range", "must be [t_min, t_max] with t_min <= t_max"));
+        if !(self.time_range[0].is_finite()
+            && self.time_range[1].is_finite()
+            && self.time_range[0] <= self.time_range[1])
+        {
+            return Err(bad(
+                "time_range",
+                "must be [t_min, t_max] with t_min <= t_max",
+            ));
         }
         if !self.regularization.is_finite() || self.regularization < 0.0 {
             return Err(bad("regularization", "must be a non-negative number"));
@@ -223,7 +299,8 @@ impl TaskModel {
 
     /// The emission mixture.
     pub fn gmm(&self) -> Gmm {
-        let comps = check_mixture(&self.gmm, self.states, self.columns.len() - 1, "gmm").expect("validated model");
+        let comps = check_mixture(&self.gmm, self.states, self.columns.len() - 1, "gmm")
+            .expect("validated model");
         Gmm::new(self.gmm.priors.clone(), comps)
     }
 
@@ -242,19 +319,33 @@ impl TaskModel {
                 covariance: DMatrix::from_fn(d, d, |r, c| self.gmr.covariances[k][r][c]),
             })
             .collect();
-        Gmr::new(comps, 0, self.gmr.covariance).expect("validated model has positive time variances")
+        Gmr::new(comps, 0, self.gmr.covariance)
+            .expect("validated model has positive time variances")
     }
 
     /// Scores sequences by the forward algorithm and applies the acceptance threshold.
     ///
     /// `columns` is the file's header (with `t`); it must equal the model's.
-    pub fn recognize(&self, file: &str, columns: &[String], seq: &Sequence) -> Result<Recognized, LearnError> {
+    pub fn recognize(
+        &self,
+        file: &str,
+        columns: &[String],
+        seq: &Sequence,
+    ) -> Result<Recognized, LearnError> {
         if columns != self.columns.as_slice() {
-            return Err(LearnError::ColumnMismatch { file: file.into(), found: columns.to_vec(), expected: self.columns.clone() });
+            return Err(LearnError::ColumnMismatch {
+                file: file.into(),
+                found: columns.to_vec(),
+                expected: self.columns.clone(),
+            });
         }
         let ll = sequence_log_likelihood(&self.gmm(), &self.hmm(), seq);
         let per_sample = ll / seq.len() as f64;
-        Ok(Recognized { log_likelihood: ll, per_sample, accepted: per_sample >= self.recognition.threshold_per_sample })
+        Ok(Recognized {
+            log_likelihood: ll,
+            per_sample,
+            accepted: per_sample >= self.recognition.threshold_per_sample,
+        })
     }
 
     /// GMR at each time: desired signals and Sigma(t).

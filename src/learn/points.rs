@@ -11,7 +11,10 @@ pub struct Points {
 impl Points {
     /// Wraps `values` (`len = n * dim`).
     pub fn new(values: Vec<f64>, dim: usize) -> Self {
-        assert!(dim > 0 && values.len() % dim == 0, "values must be rows x dim");
+        assert!(
+            dim > 0 && values.len().is_multiple_of(dim),
+            "values must be rows x dim"
+        );
         Self { dim, values }
     }
 

@@ -5,17 +5,22 @@ use proptest::prelude::*;
 
 fn points_strategy() -> impl Strategy<Value = Points> {
     // 2-D data: three loose clusters with random offsets, 60 samples.
-    (prop::collection::vec(-3.0f64..3.0, 120), -5.0f64..5.0, 0.1f64..3.0).prop_map(|(noise, shift, scale)| {
-        let v = noise
-            .chunks(2)
-            .enumerate()
-            .flat_map(|(i, c)| {
-                let centre = (i % 3) as f64 * shift;
-                [centre + scale * c[0], -centre + 0.5 * c[1] + 0.3 * c[0]]
-            })
-            .collect();
-        Points::new(v, 2)
-    })
+    (
+        prop::collection::vec(-3.0f64..3.0, 120),
+        -5.0f64..5.0,
+        0.1f64..3.0,
+    )
+        .prop_map(|(noise, shift, scale)| {
+            let v = noise
+                .chunks(2)
+                .enumerate()
+                .flat_map(|(i, c)| {
+                    let centre = (i % 3) as f64 * shift;
+                    [centre + scale * c[0], -centre + 0.5 * c[1] + 0.3 * c[0]]
+                })
+                .collect();
+            Points::new(v, 2)
+        })
 }
 
 proptest! {

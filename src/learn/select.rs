@@ -20,7 +20,11 @@ pub struct SelectionParams {
 
 impl Default for SelectionParams {
     fn default() -> Self {
-        Self { max_states: 15, states: None, gmm: GmmParams::default() }
+        Self {
+            max_states: 15,
+            states: None,
+            gmm: GmmParams::default(),
+        }
     }
 }
 
@@ -55,29 +59,58 @@ impl Selection {
     /// Each (K, restart) pair is one rayon task with its own random stream and results are
     /// gathered in order, so the outcome is the same whatever the thread count. `on_done` is
     /// called once per finished (K, restart) pair (progress display).
-    pub fn run(points: &Points, params: &SelectionParams, on_done: &(dyn Fn() + Sync)) -> Result<Self, LearnError> {
+    pub fn run(
+        points: &Points,
+        params: &SelectionParams,
+        on_done: &(dyn Fn() + Sync),
+    ) -> Result<Self, LearnError> {
         let (n, d) = (points.len(), points.dim());
         let wanted: Vec<usize> = match params.states {
-            Some(0) => return Err(LearnError::BadParameter { name: "states", message: "must be at least 1".into() }),
+            Some(0) => {
+                return Err(LearnError::BadParameter {
+                    name: "states",
+                    message: "must be at least 1".into(),
+                });
+            }
             Some(k) => {
                 let p = free_parameters(k, d);
                 if p >= n {
-                    return Err(LearnError::TooManyStates { states: k, parameters: p, samples: n });
+                    return Err(LearnError::TooManyStates {
+                        states: k,
+                        parameters: p,
+                        samples: n,
+                    });
                 }
                 vec![k]
             }
             None => (1..=params.max_states).collect(),
         };
-        let (fitted, skipped): (Vec<usize>, Vec<usize>) = wanted.iter().partition(|&&k| free_parameters(k, d) < n && k <= n);
+        let (fitted, skipped): (Vec<usize>, Vec<usize>) = wanted
+            .iter()
+            .partition(|&&k| free_parameters(k, d) < n && k <= n);
         if fitted.is_empty() {
-            return Err(LearnError::NoCandidate { max_states: params.max_states, samples: n, dim: d });
+            return Err(LearnError::NoCandidate {
+                max_states: params.max_states,
+                samples: n,
+                dim: d,
+            });
         }
         let restarts = params.gmm.restarts.max(1);
-        let jobs: Vec<(usize, usize)> = fitted.iter().flat_map(|&k| (0..restarts).map(move |r| (k, r))).collect();
+        let jobs: Vec<(usize, usize)> = fitted
+            .iter()
+            .flat_map(|&k| (0..restarts).map(move |r| (k, r)))
+            .collect();
         let runs: Vec<GmmFit> = jobs
             .par_iter()
             .map(|&(k, r)| {
-                let fit = Gmm::fit_once(points, &GmmParams { states: k, ..params.gmm.clone() }, r);
+                let fit = Gmm::fit_once(
+                    points,
+                    &GmmParams {
+                        states: k,
+                        ..params.gmm.clone()
+                    },
+                    r,
+                );
                 on_done();
                 fit
             })
@@ -97,11 +130,26 @@ impl Selection {
                     .clone();
                 let parameters = free_parameters(k, d);
                 let bic = -fit.log_likelihood + parameters as f64 / 2.0 * ln_n;
-                CandidateFit { states: k, fit, parameters, bic }
+                CandidateFit {
+                    states: k,
+                    fit,
+                    parameters,
+                    bic,
+                }
             })
             .collect();
-        let best = (0..candidates.len()).fold(0, |a, b| if candidates[b].bic < candidates[a].bic { b } else { a });
-        Ok(Self { candidates, skipped, best })
+        let best = (0..candidates.len()).fold(0, |a, b| {
+            if candidates[b].bic < candidates[a].bic {
+                b
+            } else {
+                a
+            }
+        });
+        Ok(Self {
+            candidates,
+            skipped,
+            best,
+        })
     }
 
     /// The winning candidate.
@@ -124,7 +172,18 @@ mod tests {
     #[test]
     fn too_many_states_is_an_error() {
         let pts = Points::new((0..20).map(f64::from).collect(), 2);
-        let e = Selection::run(&pts, &SelectionParams { states: Some(3), ..Default::default() }, &|| {}).unwrap_err();
-        assert!(matches!(e, LearnError::TooManyStates { states: 3, .. }), "{e}");
+        let e = Selection::run(
+            &pts,
+            &SelectionParams {
+                states: Some(3),
+                ..Default::default()
+            },
+            &|| {},
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, LearnError::TooManyStates { states: 3, .. }),
+            "{e}"
+        );
     }
 }

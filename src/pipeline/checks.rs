@@ -18,7 +18,12 @@ pub struct Check {
 }
 
 fn at_most(name: &str, value: f64, threshold: f64) -> Check {
-    Check { name: name.into(), value: json!(value), threshold: json!(threshold), passed: value <= threshold }
+    Check {
+        name: name.into(),
+        value: json!(value),
+        threshold: json!(threshold),
+        passed: value <= threshold,
+    }
 }
 
 /// Evaluates every configured check against a run's figures.
@@ -26,61 +31,118 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
     let mut out = Vec::new();
     if let Some([lo, hi]) = c.states {
         for (m, k) in [("theta", s.states.theta), ("x", s.states.x)] {
-            out.push(Check { name: format!("states.{m}"), value: json!(k), threshold: json!([lo, hi]), passed: (lo..=hi).contains(&k) });
+            out.push(Check {
+                name: format!("states.{m}"),
+                value: json!(k),
+                threshold: json!([lo, hi]),
+                passed: (lo..=hi).contains(&k),
+            });
         }
     }
     if let Some(t) = c.demo_final_error_m {
         let worst = s.demos.iter().map(|d| d.final_error_m).fold(0.0, f64::max);
         out.push(at_most("demos.worst_final_error_m", worst, t));
-        let touched = s.demos.iter().filter(|d| d.obstacle_contact || d.obstacles_moved).count();
-        out.push(Check { name: "demos.obstacles_touched".into(), value: json!(touched), threshold: json!(0), passed: touched == 0 });
+        let touched = s
+            .demos
+            .iter()
+            .filter(|d| d.obstacle_contact || d.obstacles_moved)
+            .count();
+        out.push(Check {
+            name: "demos.obstacles_touched".into(),
+            value: json!(touched),
+            threshold: json!(0),
+            passed: touched == 0,
+        });
     }
     if c.recognition == Some(true) {
         // A demonstration belongs to the task when both of its modalities are accepted.
         let decide = |expected: bool| {
-            let files: Vec<_> = s.recognition.iter().filter(|r| r.expected == expected).collect();
+            let files: Vec<_> = s
+                .recognition
+                .iter()
+                .filter(|r| r.expected == expected)
+                .collect();
             !files.is_empty() && files.iter().all(|r| r.accepted)
         };
         let (held_out, other) = (decide(true), decide(false));
-        out.push(Check { name: "recognition.held_out_accepted".into(), value: json!(held_out), threshold: json!(true), passed: held_out });
-        out.push(Check { name: "recognition.other_task_accepted".into(), value: json!(other), threshold: json!(false), passed: !other });
+        out.push(Check {
+            name: "recognition.held_out_accepted".into(),
+            value: json!(held_out),
+            threshold: json!(true),
+            passed: held_out,
+        });
+        out.push(Check {
+            name: "recognition.other_task_accepted".into(),
+            value: json!(other),
+            threshold: json!(false),
+            passed: !other,
+        });
     }
-    let metric = |name: &str| s.contexts.iter().find(|e| e.name == name && e.method == Method::Metric);
-    if let Some(t) = c.mean_cost_demonstrated {
-        if let Some(e) = metric("demonstrated") {
-            out.push(at_most("demonstrated.mean_cost", e.mean_cost, t));
-        }
+    let metric = |name: &str| {
+        s.contexts
+            .iter()
+            .find(|e| e.name == name && e.method == Method::Metric)
+    };
+    if let Some(t) = c.mean_cost_demonstrated
+        && let Some(e) = metric("demonstrated")
+    {
+        out.push(at_most("demonstrated.mean_cost", e.mean_cost, t));
     }
-    let metrics: Vec<_> = s.contexts.iter().filter(|e| e.method == Method::Metric).collect();
+    let metrics: Vec<_> = s
+        .contexts
+        .iter()
+        .filter(|e| e.method == Method::Metric)
+        .collect();
     if let Some(t) = c.final_error_m {
         for e in &metrics {
-            out.push(at_most(&format!("{}.final_error_m", e.name), e.final_error, t));
+            out.push(at_most(
+                &format!("{}.final_error_m", e.name),
+                e.final_error,
+                t,
+            ));
         }
     }
     if c.no_collision == Some(true) {
         for e in &metrics {
-            out.push(Check { name: format!("{}.collisions", e.name), value: json!(e.collisions), threshold: json!(0), passed: e.collisions == 0 });
+            out.push(Check {
+                name: format!("{}.collisions", e.name),
+                value: json!(e.collisions),
+                threshold: json!(0),
+                passed: e.collisions == 0,
+            });
         }
     }
     for e in &metrics {
-        let limit = if e.name == "demonstrated" { c.physics_error_m } else { c.context_physics_error_m };
-        if let Some(t) = limit {
-            if let Some(p) = &e.physics {
-                out.push(at_most(&format!("{}.physics_error_m", e.name), p.object_error_m, t));
-                if s.task != crate::scenario::Task::Chess {
-                    continue;
-                }
-                out.push(Check {
-                    name: format!("{}.physics_obstacles_moved", e.name),
-                    value: json!(p.obstacles_moved),
-                    threshold: json!(false),
-                    passed: !p.obstacles_moved,
-                });
+        let limit = if e.name == "demonstrated" {
+            c.physics_error_m
+        } else {
+            c.context_physics_error_m
+        };
+        if let Some(t) = limit
+            && let Some(p) = &e.physics
+        {
+            out.push(at_most(
+                &format!("{}.physics_error_m", e.name),
+                p.object_error_m,
+                t,
+            ));
+            if s.task != crate::scenario::Task::Chess {
+                continue;
             }
+            out.push(Check {
+                name: format!("{}.physics_obstacles_moved", e.name),
+                value: json!(p.obstacles_moved),
+                threshold: json!(false),
+                passed: !p.obstacles_moved,
+            });
         }
     }
     if let Some(t) = c.map_worst_final_error_m {
-        out.push(at_most("costmap.worst_final_error_m", s.costmap.worst_final_error, t));
+        out.push(at_most(
+            "costmap.worst_final_error_m",
+            s.costmap.worst_final_error,
+            t,
+        ));
     }
     if c.metric_beats_baselines == Some(true) {
         for e in &metrics {
@@ -90,7 +152,12 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
                 .filter(|b| b.name == e.name && b.method != Method::Metric)
                 .filter(|b| b.mean_cost <= e.mean_cost)
                 .count();
-            out.push(Check { name: format!("{}.baselines_not_worse", e.name), value: json!(worse), threshold: json!(0), passed: worse == 0 });
+            out.push(Check {
+                name: format!("{}.baselines_not_worse", e.name),
+                value: json!(worse),
+                threshold: json!(0),
+                passed: worse == 0,
+            });
         }
     }
     out

@@ -1,7 +1,10 @@
 use crate::data::{Dataset, Sequence};
 use crate::learn::{LearnError, LearnParams, Progress, TaskModel, fit_task};
 use crate::record;
-use crate::reproduce::{CollisionChecker, Context, CostMap, Desired, GraspPlan, Method, PhysicsOutcome, ReproduceError, Reproduction, costmap, replay, reproduce};
+use crate::reproduce::{
+    CollisionChecker, Context, CostMap, Desired, GraspPlan, Method, PhysicsOutcome, ReproduceError,
+    Reproduction, costmap, replay, reproduce,
+};
 use crate::robot::Chain;
 use crate::scenario::{Scenario, Task};
 use crate::sim::SimError;
@@ -180,11 +183,18 @@ impl Report {
 }
 
 fn dataset(columns: &[&str], seqs: Vec<Sequence>) -> Dataset {
-    Dataset { columns: columns.iter().map(|s| s.to_string()).collect(), sequences: seqs }
+    Dataset {
+        columns: columns.iter().map(|s| s.to_string()).collect(),
+        sequences: seqs,
+    }
 }
 
 /// Runs the whole pipeline for `scenario` and writes `opts.out` (../ARCHITECTURE.md outputs).
-pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Result<Report, PipelineError> {
+pub fn run(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    stages: &dyn Stages,
+) -> Result<Report, PipelineError> {
     let mut timings = BTreeMap::new();
     let samples = scenario.demonstrations.samples;
     let count = scenario.demonstrations.count;
@@ -203,7 +213,11 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     let mut all: Vec<Demonstration> = (1..=count + 2)
         .into_par_iter()
         .map(|i| {
-            let d = if i <= count + 1 { teacher.demonstrate(i) } else { other_teacher.demonstrate(1) };
+            let d = if i <= count + 1 {
+                teacher.demonstrate(i)
+            } else {
+                other_teacher.demonstrate(1)
+            };
             stages.advance();
             d
         })
@@ -226,34 +240,98 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     };
     let per_model = (params.max_states * params.restarts + count) as u64;
     stages.begin("learn", Some(2 * per_model));
-    let theta_data = dataset(&JOINT_COLUMNS, demos.iter().map(|d| d.joints_normalized(samples)).collect());
-    let x_data = dataset(&HAND_COLUMNS, demos.iter().map(|d| d.hand_normalized(samples)).collect());
+    let theta_data = dataset(
+        &JOINT_COLUMNS,
+        demos.iter().map(|d| d.joints_normalized(samples)).collect(),
+    );
+    let x_data = dataset(
+        &HAND_COLUMNS,
+        demos.iter().map(|d| d.hand_normalized(samples)).collect(),
+    );
     let progress = LearnProgress(stages);
-    let theta_model = fit_task(&theta_data, &params, &progress).map_err(|source| PipelineError::Learn { modality: "theta", source })?.model;
-    let x_model = fit_task(&x_data, &params, &progress).map_err(|source| PipelineError::Learn { modality: "x", source })?.model;
-    stages.end(&format!("K = {} (theta), {} (x)", theta_model.states, x_model.states));
+    let theta_model = fit_task(&theta_data, &params, &progress)
+        .map_err(|source| PipelineError::Learn {
+            modality: "theta",
+            source,
+        })?
+        .model;
+    let x_model = fit_task(&x_data, &params, &progress)
+        .map_err(|source| PipelineError::Learn {
+            modality: "x",
+            source,
+        })?
+        .model;
+    stages.end(&format!(
+        "K = {} (theta), {} (x)",
+        theta_model.states, x_model.states
+    ));
     timings.insert("learn".into(), t.elapsed().as_secs_f64());
 
     // Recognition.
-    let header = |cols: &[&str]| std::iter::once("t".to_string()).chain(cols.iter().map(|s| s.to_string())).collect::<Vec<_>>();
+    let header = |cols: &[&str]| {
+        std::iter::once("t".to_string())
+            .chain(cols.iter().map(|s| s.to_string()))
+            .collect::<Vec<_>>()
+    };
     let (th, xh) = (header(&JOINT_COLUMNS), header(&HAND_COLUMNS));
     let cases = [
-        (format!("demos/heldout/theta_{}.csv", held_out.index), &theta_model, &th, held_out.joints_normalized(samples), true),
-        (format!("demos/heldout/x_{}.csv", held_out.index), &x_model, &xh, held_out.hand_normalized(samples), true),
-        ("demos/other/theta_1.csv".to_string(), &theta_model, &th, other.joints_normalized(samples), false),
-        ("demos/other/x_1.csv".to_string(), &x_model, &xh, other.hand_normalized(samples), false),
+        (
+            format!("demos/heldout/theta_{}.csv", held_out.index),
+            &theta_model,
+            &th,
+            held_out.joints_normalized(samples),
+            true,
+        ),
+        (
+            format!("demos/heldout/x_{}.csv", held_out.index),
+            &x_model,
+            &xh,
+            held_out.hand_normalized(samples),
+            true,
+        ),
+        (
+            "demos/other/theta_1.csv".to_string(),
+            &theta_model,
+            &th,
+            other.joints_normalized(samples),
+            false,
+        ),
+        (
+            "demos/other/x_1.csv".to_string(),
+            &x_model,
+            &xh,
+            other.hand_normalized(samples),
+            false,
+        ),
     ];
     let mut recognition = Vec::new();
     for (file, model, cols, seq, expected) in &cases {
-        let r = model.recognize(file, cols, seq).map_err(|source| PipelineError::Learn { modality: "recognition", source })?;
-        recognition.push(RecognitionEntry { file: file.clone(), per_sample: r.per_sample.max(f64::MIN), accepted: r.accepted, expected: *expected });
+        let r = model
+            .recognize(file, cols, seq)
+            .map_err(|source| PipelineError::Learn {
+                modality: "recognition",
+                source,
+            })?;
+        recognition.push(RecognitionEntry {
+            file: file.clone(),
+            per_sample: r.per_sample.max(f64::MIN),
+            accepted: r.accepted,
+            expected: *expected,
+        });
     }
 
     // Reproductions at the named contexts.
     let t = Instant::now();
     let desired = Desired::from_models(&theta_model, &x_model, scenario.reproduction.steps)?;
     let robot = teacher.robot();
-    let chain = Chain::try_new(robot, "waist", "rarm_hand_point", &crate::robot::RIGHT_ARM, |_| 0.0).map_err(TeachError::from)?;
+    let chain = Chain::try_new(
+        robot,
+        "waist",
+        "rarm_hand_point",
+        &crate::robot::RIGHT_ARM,
+        |_| 0.0,
+    )
+    .map_err(TeachError::from)?;
     let base_layout = teacher.layout().clone();
     let mut contexts = vec![Context::new("demonstrated", base_layout.clone(), robot)];
     for c in &scenario.contexts {
@@ -265,16 +343,31 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
         contexts.push(Context::new(c.name.clone(), layout, robot));
     }
     let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
-    let grasp_at = demos.iter().map(|d| d.summary.grasp_s / d.summary.duration_s).sum::<f64>() / demos.len() as f64;
-    let mean_offset = |i: usize| demos.iter().map(|d| d.summary.grasp_offset_m[i]).sum::<f64>() / demos.len() as f64;
+    let grasp_at = demos
+        .iter()
+        .map(|d| d.summary.grasp_s / d.summary.duration_s)
+        .sum::<f64>()
+        / demos.len() as f64;
+    let mean_offset = |i: usize| {
+        demos
+            .iter()
+            .map(|d| d.summary.grasp_offset_m[i])
+            .sum::<f64>()
+            / demos.len() as f64
+    };
     let grasp = GraspPlan {
         duration_s: duration,
         at: grasp_at,
         offset_m: Some([mean_offset(0), mean_offset(1), mean_offset(2)]),
         tolerance_m: scenario.reproduction.grasp_tolerance_m,
     };
-    stages.begin("reproduce", Some((contexts.len() * Method::ALL.len()) as u64));
-    let jobs: Vec<(usize, Method)> = (0..contexts.len()).flat_map(|c| Method::ALL.iter().map(move |m| (c, *m))).collect();
+    stages.begin(
+        "reproduce",
+        Some((contexts.len() * Method::ALL.len()) as u64),
+    );
+    let jobs: Vec<(usize, Method)> = (0..contexts.len())
+        .flat_map(|c| Method::ALL.iter().map(move |m| (c, *m)))
+        .collect();
     let urdf = scenario.robot_path();
     let results: Vec<(Reproduction, Option<PhysicsOutcome>)> = jobs
         .par_iter()
@@ -303,7 +396,11 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
             collisions: r.collision_steps,
             saturations: r.saturations,
             collided: {
-                let mut v: Vec<String> = r.collisions.iter().map(|c| format!("{}/{}", c.link, c.other)).collect();
+                let mut v: Vec<String> = r
+                    .collisions
+                    .iter()
+                    .map(|c| format!("{}/{}", c.link, c.other))
+                    .collect();
                 v.sort();
                 v.dedup();
                 v
@@ -317,7 +414,9 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     let t = Instant::now();
     let cells = opts.costmap_cells.unwrap_or(scenario.costmap.cells);
     stages.begin("costmap", Some((cells * cells) as u64));
-    let map = costmap(robot, &chain, &desired, &base_layout, cells, &|| stages.advance());
+    let map = costmap(robot, &chain, &desired, &base_layout, cells, &|| {
+        stages.advance()
+    });
     let seconds = t.elapsed().as_secs_f64();
     stages.end(&format!("{cells} x {cells} cells in {seconds:.2} s"));
     timings.insert("costmap".into(), seconds);
@@ -326,8 +425,14 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
         seconds,
         worst_final_error: map.cells.iter().map(|c| c.final_error).fold(0.0, f64::max),
         mean_cost_range: [
-            map.cells.iter().map(|c| c.mean_cost).fold(f64::INFINITY, f64::min),
-            map.cells.iter().map(|c| c.mean_cost).fold(f64::NEG_INFINITY, f64::max),
+            map.cells
+                .iter()
+                .map(|c| c.mean_cost)
+                .fold(f64::INFINITY, f64::min),
+            map.cells
+                .iter()
+                .map(|c| c.mean_cost)
+                .fold(f64::NEG_INFINITY, f64::max),
         ],
         cells_with_collisions: map.cells.iter().filter(|c| c.collisions > 0).count(),
     };
@@ -335,7 +440,10 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     let mut summary = Summary {
         scenario: scenario.name.clone(),
         task: scenario.task,
-        states: States { theta: theta_model.states, x: x_model.states },
+        states: States {
+            theta: theta_model.states,
+            x: x_model.states,
+        },
         recognition,
         contexts: context_entries,
         costmap: costmap_summary,
@@ -344,7 +452,15 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
         timings,
     };
     summary.checks = super::evaluate(&scenario.checks, &summary);
-    let report = Report { summary, demos, theta_model, x_model, desired, reproductions, costmap: map };
+    let report = Report {
+        summary,
+        demos,
+        theta_model,
+        x_model,
+        desired,
+        reproductions,
+        costmap: map,
+    };
 
     // Results folder, written whole through a temporary sibling.
     let t = Instant::now();
@@ -352,13 +468,30 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     let recording_s = std::cell::Cell::new(0.0);
     let write = |dir: &std::path::Path| -> Result<(), Box<dyn std::error::Error>> {
         record::write_demos_into(&dir.join("demos"), &report.demos, samples)?;
-        record::write_demos_into(&dir.join("demos/heldout"), std::slice::from_ref(&held_out), samples)?;
-        record::write_demos_into(&dir.join("demos/other"), std::slice::from_ref(&other), samples)?;
+        record::write_demos_into(
+            &dir.join("demos/heldout"),
+            std::slice::from_ref(&held_out),
+            samples,
+        )?;
+        record::write_demos_into(
+            &dir.join("demos/other"),
+            std::slice::from_ref(&other),
+            samples,
+        )?;
         std::fs::write(dir.join("model_theta.json"), report.theta_model.to_json())?;
         std::fs::write(dir.join("model_x.json"), report.x_model.to_json())?;
-        std::fs::write(dir.join("desired.csv"), record::desired_csv(&report.desired))?;
-        std::fs::write(dir.join("reproductions.csv"), record::reproductions_csv(&report.reproductions))?;
-        std::fs::write(dir.join("costmap.csv"), record::costmap_csv(&report.costmap))?;
+        std::fs::write(
+            dir.join("desired.csv"),
+            record::desired_csv(&report.desired),
+        )?;
+        std::fs::write(
+            dir.join("reproductions.csv"),
+            record::reproductions_csv(&report.reproductions),
+        )?;
+        std::fs::write(
+            dir.join("costmap.csv"),
+            record::costmap_csv(&report.costmap),
+        )?;
         record::write_figures(dir, &report)?;
         #[cfg(feature = "rerun")]
         {
@@ -370,12 +503,18 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
     };
     let mut summary_text = String::new();
     crate::atomic::write_dir(&opts.out, |dir| -> Result<(), PipelineError> {
-        write(dir).map_err(|e| PipelineError::Write { path: dir.to_path_buf(), message: e.to_string() })?;
+        write(dir).map_err(|e| PipelineError::Write {
+            path: dir.to_path_buf(),
+            message: e.to_string(),
+        })?;
         let mut s = report.summary.clone();
         s.timings.insert("write".into(), t.elapsed().as_secs_f64());
         s.timings.insert("recording".into(), recording_s.get());
         summary_text = serde_json::to_string_pretty(&s).expect("summary serialises") + "\n";
-        std::fs::write(dir.join("summary.json"), &summary_text).map_err(|e| PipelineError::Write { path: dir.join("summary.json"), message: e.to_string() })
+        std::fs::write(dir.join("summary.json"), &summary_text).map_err(|e| PipelineError::Write {
+            path: dir.join("summary.json"),
+            message: e.to_string(),
+        })
     })
     .map_err(|e| match e {
         e @ PipelineError::Write { .. } => e,
@@ -387,6 +526,9 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, stages: &dyn Stages) -> Resul
 
 impl From<std::io::Error> for PipelineError {
     fn from(e: std::io::Error) -> Self {
-        PipelineError::Write { path: PathBuf::from("results"), message: e.to_string() }
+        PipelineError::Write {
+            path: PathBuf::from("results"),
+            message: e.to_string(),
+        }
     }
 }

@@ -19,13 +19,24 @@ pub fn write_demos_into(tmp: &Path, demos: &[Demonstration], samples: usize) -> 
         std::fs::create_dir_all(tmp.join("raw"))?;
         for d in demos {
             let i = d.index;
-            write_sequence(&tmp.join(format!("theta_{i}.csv")), &joints, &d.joints_normalized(samples))?;
-            write_sequence(&tmp.join(format!("x_{i}.csv")), &hand, &d.hand_normalized(samples))?;
+            write_sequence(
+                &tmp.join(format!("theta_{i}.csv")),
+                &joints,
+                &d.joints_normalized(samples),
+            )?;
+            write_sequence(
+                &tmp.join(format!("x_{i}.csv")),
+                &hand,
+                &d.hand_normalized(samples),
+            )?;
             write_sequence(&tmp.join(format!("raw/theta_{i}.csv")), &joints, &d.joints)?;
             write_sequence(&tmp.join(format!("raw/x_{i}.csv")), &hand, &d.hand)?;
         }
         let summaries: Vec<&DemoSummary> = demos.iter().map(|d| &d.summary).collect();
-        std::fs::write(tmp.join("summary.json"), serde_json::to_string_pretty(&summaries)? + "\n")?;
+        std::fs::write(
+            tmp.join("summary.json"),
+            serde_json::to_string_pretty(&summaries)? + "\n",
+        )?;
         Ok(())
     }
 }

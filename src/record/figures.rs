@@ -45,8 +45,14 @@ type DrawResult = Result<(), Box<dyn std::error::Error>>;
 /// Draws into a temporary PNG beside `path`, then renames it.
 fn figure(path: &Path, draw: impl FnOnce(&Area) -> DrawResult) -> Result<(), FigureError> {
     register_font();
-    let err = |message: String| FigureError { path: path.into(), message };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let err = |message: String| FigureError {
+        path: path.into(),
+        message,
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
     {
         let root = BitMapBackend::new(&tmp, FIGURE_SIZE).into_drawing_area();
@@ -76,7 +82,11 @@ fn ellipse(x: f64, y: f64, a: f64, b: f64, c: f64) -> Vec<(f64, f64)> {
     (0..=48)
         .map(|i| {
             let th = i as f64 / 48.0 * std::f64::consts::TAU;
-            let v = e.eigenvectors * nalgebra::Vector2::new(e.eigenvalues[0].max(0.0).sqrt() * th.cos(), e.eigenvalues[1].max(0.0).sqrt() * th.sin());
+            let v = e.eigenvectors
+                * nalgebra::Vector2::new(
+                    e.eigenvalues[0].max(0.0).sqrt() * th.cos(),
+                    e.eigenvalues[1].max(0.0).sqrt() * th.sin(),
+                );
             (x + v.x, y + v.y)
         })
         .collect()
@@ -85,24 +95,48 @@ fn ellipse(x: f64, y: f64, a: f64, b: f64, c: f64) -> Vec<(f64, f64)> {
 /// One panel per signal: demonstrations, GMR mean with a 1-sigma band, state ellipses.
 fn demos_figure(root: &Area, report: &Report, model: &TaskModel, modality: &str) -> DrawResult {
     let names = model.signals();
-    let unit = if modality == "theta" { "rad" } else { "m, relative to the goal" };
-    let title = if modality == "theta" { "Joint angles: demonstrations, GMR and states" } else { "Hand path: demonstrations, GMR and states" };
+    let unit = if modality == "theta" {
+        "rad"
+    } else {
+        "m, relative to the goal"
+    };
+    let title = if modality == "theta" {
+        "Joint angles: demonstrations, GMR and states"
+    } else {
+        "Hand path: demonstrations, GMR and states"
+    };
     let (top, body) = root.split_vertically(50);
     top.titled(title, ("sans-serif", 28))?;
     let panels = body.split_evenly(if names.len() > 3 { (2, 2) } else { (1, 3) });
-    let times: Vec<f64> = (0..101).map(|i| model.time_range[0] + (model.time_range[1] - model.time_range[0]) * i as f64 / 100.0).collect();
+    let times: Vec<f64> = (0..101)
+        .map(|i| {
+            model.time_range[0] + (model.time_range[1] - model.time_range[0]) * i as f64 / 100.0
+        })
+        .collect();
     let regression = model.regress(&times);
-    let samples = report.demos.first().map_or(100, |d| d.joints_normalized(100).len());
+    let samples = report
+        .demos
+        .first()
+        .map_or(100, |d| d.joints_normalized(100).len());
     for (j, (panel, name)) in panels.iter().zip(names).enumerate() {
         let series: Vec<Vec<(f64, f64)>> = report
             .demos
             .iter()
             .map(|d| {
-                let s = if modality == "theta" { d.joints_normalized(samples) } else { d.hand_normalized(samples) };
+                let s = if modality == "theta" {
+                    d.joints_normalized(samples)
+                } else {
+                    d.hand_normalized(samples)
+                };
                 (0..s.len()).map(|n| (s.times[n], s.row(n)[j])).collect()
             })
             .collect();
-        let (mut lo, mut hi) = series.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let (mut lo, mut hi) = series
+            .iter()
+            .flatten()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
         let pad = 0.1 * (hi - lo).max(1e-6);
         lo -= pad;
         hi += pad;
@@ -112,29 +146,77 @@ fn demos_figure(root: &Area, report: &Report, model: &TaskModel, modality: &str)
             .y_label_area_size(70)
             .caption(name.as_str(), ("sans-serif", 20))
             .build_cartesian_2d(0.0..1.0, lo..hi)?;
-        chart.configure_mesh().x_desc("t (normalised time)").y_desc(format!("{name} ({unit})")).label_style(("sans-serif", 14)).draw()?;
+        chart
+            .configure_mesh()
+            .x_desc("t (normalised time)")
+            .y_desc(format!("{name} ({unit})"))
+            .label_style(("sans-serif", 14))
+            .draw()?;
         // States: the (t, signal) block of each GMR component, 1 sigma.
-        for (k, (m, c)) in model.gmr.means.iter().zip(&model.gmr.covariances).enumerate() {
+        for (k, (m, c)) in model
+            .gmr
+            .means
+            .iter()
+            .zip(&model.gmr.covariances)
+            .enumerate()
+        {
             let pts = ellipse(m[0], m[j + 1], c[0][0], c[0][j + 1], c[j + 1][j + 1]);
             let color = DEMO_COLORS[k % DEMO_COLORS.len()];
             chart.draw_series(std::iter::once(Polygon::new(pts, color.mix(0.15).filled())))?;
         }
         // 1-sigma band of the regression.
-        let upper: Vec<(f64, f64)> = times.iter().zip(&regression).map(|(t, r)| (*t, r.mean[j] + r.covariance[(j, j)].max(0.0).sqrt())).collect();
-        let lower: Vec<(f64, f64)> = times.iter().zip(&regression).map(|(t, r)| (*t, r.mean[j] - r.covariance[(j, j)].max(0.0).sqrt())).collect();
-        let band: Vec<(f64, f64)> = upper.iter().copied().chain(lower.iter().rev().copied()).collect();
-        chart.draw_series(std::iter::once(Polygon::new(band, BLACK.mix(0.12).filled())))?.label("GMR +/- 1 sigma").legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLACK.mix(0.2).filled()));
+        let upper: Vec<(f64, f64)> = times
+            .iter()
+            .zip(&regression)
+            .map(|(t, r)| (*t, r.mean[j] + r.covariance[(j, j)].max(0.0).sqrt()))
+            .collect();
+        let lower: Vec<(f64, f64)> = times
+            .iter()
+            .zip(&regression)
+            .map(|(t, r)| (*t, r.mean[j] - r.covariance[(j, j)].max(0.0).sqrt()))
+            .collect();
+        let band: Vec<(f64, f64)> = upper
+            .iter()
+            .copied()
+            .chain(lower.iter().rev().copied())
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                band,
+                BLACK.mix(0.12).filled(),
+            )))?
+            .label("GMR +/- 1 sigma")
+            .legend(|(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLACK.mix(0.2).filled())
+            });
         for (i, s) in series.iter().enumerate() {
             let color = DEMO_COLORS[i % DEMO_COLORS.len()];
             chart
-                .draw_series(DashedLineSeries::new(s.iter().copied(), 4, 3, color.stroke_width(1)))?
+                .draw_series(DashedLineSeries::new(
+                    s.iter().copied(),
+                    4,
+                    3,
+                    color.stroke_width(1),
+                ))?
                 .label(format!("demo {}", i + 1))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
         }
-        let mean: Vec<(f64, f64)> = times.iter().zip(&regression).map(|(t, r)| (*t, r.mean[j])).collect();
-        chart.draw_series(LineSeries::new(mean, BLACK.stroke_width(3)))?.label("GMR mean").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+        let mean: Vec<(f64, f64)> = times
+            .iter()
+            .zip(&regression)
+            .map(|(t, r)| (*t, r.mean[j]))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(mean, BLACK.stroke_width(3)))?
+            .label("GMR mean")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
         if j == 0 {
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 13)).draw()?;
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 13))
+                .draw()?;
         }
     }
     Ok(())
@@ -142,11 +224,25 @@ fn demos_figure(root: &Area, report: &Report, model: &TaskModel, modality: &str)
 
 fn bic_figure(root: &Area, report: &Report) -> DrawResult {
     let (top, body) = root.split_vertically(50);
-    top.titled("Model selection: BIC over the number of states", ("sans-serif", 28))?;
+    top.titled(
+        "Model selection: BIC over the number of states",
+        ("sans-serif", 28),
+    )?;
     let panels = body.split_evenly((1, 2));
-    for (panel, (name, model)) in panels.iter().zip([("joint angles (theta)", &report.theta_model), ("hand path (x)", &report.x_model)]) {
-        let pts: Vec<(f64, f64)> = model.selection.iter().map(|c| (c.states as f64, c.bic)).collect();
-        let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    for (panel, (name, model)) in panels.iter().zip([
+        ("joint angles (theta)", &report.theta_model),
+        ("hand path (x)", &report.x_model),
+    ]) {
+        let pts: Vec<(f64, f64)> = model
+            .selection
+            .iter()
+            .map(|c| (c.states as f64, c.bic))
+            .collect();
+        let (lo, hi) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
         let pad = 0.08 * (hi - lo).max(1.0);
         let kmax = pts.iter().map(|p| p.0).fold(1.0, f64::max);
         let mut chart = ChartBuilder::on(panel)
@@ -155,17 +251,34 @@ fn bic_figure(root: &Area, report: &Report) -> DrawResult {
             .y_label_area_size(80)
             .caption(name, ("sans-serif", 20))
             .build_cartesian_2d(0.5..kmax + 0.5, lo - pad..hi + pad)?;
-        chart.configure_mesh().x_desc("states K").y_desc("S_BIC = -L + n/2 ln N").label_style(("sans-serif", 14)).draw()?;
-        chart.draw_series(LineSeries::new(pts.clone(), BLUE.stroke_width(2)))?.label("BIC").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+        chart
+            .configure_mesh()
+            .x_desc("states K")
+            .y_desc("S_BIC = -L + n/2 ln N")
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        chart
+            .draw_series(LineSeries::new(pts.clone(), BLUE.stroke_width(2)))?
+            .label("BIC")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
         chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, BLUE.filled())))?;
-        let best = model.selection.iter().find(|c| c.states == model.states).map(|c| (c.states as f64, c.bic));
+        let best = model
+            .selection
+            .iter()
+            .find(|c| c.states == model.states)
+            .map(|c| (c.states as f64, c.bic));
         if let Some(b) = best {
             chart
                 .draw_series(std::iter::once(Circle::new(b, 9, RED.stroke_width(3))))?
                 .label(format!("chosen K = {}", model.states))
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.stroke_width(2)));
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw()?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()?;
     }
     Ok(())
 }
@@ -180,8 +293,19 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
     top.titled(title, ("sans-serif", 28))?;
     let (left, right) = body.split_horizontally(620);
     let (map_area, scale_area) = left.split_horizontally(530);
-    let (lo, hi) = map.cells.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| (a.min(c.mean_cost), b.max(c.mean_cost)));
-    let step = |v: &[f64]| if v.len() > 1 { (v[1] - v[0]).abs() } else { 0.01 };
+    let (lo, hi) = map
+        .cells
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+            (a.min(c.mean_cost), b.max(c.mean_cost))
+        });
+    let step = |v: &[f64]| {
+        if v.len() > 1 {
+            (v[1] - v[0]).abs()
+        } else {
+            0.01
+        }
+    };
     let (s1, s2) = (step(&map.first) / 2.0, step(&map.second) / 2.0);
     let (x0, x1) = (map.first[0] - s1, map.first[map.first.len() - 1] + s1);
     let (y0, y1) = (map.second[0] - s2, map.second[map.second.len() - 1] + s2);
@@ -189,22 +313,66 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
         Task::Chess => ("goal x (m, forward)", "goal y (m, left)"),
         Task::Sugar => ("head pan (rad)", "head tilt (rad, down)"),
     };
-    let mut chart = ChartBuilder::on(&map_area).margin(15).x_label_area_size(45).y_label_area_size(70).build_cartesian_2d(x0..x1, y0..y1)?;
-    chart.configure_mesh().disable_mesh().x_desc(xd).y_desc(yd).label_style(("sans-serif", 14)).draw()?;
+    let mut chart = ChartBuilder::on(&map_area)
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(xd)
+        .y_desc(yd)
+        .label_style(("sans-serif", 14))
+        .draw()?;
     chart.draw_series(map.cells.iter().map(|c| {
         let [r, g, b] = cost_color(c.mean_cost, lo, hi);
-        Rectangle::new([(c.coords[0] - s1, c.coords[1] - s2), (c.coords[0] + s1, c.coords[1] + s2)], RGBColor(r, g, b).filled())
+        Rectangle::new(
+            [
+                (c.coords[0] - s1, c.coords[1] - s2),
+                (c.coords[0] + s1, c.coords[1] + s2),
+            ],
+            RGBColor(r, g, b).filled(),
+        )
     }))?;
-    let metric: Vec<_> = report.reproductions.iter().filter(|r| r.method == Method::Metric).collect();
+    let metric: Vec<_> = report
+        .reproductions
+        .iter()
+        .filter(|r| r.method == Method::Metric)
+        .collect();
     let mark = |r: &crate::reproduce::Reproduction| match map.task {
         Task::Chess => (r.goal.x, r.goal.y),
         Task::Sugar => (r.layout.head[0], r.layout.head[1]),
     };
-    chart.draw_series(metric.iter().map(|r| Circle::new(mark(r), 6, RED.stroke_width(2))))?;
-    chart.draw_series(metric.iter().map(|r| Text::new(r.context.clone(), (mark(r).0 + s1, mark(r).1 + s2), ("sans-serif", 14).into_font().color(&WHITE))))?;
+    chart.draw_series(
+        metric
+            .iter()
+            .map(|r| Circle::new(mark(r), 6, RED.stroke_width(2))),
+    )?;
+    chart.draw_series(metric.iter().map(|r| {
+        Text::new(
+            r.context.clone(),
+            (mark(r).0 + s1, mark(r).1 + s2),
+            ("sans-serif", 14).into_font().color(&WHITE),
+        )
+    }))?;
     // Colour scale (log).
-    let mut scale = ChartBuilder::on(&scale_area).margin_top(15).margin_bottom(60).margin_right(10).y_label_area_size(55).build_cartesian_2d(0.0..1.0, lo.max(1e-9).log10()..hi.max(lo * 1.001).max(1e-9).log10())?;
-    scale.configure_mesh().disable_mesh().disable_x_axis().y_desc("log10 mean H").label_style(("sans-serif", 12)).draw()?;
+    let mut scale = ChartBuilder::on(&scale_area)
+        .margin_top(15)
+        .margin_bottom(60)
+        .margin_right(10)
+        .y_label_area_size(55)
+        .build_cartesian_2d(
+            0.0..1.0,
+            lo.max(1e-9).log10()..hi.max(lo * 1.001).max(1e-9).log10(),
+        )?;
+    scale
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc("log10 mean H")
+        .label_style(("sans-serif", 12))
+        .draw()?;
     let (l, h) = (lo.max(1e-9).log10(), hi.max(lo * 1.001).max(1e-9).log10());
     scale.draw_series((0..100).map(|i| {
         let a = l + (h - l) * i as f64 / 100.0;
@@ -213,41 +381,93 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
         Rectangle::new([(0.0, a), (1.0, b)], RGBColor(r, g, bl).filled())
     }))?;
     // Three example paths.
-    let examples: Vec<_> = metric.iter().filter(|r| r.context != "demonstrated").take(3).collect();
+    let examples: Vec<_> = metric
+        .iter()
+        .filter(|r| r.context != "demonstrated")
+        .take(3)
+        .collect();
     let panels = right.split_evenly((examples.len().max(1), 1));
     for (panel, r) in panels.iter().zip(&examples) {
         let proj = |v: &nalgebra::Vector3<f64>| match map.task {
             Task::Chess => (v.x, v.y),
             Task::Sugar => (v.x, v.z),
         };
-        let all: Vec<(f64, f64)> = r.hand_world.iter().chain(&r.desired_hand_world).chain(&r.desired_joints_hand_world).map(proj).collect();
-        let (ax0, ax1) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
-        let (ay0, ay1) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let all: Vec<(f64, f64)> = r
+            .hand_world
+            .iter()
+            .chain(&r.desired_hand_world)
+            .chain(&r.desired_joints_hand_world)
+            .map(proj)
+            .collect();
+        let (ax0, ax1) = all
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.0), b.max(p.0))
+            });
+        let (ay0, ay1) = all
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
         let (px, py) = (0.1 * (ax1 - ax0).max(0.01), 0.1 * (ay1 - ay0).max(0.01));
         let mut c = ChartBuilder::on(panel)
             .margin(8)
             .x_label_area_size(32)
             .y_label_area_size(55)
-            .caption(format!("{}: mean H {:.2}", r.context, r.mean_cost), ("sans-serif", 15))
+            .caption(
+                format!("{}: mean H {:.2}", r.context, r.mean_cost),
+                ("sans-serif", 15),
+            )
             .build_cartesian_2d(ax0 - px..ax1 + px, ay0 - py..ay1 + py)?;
         let (pxd, pyd) = match map.task {
             Task::Chess => ("x (m)", "y (m)"),
             Task::Sugar => ("x (m)", "z (m)"),
         };
-        c.configure_mesh().x_desc(pxd).y_desc(pyd).label_style(("sans-serif", 11)).draw()?;
-        c.draw_series(LineSeries::new(r.hand_world.iter().map(proj), BLUE.stroke_width(2)))?.label("reproduced x'").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLUE.stroke_width(2)));
-        c.draw_series(DashedLineSeries::new(r.desired_hand_world.iter().map(proj), 6, 4, GREEN.stroke_width(2)))?.label("x_d at the goal").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], GREEN));
-        c.draw_series(DashedLineSeries::new(r.desired_joints_hand_world.iter().map(proj), 2, 3, RGBColor(255, 127, 14).stroke_width(2)))?.label("f(theta_d)").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(255, 127, 14)));
+        c.configure_mesh()
+            .x_desc(pxd)
+            .y_desc(pyd)
+            .label_style(("sans-serif", 11))
+            .draw()?;
+        c.draw_series(LineSeries::new(
+            r.hand_world.iter().map(proj),
+            BLUE.stroke_width(2),
+        ))?
+        .label("reproduced x'")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLUE.stroke_width(2)));
+        c.draw_series(DashedLineSeries::new(
+            r.desired_hand_world.iter().map(proj),
+            6,
+            4,
+            GREEN.stroke_width(2),
+        ))?
+        .label("x_d at the goal")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], GREEN));
+        c.draw_series(DashedLineSeries::new(
+            r.desired_joints_hand_world.iter().map(proj),
+            2,
+            3,
+            RGBColor(255, 127, 14).stroke_width(2),
+        ))?
+        .label("f(theta_d)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(255, 127, 14)));
         c.draw_series(std::iter::once(Circle::new(proj(&r.goal), 5, RED.filled())))?;
-        c.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 11)).draw()?;
+        c.configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 11))
+            .draw()?;
     }
     Ok(())
 }
 
 /// Writes the four figures into `dir`.
 pub fn write_figures(dir: &Path, report: &Report) -> Result<(), FigureError> {
-    figure(&dir.join("fig_demos_theta.png"), |a| demos_figure(a, report, &report.theta_model, "theta"))?;
-    figure(&dir.join("fig_demos_x.png"), |a| demos_figure(a, report, &report.x_model, "x"))?;
+    figure(&dir.join("fig_demos_theta.png"), |a| {
+        demos_figure(a, report, &report.theta_model, "theta")
+    })?;
+    figure(&dir.join("fig_demos_x.png"), |a| {
+        demos_figure(a, report, &report.x_model, "x")
+    })?;
     figure(&dir.join("fig_costmap.png"), |a| costmap_figure(a, report))?;
     figure(&dir.join("fig_bic.png"), |a| bic_figure(a, report))?;
     Ok(())

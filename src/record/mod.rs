@@ -8,9 +8,9 @@ mod figures;
 mod recording;
 mod results;
 
-pub use demos::{write_demos, write_demos_into};
 pub use colors::cost_color_plain;
+pub use demos::{write_demos, write_demos_into};
 pub use figures::{FIGURE_SIZE, FigureError, write_figures};
-pub use results::{costmap_csv, desired_csv, reproductions_csv};
 #[cfg(feature = "rerun")]
 pub use recording::{RecordingError, write_recording};
+pub use results::{costmap_csv, desired_csv, reproductions_csv};

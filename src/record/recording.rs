@@ -44,8 +44,21 @@ pub enum RecordingError {
     },
 }
 
-const ARM: [&str; 5] = ["rarm_link1", "rarm_link2", "rarm_upper_arm", "rarm_forearm", "rarm_hand"];
-const PALETTE: [[u8; 3]; 6] = [[230, 85, 13], [49, 130, 189], [49, 163, 84], [117, 107, 177], [222, 45, 38], [99, 99, 99]];
+const ARM: [&str; 5] = [
+    "rarm_link1",
+    "rarm_link2",
+    "rarm_upper_arm",
+    "rarm_forearm",
+    "rarm_hand",
+];
+const PALETTE: [[u8; 3]; 6] = [
+    [230, 85, 13],
+    [49, 130, 189],
+    [49, 163, 84],
+    [117, 107, 177],
+    [222, 45, 38],
+    [99, 99, 99],
+];
 
 fn f(v: f64) -> f32 {
     v as f32
@@ -54,7 +67,10 @@ fn f(v: f64) -> f32 {
 fn pose(iso: &Isometry3<f64>) -> rerun::Transform3D {
     let t = iso.translation.vector;
     let q = iso.rotation.quaternion();
-    rerun::Transform3D::from_translation_rotation([f(t.x), f(t.y), f(t.z)], rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)]))
+    rerun::Transform3D::from_translation_rotation(
+        [f(t.x), f(t.y), f(t.z)],
+        rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)]),
+    )
 }
 
 fn point(v: &Vector3<f64>) -> [f32; 3] {
@@ -62,19 +78,41 @@ fn point(v: &Vector3<f64>) -> [f32; 3] {
 }
 
 /// Logs one primitive shape at `path` (its own transform, then the shape).
-fn log_shape(rec: &RecordingStream, path: &str, origin: &Isometry3<f64>, shape: &Shape, color: [u8; 3]) -> Result<(), RecordingError> {
+fn log_shape(
+    rec: &RecordingStream,
+    path: &str,
+    origin: &Isometry3<f64>,
+    shape: &Shape,
+    color: [u8; 3],
+) -> Result<(), RecordingError> {
     rec.log_static(path, &pose(origin))?;
     Ok(match shape {
-        Shape::Box { half_extents: h } => rec.log_static(path, &rerun::Boxes3D::from_half_sizes([point(h)]).with_colors([color])),
-        Shape::Cylinder { radius, half_length } => rec.log_static(
+        Shape::Box { half_extents: h } => rec.log_static(
             path,
-            &rerun::Cylinders3D::from_lengths_and_radii([f(2.0 * half_length)], [f(*radius)]).with_colors([color]),
+            &rerun::Boxes3D::from_half_sizes([point(h)]).with_colors([color]),
         ),
-        Shape::Sphere { radius } => rec.log_static(path, &rerun::Ellipsoids3D::from_radii([f(*radius)]).with_colors([color])),
+        Shape::Cylinder {
+            radius,
+            half_length,
+        } => rec.log_static(
+            path,
+            &rerun::Cylinders3D::from_lengths_and_radii([f(2.0 * half_length)], [f(*radius)])
+                .with_colors([color]),
+        ),
+        Shape::Sphere { radius } => rec.log_static(
+            path,
+            &rerun::Ellipsoids3D::from_radii([f(*radius)]).with_colors([color]),
+        ),
     }?)
 }
 
-fn log_link(rec: &RecordingStream, path: &str, robot: &Robot, link: usize, color: [u8; 3]) -> Result<(), RecordingError> {
+fn log_link(
+    rec: &RecordingStream,
+    path: &str,
+    robot: &Robot,
+    link: usize,
+    color: [u8; 3],
+) -> Result<(), RecordingError> {
     for (i, g) in robot.links[link].visuals.iter().enumerate() {
         log_shape(rec, &format!("{path}/shape{i}"), &g.origin, &g.shape, color)?;
     }
@@ -82,7 +120,12 @@ fn log_link(rec: &RecordingStream, path: &str, robot: &Robot, link: usize, color
 }
 
 /// 1- and 2-sigma ellipsoids of a 3x3 covariance centred at `c`.
-fn ellipsoids(c: &Vector3<f64>, cov: &Matrix3<f64>, color: [u8; 3], sigmas: &[f64]) -> rerun::Ellipsoids3D {
+fn ellipsoids(
+    c: &Vector3<f64>,
+    cov: &Matrix3<f64>,
+    color: [u8; 3],
+    sigmas: &[f64],
+) -> rerun::Ellipsoids3D {
     let eig = nalgebra::SymmetricEigen::new(*cov);
     let mut r = eig.eigenvectors;
     if r.determinant() < 0.0 {
@@ -90,37 +133,76 @@ fn ellipsoids(c: &Vector3<f64>, cov: &Matrix3<f64>, color: [u8; 3], sigmas: &[f6
     }
     let q = nalgebra::UnitQuaternion::from_matrix(&r);
     let q = q.quaternion();
-    let half = |s: f64| [f(s * eig.eigenvalues[0].max(0.0).sqrt()), f(s * eig.eigenvalues[1].max(0.0).sqrt()), f(s * eig.eigenvalues[2].max(0.0).sqrt())];
-    rerun::Ellipsoids3D::from_centers_and_half_sizes(sigmas.iter().map(|_| point(c)), sigmas.iter().map(|s| half(*s)))
-        .with_quaternions(sigmas.iter().map(|_| rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)])))
-        .with_colors(sigmas.iter().map(|s| if *s <= 1.0 { color } else { [color[0] / 2, color[1] / 2, color[2] / 2] }))
-        .with_fill_mode(rerun::components::FillMode::MajorWireframe)
+    let half = |s: f64| {
+        [
+            f(s * eig.eigenvalues[0].max(0.0).sqrt()),
+            f(s * eig.eigenvalues[1].max(0.0).sqrt()),
+            f(s * eig.eigenvalues[2].max(0.0).sqrt()),
+        ]
+    };
+    rerun::Ellipsoids3D::from_centers_and_half_sizes(
+        sigmas.iter().map(|_| point(c)),
+        sigmas.iter().map(|s| half(*s)),
+    )
+    .with_quaternions(
+        sigmas
+            .iter()
+            .map(|_| rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)])),
+    )
+    .with_colors(sigmas.iter().map(|s| {
+        if *s <= 1.0 {
+            color
+        } else {
+            [color[0] / 2, color[1] / 2, color[2] / 2]
+        }
+    }))
+    .with_fill_mode(rerun::components::FillMode::MajorWireframe)
 }
 
 /// Writes the recording of a run to `path` (through a temporary file, then renamed).
-pub fn write_recording(path: &Path, report: &Report, robot: &Robot, layout: &SceneLayout) -> Result<(), RecordingError> {
+pub fn write_recording(
+    path: &Path,
+    report: &Report,
+    robot: &Robot,
+    layout: &SceneLayout,
+) -> Result<(), RecordingError> {
     let tmp = crate::atomic::temp_path(path);
     let rec = RecordingStreamBuilder::new("imitate").save(&tmp)?;
     log_run(&rec, report, robot, layout)?;
     rec.flush_blocking()?;
     drop(rec);
-    std::fs::rename(&tmp, path).map_err(|source| RecordingError::Io { path: path.into(), source })?;
+    std::fs::rename(&tmp, path).map_err(|source| RecordingError::Io {
+        path: path.into(),
+        source,
+    })?;
     Ok(())
 }
 
-fn log_run(rec: &RecordingStream, report: &Report, robot: &Robot, layout: &SceneLayout) -> Result<(), RecordingError> {
+fn log_run(
+    rec: &RecordingStream,
+    report: &Report,
+    robot: &Robot,
+    layout: &SceneLayout,
+) -> Result<(), RecordingError> {
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     // Scene and body, static.
     for (name, p, shape) in scene_shapes(layout) {
         if matches!(name.as_str(), "table" | "board") {
-            let color = if name == "table" { [160, 120, 80] } else { [230, 230, 210] };
+            let color = if name == "table" {
+                [160, 120, 80]
+            } else {
+                [230, 230, 210]
+            };
             log_shape(rec, &format!("world/{name}"), &p, &shape, color)?;
         }
     }
     let base = Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M);
     let posture = layout.posture(robot, report.desired.theta[0].as_slice());
     let poses = robot.link_poses(&base, &posture);
-    let arm: Vec<usize> = ARM.iter().filter_map(|n| robot.link_index(n).ok()).collect();
+    let arm: Vec<usize> = ARM
+        .iter()
+        .filter_map(|n| robot.link_index(n).ok())
+        .collect();
     for (i, link) in robot.links.iter().enumerate() {
         if arm.contains(&i) || link.visuals.is_empty() {
             continue;
@@ -130,7 +212,13 @@ fn log_run(rec: &RecordingStream, report: &Report, robot: &Robot, layout: &Scene
         log_link(rec, &path, robot, i, [190, 190, 200])?;
     }
     let goal = layout.goal_marker(robot);
-    rec.log_static("world/goal", &rerun::Points3D::new([point(&goal)]).with_radii([0.006f32]).with_colors([[255, 0, 0]]).with_labels(["goal"]))?;
+    rec.log_static(
+        "world/goal",
+        &rerun::Points3D::new([point(&goal)])
+            .with_radii([0.006f32])
+            .with_colors([[255, 0, 0]])
+            .with_labels(["goal"]),
+    )?;
     log_demos(rec, report, robot, layout, &base, &arm, &goal)?;
     log_model(rec, report, &goal)?;
     log_reproductions(rec, report, robot, &base, &arm)?;
@@ -138,27 +226,66 @@ fn log_run(rec: &RecordingStream, report: &Report, robot: &Robot, layout: &Scene
     Ok(())
 }
 
-fn log_arm_pose(rec: &RecordingStream, prefix: &str, robot: &Robot, poses: &[Isometry3<f64>], arm: &[usize]) -> Result<(), RecordingError> {
+fn log_arm_pose(
+    rec: &RecordingStream,
+    prefix: &str,
+    robot: &Robot,
+    poses: &[Isometry3<f64>],
+    arm: &[usize],
+) -> Result<(), RecordingError> {
     for &i in arm {
-        rec.log(format!("{prefix}/arm/{}", robot.links[i].name), &pose(&poses[i]))?;
+        rec.log(
+            format!("{prefix}/arm/{}", robot.links[i].name),
+            &pose(&poses[i]),
+        )?;
     }
     Ok(())
 }
 
-fn log_demos(rec: &RecordingStream, report: &Report, robot: &Robot, layout: &SceneLayout, base: &Isometry3<f64>, arm: &[usize], goal: &Vector3<f64>) -> Result<(), RecordingError> {
+fn log_demos(
+    rec: &RecordingStream,
+    report: &Report,
+    robot: &Robot,
+    layout: &SceneLayout,
+    base: &Isometry3<f64>,
+    arm: &[usize],
+    goal: &Vector3<f64>,
+) -> Result<(), RecordingError> {
     for d in &report.demos {
         let prefix = format!("demos/{}", d.index);
         let color = PALETTE[(d.index - 1) % PALETTE.len()];
         for &i in arm {
-            log_link(rec, &format!("{prefix}/arm/{}", robot.links[i].name), robot, i, color)?;
+            log_link(
+                rec,
+                &format!("{prefix}/arm/{}", robot.links[i].name),
+                robot,
+                i,
+                color,
+            )?;
         }
-        let hand: Vec<[f32; 3]> = d.frames.iter().map(|fr| [f(fr.hand[0]), f(fr.hand[1]), f(fr.hand[2])]).collect();
-        rec.log_static(format!("{prefix}/hand"), &rerun::LineStrips3D::new([hand]).with_colors([color]).with_radii([0.0015f32]))?;
-        let rel: Vec<[f32; 3]> = (0..d.hand.len()).map(|n| {
-            let x = d.hand.row(n);
-            [f(goal.x + x[0]), f(goal.y + x[1]), f(goal.z + x[2])]
-        }).collect();
-        rec.log_static(format!("{prefix}/hand_rel"), &rerun::LineStrips3D::new([rel]).with_colors([color]).with_radii([0.001f32]))?;
+        let hand: Vec<[f32; 3]> = d
+            .frames
+            .iter()
+            .map(|fr| [f(fr.hand[0]), f(fr.hand[1]), f(fr.hand[2])])
+            .collect();
+        rec.log_static(
+            format!("{prefix}/hand"),
+            &rerun::LineStrips3D::new([hand])
+                .with_colors([color])
+                .with_radii([0.0015f32]),
+        )?;
+        let rel: Vec<[f32; 3]> = (0..d.hand.len())
+            .map(|n| {
+                let x = d.hand.row(n);
+                [f(goal.x + x[0]), f(goal.y + x[1]), f(goal.z + x[2])]
+            })
+            .collect();
+        rec.log_static(
+            format!("{prefix}/hand_rel"),
+            &rerun::LineStrips3D::new([rel])
+                .with_colors([color])
+                .with_radii([0.001f32]),
+        )?;
         for fr in &d.frames {
             rec.set_duration_secs("sim_time", fr.t_s);
             let q = layout.posture(robot, &fr.arm);
@@ -166,20 +293,37 @@ fn log_demos(rec: &RecordingStream, report: &Report, robot: &Robot, layout: &Sce
             for (name, p, r) in &fr.objects {
                 let iso = Isometry3::from_parts(
                     nalgebra::Translation3::new(p[0], p[1], p[2]),
-                    nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r[3], r[0], r[1], r[2])),
+                    nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                        r[3], r[0], r[1], r[2],
+                    )),
                 );
                 rec.log(format!("{prefix}/objects/{name}"), &pose(&iso))?;
             }
             for (j, v) in fr.arm.iter().enumerate() {
-                rec.log(format!("{prefix}/theta/theta{}", j + 1), &rerun::Scalars::new([*v]))?;
+                rec.log(
+                    format!("{prefix}/theta/theta{}", j + 1),
+                    &rerun::Scalars::new([*v]),
+                )?;
             }
         }
         // Object shapes, static, under their posed entities.
         if let Some(fr) = d.frames.first() {
             for (name, _, _) in &fr.objects {
-                if let Some((_, _, shape)) = scene_shapes(layout).into_iter().find(|(n, _, _)| n == name) {
-                    let color = if name == "queen" || name == "sugar" { [250, 250, 250] } else { [40, 40, 40] };
-                    log_shape(rec, &format!("{prefix}/objects/{name}/shape"), &Isometry3::identity(), &shape, color)?;
+                if let Some((_, _, shape)) =
+                    scene_shapes(layout).into_iter().find(|(n, _, _)| n == name)
+                {
+                    let color = if name == "queen" || name == "sugar" {
+                        [250, 250, 250]
+                    } else {
+                        [40, 40, 40]
+                    };
+                    log_shape(
+                        rec,
+                        &format!("{prefix}/objects/{name}/shape"),
+                        &Isometry3::identity(),
+                        &shape,
+                        color,
+                    )?;
                 }
             }
         }
@@ -188,18 +332,39 @@ fn log_demos(rec: &RecordingStream, report: &Report, robot: &Robot, layout: &Sce
     Ok(())
 }
 
-fn log_model(rec: &RecordingStream, report: &Report, goal: &Vector3<f64>) -> Result<(), RecordingError> {
-    for (name, model, shift) in [("x", &report.x_model, *goal), ("theta", &report.theta_model, Vector3::zeros())] {
-        for (k, (m, c)) in model.gmm.means.iter().zip(&model.gmm.covariances).enumerate() {
+fn log_model(
+    rec: &RecordingStream,
+    report: &Report,
+    goal: &Vector3<f64>,
+) -> Result<(), RecordingError> {
+    for (name, model, shift) in [
+        ("x", &report.x_model, *goal),
+        ("theta", &report.theta_model, Vector3::zeros()),
+    ] {
+        for (k, (m, c)) in model
+            .gmm
+            .means
+            .iter()
+            .zip(&model.gmm.covariances)
+            .enumerate()
+        {
             let mean = Vector3::new(m[0], m[1], m[2]) + shift;
             let cov = Matrix3::from_fn(|r, q| c[r][q]);
             let color = PALETTE[k % PALETTE.len()];
-            rec.log_static(format!("model/{name}/states/{k}"), &ellipsoids(&mean, &cov, color, &[1.0, 2.0]))?;
+            rec.log_static(
+                format!("model/{name}/states/{k}"),
+                &ellipsoids(&mean, &cov, color, &[1.0, 2.0]),
+            )?;
         }
     }
     let d = &report.desired;
     let path: Vec<[f32; 3]> = d.x.iter().map(|x| point(&(x + goal))).collect();
-    rec.log_static("model/x/desired", &rerun::LineStrips3D::new([path]).with_colors([[20, 20, 20]]).with_radii([0.002f32]))?;
+    rec.log_static(
+        "model/x/desired",
+        &rerun::LineStrips3D::new([path])
+            .with_colors([[20, 20, 20]])
+            .with_radii([0.002f32]),
+    )?;
     let mut centers = Vec::new();
     let mut halves = Vec::new();
     let mut quats = Vec::new();
@@ -212,8 +377,17 @@ fn log_model(rec: &RecordingStream, report: &Report, goal: &Vector3<f64>) -> Res
         }
         let q = *nalgebra::UnitQuaternion::from_matrix(&r).quaternion();
         centers.push(point(&(d.x[k] + goal)));
-        halves.push([f(e.eigenvalues[0].max(0.0).sqrt()), f(e.eigenvalues[1].max(0.0).sqrt()), f(e.eigenvalues[2].max(0.0).sqrt())]);
-        quats.push(rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)]));
+        halves.push([
+            f(e.eigenvalues[0].max(0.0).sqrt()),
+            f(e.eigenvalues[1].max(0.0).sqrt()),
+            f(e.eigenvalues[2].max(0.0).sqrt()),
+        ]);
+        quats.push(rerun::Quaternion::from_xyzw([
+            f(q.i),
+            f(q.j),
+            f(q.k),
+            f(q.w),
+        ]));
     }
     rec.log_static(
         "model/x/weights",
@@ -225,21 +399,63 @@ fn log_model(rec: &RecordingStream, report: &Report, goal: &Vector3<f64>) -> Res
     Ok(())
 }
 
-fn log_reproductions(rec: &RecordingStream, report: &Report, robot: &Robot, base: &Isometry3<f64>, arm: &[usize]) -> Result<(), RecordingError> {
-    for r in report.reproductions.iter().filter(|r| r.method == Method::Metric) {
+fn log_reproductions(
+    rec: &RecordingStream,
+    report: &Report,
+    robot: &Robot,
+    base: &Isometry3<f64>,
+    arm: &[usize],
+) -> Result<(), RecordingError> {
+    for r in report
+        .reproductions
+        .iter()
+        .filter(|r| r.method == Method::Metric)
+    {
         let prefix = format!("reproductions/{}", r.context);
         let strip = |v: &[Vector3<f64>]| v.iter().map(point).collect::<Vec<_>>();
-        rec.log_static(format!("{prefix}/hand"), &rerun::LineStrips3D::new([strip(&r.hand_world)]).with_colors([[31, 119, 180]]).with_radii([0.002f32]))?;
-        rec.log_static(format!("{prefix}/desired"), &rerun::LineStrips3D::new([strip(&r.desired_hand_world)]).with_colors([[44, 160, 44]]).with_radii([0.0012f32]))?;
+        rec.log_static(
+            format!("{prefix}/hand"),
+            &rerun::LineStrips3D::new([strip(&r.hand_world)])
+                .with_colors([[31, 119, 180]])
+                .with_radii([0.002f32]),
+        )?;
+        rec.log_static(
+            format!("{prefix}/desired"),
+            &rerun::LineStrips3D::new([strip(&r.desired_hand_world)])
+                .with_colors([[44, 160, 44]])
+                .with_radii([0.0012f32]),
+        )?;
         rec.log_static(
             format!("{prefix}/desired_joints"),
-            &rerun::LineStrips3D::new([strip(&r.desired_joints_hand_world)]).with_colors([[255, 127, 14]]).with_radii([0.0012f32]),
+            &rerun::LineStrips3D::new([strip(&r.desired_joints_hand_world)])
+                .with_colors([[255, 127, 14]])
+                .with_radii([0.0012f32]),
         )?;
-        rec.log_static(format!("{prefix}/goal"), &rerun::Points3D::new([point(&r.goal)]).with_radii([0.005f32]).with_colors([[255, 0, 0]]))?;
-        let hits: Vec<[f32; 3]> = r.collisions.iter().map(|c| point(&r.hand_world[c.step])).collect();
-        rec.log_static(format!("{prefix}/collisions"), &rerun::Points3D::new(hits).with_radii([0.006f32]).with_colors([[255, 0, 255]]))?;
+        rec.log_static(
+            format!("{prefix}/goal"),
+            &rerun::Points3D::new([point(&r.goal)])
+                .with_radii([0.005f32])
+                .with_colors([[255, 0, 0]]),
+        )?;
+        let hits: Vec<[f32; 3]> = r
+            .collisions
+            .iter()
+            .map(|c| point(&r.hand_world[c.step]))
+            .collect();
+        rec.log_static(
+            format!("{prefix}/collisions"),
+            &rerun::Points3D::new(hits)
+                .with_radii([0.006f32])
+                .with_colors([[255, 0, 255]]),
+        )?;
         for &i in arm {
-            log_link(rec, &format!("{prefix}/arm/{}", robot.links[i].name), robot, i, [31, 119, 180])?;
+            log_link(
+                rec,
+                &format!("{prefix}/arm/{}", robot.links[i].name),
+                robot,
+                i,
+                [31, 119, 180],
+            )?;
         }
         let context_layout = &r.layout;
         for (k, q) in r.theta.iter().enumerate() {
@@ -253,11 +469,26 @@ fn log_reproductions(rec: &RecordingStream, report: &Report, robot: &Robot, base
     Ok(())
 }
 
-fn log_costmap(rec: &RecordingStream, report: &Report, layout: &SceneLayout) -> Result<(), RecordingError> {
+fn log_costmap(
+    rec: &RecordingStream,
+    report: &Report,
+    layout: &SceneLayout,
+) -> Result<(), RecordingError> {
     let map = &report.costmap;
-    let (lo, hi) = map.cells.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| (a.min(c.mean_cost), b.max(c.mean_cost)));
+    let (lo, hi) = map
+        .cells
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+            (a.min(c.mean_cost), b.max(c.mean_cost))
+        });
     let (n1, n2) = (map.first.len(), map.second.len());
-    let step = |v: &[f64]| if v.len() > 1 { (v[1] - v[0]).abs() } else { 0.01 };
+    let step = |v: &[f64]| {
+        if v.len() > 1 {
+            (v[1] - v[0]).abs()
+        } else {
+            0.01
+        }
+    };
     let place = |a: f64, b: f64| -> [f32; 3] {
         match map.task {
             Task::Chess => [f(a), f(b), f(layout.board_top() + 0.0005)],
@@ -266,12 +497,35 @@ fn log_costmap(rec: &RecordingStream, report: &Report, layout: &SceneLayout) -> 
         }
     };
     let half = match map.task {
-        Task::Chess => [f(step(&map.first) / 2.0), f(step(&map.second) / 2.0), 0.0002],
-        Task::Sugar => [0.0002, f(0.05 * step(&map.first) / 2.0), f(0.05 * step(&map.second) / 2.0)],
+        Task::Chess => [
+            f(step(&map.first) / 2.0),
+            f(step(&map.second) / 2.0),
+            0.0002,
+        ],
+        Task::Sugar => [
+            0.0002,
+            f(0.05 * step(&map.first) / 2.0),
+            f(0.05 * step(&map.second) / 2.0),
+        ],
     };
-    let centers: Vec<[f32; 3]> = map.cells.iter().map(|c| place(c.coords[0], c.coords[1])).collect();
-    let colors: Vec<[u8; 3]> = map.cells.iter().map(|c| cost_color(c.mean_cost, lo, hi)).collect();
-    rec.log_static("costmap/grid", &rerun::Boxes3D::from_centers_and_half_sizes(centers, std::iter::repeat_n(half, map.cells.len())).with_colors(colors.clone()))?;
+    let centers: Vec<[f32; 3]> = map
+        .cells
+        .iter()
+        .map(|c| place(c.coords[0], c.coords[1]))
+        .collect();
+    let colors: Vec<[u8; 3]> = map
+        .cells
+        .iter()
+        .map(|c| cost_color(c.mean_cost, lo, hi))
+        .collect();
+    rec.log_static(
+        "costmap/grid",
+        &rerun::Boxes3D::from_centers_and_half_sizes(
+            centers,
+            std::iter::repeat_n(half, map.cells.len()),
+        )
+        .with_colors(colors.clone()),
+    )?;
     // The image: rows are the second coordinate (top = largest), columns the first.
     let mut bytes = vec![0u8; n1 * n2 * 3];
     for i in 0..n1 {
@@ -281,8 +535,15 @@ fn log_costmap(rec: &RecordingStream, report: &Report, layout: &SceneLayout) -> 
             bytes[(row * n1 + i) * 3..(row * n1 + i) * 3 + 3].copy_from_slice(&c);
         }
     }
-    rec.log_static("costmap/image", &rerun::Image::from_rgb24(bytes, [n1 as u32, n2 as u32]))?;
-    let named: Vec<&crate::reproduce::Reproduction> = report.reproductions.iter().filter(|r| r.method == Method::Metric).collect();
+    rec.log_static(
+        "costmap/image",
+        &rerun::Image::from_rgb24(bytes, [n1 as u32, n2 as u32]),
+    )?;
+    let named: Vec<&crate::reproduce::Reproduction> = report
+        .reproductions
+        .iter()
+        .filter(|r| r.method == Method::Metric)
+        .collect();
     let marks: Vec<[f32; 3]> = named
         .iter()
         .map(|r| match map.task {
@@ -292,7 +553,10 @@ fn log_costmap(rec: &RecordingStream, report: &Report, layout: &SceneLayout) -> 
         .collect();
     rec.log_static(
         "costmap/contexts",
-        &rerun::Points3D::new(marks).with_radii([0.004f32]).with_colors([[255, 0, 0]]).with_labels(named.iter().map(|r| r.context.clone())),
+        &rerun::Points3D::new(marks)
+            .with_radii([0.004f32])
+            .with_colors([[255, 0, 0]])
+            .with_labels(named.iter().map(|r| r.context.clone())),
     )?;
     Ok(())
 }

@@ -41,10 +41,22 @@ pub fn desired_csv(d: &Desired) -> String {
 /// `reproductions.csv`: `context,method,t,goal1,goal2,goal3,theta1..theta4,x1..x3,cost`, x
 /// relative to the goal, cost H(t) of eq. 2.
 pub fn reproductions_csv(reps: &[Reproduction]) -> String {
-    let mut out = String::from("context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost\n");
+    let mut out = String::from(
+        "context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost\n",
+    );
     for r in reps {
         for k in 0..r.times.len() {
-            write!(out, "{},{},{},{},{},{}", r.context, r.method.name(), r.times[k], r.goal.x, r.goal.y, r.goal.z).expect("string write");
+            write!(
+                out,
+                "{},{},{},{},{},{}",
+                r.context,
+                r.method.name(),
+                r.times[k],
+                r.goal.x,
+                r.goal.y,
+                r.goal.z
+            )
+            .expect("string write");
             for v in r.theta[k].iter().chain(r.x[k].iter()) {
                 write!(out, ",{v}").expect("string write");
             }
@@ -63,7 +75,12 @@ pub fn costmap_csv(map: &CostMap) -> String {
     });
     out.push_str(",mean_cost,final_error,collisions,saturations\n");
     for c in &map.cells {
-        writeln!(out, "{},{},{},{},{},{}", c.coords[0], c.coords[1], c.mean_cost, c.final_error, c.collisions, c.saturations).expect("string write");
+        writeln!(
+            out,
+            "{},{},{},{},{},{}",
+            c.coords[0], c.coords[1], c.mean_cost, c.final_error, c.collisions, c.saturations
+        )
+        .expect("string write");
     }
     out
 }

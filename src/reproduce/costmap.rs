@@ -33,7 +33,15 @@ pub struct CostMap {
 }
 
 fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| if n == 1 { (lo + hi) / 2.0 } else { lo + (hi - lo) * i as f64 / (n - 1) as f64 }).collect()
+    (0..n)
+        .map(|i| {
+            if n == 1 {
+                (lo + hi) / 2.0
+            } else {
+                lo + (hi - lo) * i as f64 / (n - 1) as f64
+            }
+        })
+        .collect()
 }
 
 /// The metric reproduction over an `n x n` grid of contexts, in parallel (each cell is
@@ -42,20 +50,41 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 /// Chess: goal squares over the board, kept where the queen's start (two squares nearer the
 /// robot) and the knight and bishop (one square to either side) stay on the board. Sugar: head
 /// pan x tilt over the head's limits. `on_cell` is called as each cell finishes.
-pub fn costmap(robot: &Robot, chain: &Chain, desired: &Desired, layout: &SceneLayout, n: usize, on_cell: &(dyn Fn() + Sync)) -> CostMap {
+pub fn costmap(
+    robot: &Robot,
+    chain: &Chain,
+    desired: &Desired,
+    layout: &SceneLayout,
+    n: usize,
+    on_cell: &(dyn Fn() + Sync),
+) -> CostMap {
     let (first, second) = match layout.task {
         Task::Chess => {
             let (sq, half) = (layout.square_m, 4.0 * layout.square_m);
             let [cx, cy] = layout.board_center;
-            let dq = [layout.goal[0] - layout.queen[0], layout.goal[1] - layout.queen[1]];
+            let dq = [
+                layout.goal[0] - layout.queen[0],
+                layout.goal[1] - layout.queen[1],
+            ];
             // The knight and bishop stand one rank beyond the goal.
             let x_lo = cx - half + 0.5 * sq + dq[0].max(0.0);
             let x_hi = cx + half - 1.5 * sq + dq[0].min(0.0);
-            (linspace(x_lo, x_hi, n), linspace(cy - half + 1.5 * sq, cy + half - 1.5 * sq, n))
+            (
+                linspace(x_lo, x_hi, n),
+                linspace(cy - half + 1.5 * sq, cy + half - 1.5 * sq, n),
+            )
         }
-        Task::Sugar => (linspace(-1.0472, 1.0472, n), linspace(-0.2618, 1.0472, n)),
+        Task::Sugar => {
+            // Head pan x tilt over the limits the URDF gives.
+            let pan = robot.joint_limits("head_joint_1").unwrap_or([-1.0, 1.0]);
+            let tilt = robot.joint_limits("head_joint_2").unwrap_or([-0.25, 1.0]);
+            (linspace(pan[0], pan[1], n), linspace(tilt[0], tilt[1], n))
+        }
     };
-    let coords: Vec<[f64; 2]> = first.iter().flat_map(|a| second.iter().map(move |b| [*a, *b])).collect();
+    let coords: Vec<[f64; 2]> = first
+        .iter()
+        .flat_map(|a| second.iter().map(move |b| [*a, *b]))
+        .collect();
     let cells = coords
         .par_iter()
         .map(|&c| {
@@ -67,8 +96,19 @@ pub fn costmap(robot: &Robot, chain: &Chain, desired: &Desired, layout: &SceneLa
             let checker = CollisionChecker::new(robot, &ctx.layout);
             let r = reproduce(robot, chain, desired, &ctx, Method::Metric, &checker);
             on_cell();
-            CostMapCell { coords: c, mean_cost: r.mean_cost, final_error: r.final_error, collisions: r.collision_steps, saturations: r.saturations }
+            CostMapCell {
+                coords: c,
+                mean_cost: r.mean_cost,
+                final_error: r.final_error,
+                collisions: r.collision_steps,
+                saturations: r.saturations,
+            }
         })
         .collect();
-    CostMap { task: layout.task, first, second, cells }
+    CostMap {
+        task: layout.task,
+        first,
+        second,
+        cells,
+    }
 }

@@ -39,17 +39,27 @@ pub struct Desired {
 
 /// Inverse of a covariance by Cholesky, with diagonal jitter if it is not quite positive definite.
 fn precision(cov: &DMatrix<f64>) -> DMatrix<f64> {
-    let (g, _) = crate::learn::Gaussian::repaired(nalgebra::DVector::zeros(cov.nrows()), cov.clone(), 1e-12);
-    let chol = nalgebra::Cholesky::new(g.covariance().clone()).expect("repaired covariance is positive definite");
+    let (g, _) =
+        crate::learn::Gaussian::repaired(nalgebra::DVector::zeros(cov.nrows()), cov.clone(), 1e-12);
+    let chol = nalgebra::Cholesky::new(g.covariance().clone())
+        .expect("repaired covariance is positive definite");
     chol.inverse()
 }
 
 impl Desired {
     /// Conditions both models on `steps` times over their time range.
-    pub fn from_models(theta: &TaskModel, x: &TaskModel, steps: usize) -> Result<Self, ReproduceError> {
+    pub fn from_models(
+        theta: &TaskModel,
+        x: &TaskModel,
+        steps: usize,
+    ) -> Result<Self, ReproduceError> {
         let check = |m: &TaskModel, which, expected: &[&str]| {
             if m.signals() != expected {
-                return Err(ReproduceError::Signals { which, expected: expected.join(","), found: m.signals().join(",") });
+                return Err(ReproduceError::Signals {
+                    which,
+                    expected: expected.join(","),
+                    found: m.signals().join(","),
+                });
             }
             Ok(())
         };
@@ -60,14 +70,28 @@ impl Desired {
         }
         let t0 = theta.time_range[0].max(x.time_range[0]);
         let t1 = theta.time_range[1].min(x.time_range[1]);
-        let times: Vec<f64> = (0..steps).map(|i| t0 + (t1 - t0) * i as f64 / (steps - 1) as f64).collect();
+        let times: Vec<f64> = (0..steps)
+            .map(|i| t0 + (t1 - t0) * i as f64 / (steps - 1) as f64)
+            .collect();
         let rt = theta.regress(&times);
         let rx = x.regress(&times);
         Ok(Self {
-            theta: rt.iter().map(|r| Vector4::from_iterator(r.mean.iter().copied())).collect(),
-            w_theta: rt.iter().map(|r| Matrix4::from_iterator(precision(&r.covariance).iter().copied())).collect(),
-            x: rx.iter().map(|r| Vector3::from_iterator(r.mean.iter().copied())).collect(),
-            w_x: rx.iter().map(|r| Matrix3::from_iterator(precision(&r.covariance).iter().copied())).collect(),
+            theta: rt
+                .iter()
+                .map(|r| Vector4::from_iterator(r.mean.iter().copied()))
+                .collect(),
+            w_theta: rt
+                .iter()
+                .map(|r| Matrix4::from_iterator(precision(&r.covariance).iter().copied()))
+                .collect(),
+            x: rx
+                .iter()
+                .map(|r| Vector3::from_iterator(r.mean.iter().copied()))
+                .collect(),
+            w_x: rx
+                .iter()
+                .map(|r| Matrix3::from_iterator(precision(&r.covariance).iter().copied()))
+                .collect(),
             times,
         })
     }

@@ -8,7 +8,7 @@ mod desired;
 mod replay;
 mod solver;
 
-pub use collision::{CollisionChecker, Collision};
+pub use collision::{Collision, CollisionChecker};
 pub use costmap::{CostMap, CostMapCell, costmap};
 pub use desired::{Desired, ReproduceError};
 pub use replay::{GraspPlan, PhysicsOutcome, replay};

@@ -46,11 +46,26 @@ pub struct PhysicsOutcome {
 /// time, the gripper closes at the hand point's closest approach to the object's centre, if that
 /// is within the plan's tolerance, and centres the object where the demonstrator's grip held it;
 /// the chess piece is released at the end.
-pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, grasp: &GraspPlan) -> Result<PhysicsOutcome, SimError> {
+pub fn replay(
+    urdf: &Path,
+    robot: &Robot,
+    ctx: &Context,
+    rep: &Reproduction,
+    grasp: &GraspPlan,
+) -> Result<PhysicsOutcome, SimError> {
     let (duration_s, grasp_at) = (grasp.duration_s, grasp.at);
     let q0 = rep.theta[0];
-    let params = WorldParams { grasp_tolerance_m: grasp.tolerance_m, ..WorldParams::default() };
-    let mut world = World::new(urdf, robot, &ctx.layout, [q0[0], q0[1], q0[2], q0[3]], params)?;
+    let params = WorldParams {
+        grasp_tolerance_m: grasp.tolerance_m,
+        ..WorldParams::default()
+    };
+    let mut world = World::new(
+        urdf,
+        robot,
+        &ctx.layout,
+        [q0[0], q0[1], q0[2], q0[3]],
+        params,
+    )?;
     let object = match ctx.layout.task {
         Task::Chess => ObjectKind::Queen,
         Task::Sugar => ObjectKind::Sugar,
@@ -80,7 +95,13 @@ pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, gra
         // The gripper closes as soon as the object is within reach, in the window around the
         // demonstrated grasp time (the user's "close" of the paper's hard-coded gripper).
         if !grasped && u >= grasp_at - 0.15 && u <= grasp_at + 0.1 {
-            let d = (world.object_pose(object).expect("present").translation.vector - world.hand_point()).norm();
+            let d = (world
+                .object_pose(object)
+                .expect("present")
+                .translation
+                .vector
+                - world.hand_point())
+            .norm();
             // At the closest approach: within reach and no longer getting closer (or at the
             // window's end).
             let last = u + 1.0 / steps as f64 > grasp_at + 0.1;
@@ -102,14 +123,27 @@ pub fn replay(urdf: &Path, robot: &Robot, ctx: &Context, rep: &Reproduction, gra
         world.command_arm([last[0], last[1], last[2], last[3]], [0.0; 4]);
         world.step();
     }
-    let p = world.object_pose(object).expect("present").translation.vector;
+    let p = world
+        .object_pose(object)
+        .expect("present")
+        .translation
+        .vector;
     let object_error_m = match ctx.layout.task {
         Task::Chess => ((p.x - ctx.goal.x).powi(2) + (p.y - ctx.goal.y).powi(2)).sqrt(),
         Task::Sugar => (p - ctx.goal).norm(),
     };
-    let obstacles_moved = obstacles.iter().any(|(k, p0)| (world.object_pose(*k).expect("present").translation.vector - p0).norm() > 0.001);
+    let obstacles_moved = obstacles.iter().any(|(k, p0)| {
+        (world.object_pose(*k).expect("present").translation.vector - p0).norm() > 0.001
+    });
     if !grasped {
         grasp_distance_m = closest;
     }
-    Ok(PhysicsOutcome { grasped, object_error_m, obstacles_moved, grasp_distance_m, contact_steps, duration_s })
+    Ok(PhysicsOutcome {
+        grasped,
+        object_error_m,
+        obstacles_moved,
+        grasp_distance_m,
+        contact_steps,
+        duration_s,
+    })
 }

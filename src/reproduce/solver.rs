@@ -45,7 +45,11 @@ impl Context {
     /// A context from a layout, computing its goal marker.
     pub fn new(name: impl Into<String>, layout: SceneLayout, robot: &Robot) -> Self {
         let goal = layout.goal_marker(robot);
-        Self { name: name.into(), layout, goal }
+        Self {
+            name: name.into(),
+            layout,
+            goal,
+        }
     }
 }
 
@@ -122,7 +126,12 @@ fn lagrange_step(
         if !free.is_empty() {
             let n = free.len();
             let aff = DMatrix::from_fn(n, n, |r, c| a[(free[r], free[c])]);
-            let rhs = DVector::from_fn(n, |r, _| b[free[r]] - (0..4).filter_map(|s| fixed[s].map(|v| a[(free[r], s)] * v)).sum::<f64>());
+            let rhs = DVector::from_fn(n, |r, _| {
+                b[free[r]]
+                    - (0..4)
+                        .filter_map(|s| fixed[s].map(|v| a[(free[r], s)] * v))
+                        .sum::<f64>()
+            });
             let sol = match aff.clone().cholesky() {
                 Some(ch) => ch.solve(&rhs),
                 None => aff.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(n)),
@@ -153,7 +162,14 @@ fn lagrange_step(
 /// into the limits), each step solves eq. 5 with J at the previous posture,
 /// `c1 = theta_d(t) - theta(t-1)` and `c2 = x_d(t) - x(t-1)`, then
 /// `theta(t) = theta(t-1) + theta_dot(t)`. Every step is checked for collisions.
-pub fn reproduce(robot: &Robot, chain: &Chain, desired: &Desired, ctx: &Context, method: Method, checker: &CollisionChecker) -> Reproduction {
+pub fn reproduce(
+    robot: &Robot,
+    chain: &Chain,
+    desired: &Desired,
+    ctx: &Context,
+    method: Method,
+    checker: &CollisionChecker,
+) -> Reproduction {
     let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
@@ -179,7 +195,11 @@ pub fn reproduce(robot: &Robot, chain: &Chain, desired: &Desired, ctx: &Context,
                 let x_prev = (base * Point3::from(p)).coords - ctx.goal;
                 let c1 = desired.theta[k] - prev;
                 let c2 = desired.x[k] - x_prev;
-                let (wt, wx) = if method == Method::Metric { (desired.w_theta[k], desired.w_x[k]) } else { (wt_hand, wx_hand) };
+                let (wt, wx) = if method == Method::Metric {
+                    (desired.w_theta[k], desired.w_x[k])
+                } else {
+                    (wt_hand, wx_hand)
+                };
                 let (step, fixed) = lagrange_step(&prev, &j, &wt, &wx, &c1, &c2, limits);
                 saturations += fixed;
                 prev + step
@@ -225,7 +245,9 @@ mod tests {
     fn random_spd4(seed: u64) -> Matrix4<f64> {
         let mut s = seed;
         let mut r = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let m = Matrix4::from_fn(|_, _| r());
@@ -237,15 +259,21 @@ mod tests {
         // Eq. 5 is the stationary point of eq. 4: perturbing it in any direction raises the cost.
         let wt = random_spd4(1);
         let wx = Matrix3::new(2.0, 0.3, 0.0, 0.3, 1.0, 0.1, 0.0, 0.1, 3.0);
-        let j = nalgebra::Matrix3x4::new(0.1, -0.2, 0.05, 0.0, 0.03, 0.1, -0.1, 0.2, -0.07, 0.0, 0.12, 0.04);
+        let j = nalgebra::Matrix3x4::new(
+            0.1, -0.2, 0.05, 0.0, 0.03, 0.1, -0.1, 0.2, -0.07, 0.0, 0.12, 0.04,
+        );
         let c1 = Vector4::new(0.1, -0.05, 0.02, 0.0);
         let c2 = Vector3::new(0.01, 0.02, -0.03);
         let limits = [[-10.0, 10.0]; 4];
         let (q, fixed) = lagrange_step(&Vector4::zeros(), &j, &wt, &wx, &c1, &c2, &limits);
         assert_eq!(fixed, 0);
-        let h = |q: &Vector4<f64>| ((q - c1).transpose() * wt * (q - c1))[0] + ((j * q - c2).transpose() * wx * (j * q - c2))[0];
+        let h = |q: &Vector4<f64>| {
+            ((q - c1).transpose() * wt * (q - c1))[0]
+                + ((j * q - c2).transpose() * wx * (j * q - c2))[0]
+        };
         // Closed form of eq. 5.
-        let want = (wt + j.transpose() * wx * j).try_inverse().unwrap() * (wt * c1 + j.transpose() * wx * c2);
+        let want = (wt + j.transpose() * wx * j).try_inverse().unwrap()
+            * (wt * c1 + j.transpose() * wx * c2);
         assert!((q - want).norm() < 1e-12);
         for i in 0..4 {
             let mut e = Vector4::zeros();
@@ -261,7 +289,15 @@ mod tests {
         let j = nalgebra::Matrix3x4::zeros();
         let c1 = Vector4::new(0.5, 0.1, -0.2, 0.0);
         let limits = [[-1.0, 0.2], [-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]];
-        let (q, fixed) = lagrange_step(&Vector4::zeros(), &j, &wt, &wx, &c1, &Vector3::zeros(), &limits);
+        let (q, fixed) = lagrange_step(
+            &Vector4::zeros(),
+            &j,
+            &wt,
+            &wx,
+            &c1,
+            &Vector3::zeros(),
+            &limits,
+        );
         assert_eq!(fixed, 1);
         assert!((q[0] - 0.2).abs() < 1e-15);
         assert!((q[1] - 0.1).abs() < 1e-12 && (q[2] + 0.2).abs() < 1e-12);
@@ -277,7 +313,15 @@ mod tests {
         j[(2, 2)] = 1.0;
         let c1 = Vector4::new(1.0, 2.0, 3.0, 4.0);
         let c2 = Vector3::new(-1.0, 0.0, 1.0);
-        let (q, _) = lagrange_step(&Vector4::zeros(), &j, &(Matrix4::identity() * a), &(Matrix3::identity() * b), &c1, &c2, &[[-9.0, 9.0]; 4]);
+        let (q, _) = lagrange_step(
+            &Vector4::zeros(),
+            &j,
+            &(Matrix4::identity() * a),
+            &(Matrix3::identity() * b),
+            &c1,
+            &c2,
+            &[[-9.0, 9.0]; 4],
+        );
         for i in 0..3 {
             assert!((q[i] - (a * c1[i] + b * c2[i]) / (a + b)).abs() < 1e-12);
         }

@@ -24,14 +24,26 @@ pub struct Chain {
 impl Chain {
     /// The chain from `from` down to `to`, controlled by the revolute joints `controlled`
     /// (in that order); other joints on the path are held at `held(joint name)` radians.
-    pub fn try_new(robot: &Robot, from: &str, to: &str, controlled: &[&str], held: impl Fn(&str) -> f64) -> Result<Self, RobotError> {
+    pub fn try_new(
+        robot: &Robot,
+        from: &str,
+        to: &str,
+        controlled: &[&str],
+        held: impl Fn(&str) -> f64,
+    ) -> Result<Self, RobotError> {
         let base = robot.link_index(from)?;
         let tip = robot.link_index(to)?;
-        let no_chain = |message: String| RobotError::NoChain { from: from.into(), to: to.into(), message };
+        let no_chain = |message: String| RobotError::NoChain {
+            from: from.into(),
+            to: to.into(),
+            message,
+        };
         let mut path = Vec::new();
         let mut link = tip;
         while link != base {
-            let j = robot.parent_joint(link).ok_or_else(|| no_chain(format!("`{from}` is not an ancestor of `{to}`")))?;
+            let j = robot
+                .parent_joint(link)
+                .ok_or_else(|| no_chain(format!("`{from}` is not an ancestor of `{to}`")))?;
             path.push(j);
             link = robot.joints[j].parent;
         }
@@ -41,18 +53,35 @@ impl Chain {
         let mut steps = Vec::with_capacity(path.len());
         for &j in &path {
             let joint = &robot.joints[j];
-            match (&joint.kind, controlled.iter().position(|c| *c == joint.name)) {
+            match (
+                &joint.kind,
+                controlled.iter().position(|c| *c == joint.name),
+            ) {
                 (JointKind::Revolute { axis, limits: l }, Some(c)) => {
                     limits[c] = *l;
                     found[c] = true;
-                    steps.push(Step { origin: joint.origin, rotation: Some((c, *axis)) });
+                    steps.push(Step {
+                        origin: joint.origin,
+                        rotation: Some((c, *axis)),
+                    });
                 }
-                (JointKind::Fixed, Some(_)) => return Err(no_chain(format!("joint `{}` is fixed and cannot be controlled", joint.name))),
-                (_, None) => steps.push(Step { origin: joint.transform(held(&joint.name)), rotation: None }),
+                (JointKind::Fixed, Some(_)) => {
+                    return Err(no_chain(format!(
+                        "joint `{}` is fixed and cannot be controlled",
+                        joint.name
+                    )));
+                }
+                (_, None) => steps.push(Step {
+                    origin: joint.transform(held(&joint.name)),
+                    rotation: None,
+                }),
             }
         }
         if let Some(i) = found.iter().position(|f| !f) {
-            return Err(no_chain(format!("joint `{}` is not on the path", controlled[i])));
+            return Err(no_chain(format!(
+                "joint `{}` is not on the path",
+                controlled[i]
+            )));
         }
         // Merge consecutive fixed steps into the next step's origin for speed.
         let mut merged: Vec<Step> = Vec::with_capacity(steps.len());
@@ -61,13 +90,23 @@ impl Chain {
             match s.rotation {
                 None => pending *= s.origin,
                 Some(_) => {
-                    merged.push(Step { origin: pending * s.origin, rotation: s.rotation });
+                    merged.push(Step {
+                        origin: pending * s.origin,
+                        rotation: s.rotation,
+                    });
                     pending = Isometry3::identity();
                 }
             }
         }
-        merged.push(Step { origin: pending, rotation: None });
-        Ok(Self { steps: merged, limits, names: controlled.iter().map(|s| s.to_string()).collect() })
+        merged.push(Step {
+            origin: pending,
+            rotation: None,
+        });
+        Ok(Self {
+            steps: merged,
+            limits,
+            names: controlled.iter().map(|s| s.to_string()).collect(),
+        })
     }
 
     /// Number of controlled joints n.
@@ -129,6 +168,8 @@ impl Chain {
 
     /// True when every controlled position is within its limits (inclusive, with `tol`).
     pub fn within_limits(&self, q: &[f64], tol: f64) -> bool {
-        q.iter().zip(&self.limits).all(|(v, [lo, hi])| *v >= lo - tol && *v <= hi + tol)
+        q.iter()
+            .zip(&self.limits)
+            .all(|(v, [lo, hi])| *v >= lo - tol && *v <= hi + tol)
     }
 }

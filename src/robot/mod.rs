@@ -10,4 +10,9 @@ pub use error::RobotError;
 pub use model::{Geometry, Joint, JointKind, Link, Robot, Shape};
 
 /// The four controlled joints of the right arm (paper section IV-A).
-pub const RIGHT_ARM: [&str; 4] = ["rarm_joint_1", "rarm_joint_2", "rarm_joint_3", "rarm_joint_4"];
+pub const RIGHT_ARM: [&str; 4] = [
+    "rarm_joint_1",
+    "rarm_joint_2",
+    "rarm_joint_3",
+    "rarm_joint_4",
+];

@@ -81,7 +81,9 @@ impl Joint {
     /// Transform from the child frame to the parent frame at position `q` (ignored if fixed).
     pub fn transform(&self, q: f64) -> Isometry3<f64> {
         match &self.kind {
-            JointKind::Revolute { axis, .. } => self.origin * UnitQuaternion::from_axis_angle(axis, q),
+            JointKind::Revolute { axis, .. } => {
+                self.origin * UnitQuaternion::from_axis_angle(axis, q)
+            }
             JointKind::Fixed => self.origin,
         }
     }
@@ -122,7 +124,10 @@ pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 impl Robot {
     /// Reads and checks a URDF file.
     pub fn from_file(path: &Path) -> Result<Self, RobotError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io { path: path.into(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+            path: path.into(),
+            source,
+        })?;
         Self::from_urdf_str(&text, &path.display().to_string())
     }
 
@@ -131,8 +136,10 @@ impl Robot {
     /// Only revolute and fixed joints and box, cylinder and sphere geometry are modelled:
     /// anything else is an error, never silently mapped to something else.
     pub fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, RobotError> {
-        let urdf = urdf_rs::read_from_string(text)
-            .map_err(|e| RobotError::Parse { source_name: source_name.into(), message: e.to_string() })?;
+        let urdf = urdf_rs::read_from_string(text).map_err(|e| RobotError::Parse {
+            source_name: source_name.into(),
+            message: e.to_string(),
+        })?;
         Self::from_urdf(&urdf, source_name)
     }
 
@@ -144,34 +151,67 @@ impl Robot {
             name: name.into(),
             message,
         };
-        let structure = |message: String| RobotError::Structure { source_name: source_name.into(), message };
+        let structure = |message: String| RobotError::Structure {
+            source_name: source_name.into(),
+            message,
+        };
         let mut links = Vec::with_capacity(urdf.links.len());
         for l in &urdf.links {
-            let geometry = |g: &urdf_rs::Geometry, origin: &urdf_rs::Pose| -> Result<Option<Geometry>, RobotError> {
+            let geometry = |g: &urdf_rs::Geometry,
+                            origin: &urdf_rs::Pose|
+             -> Result<Option<Geometry>, RobotError> {
                 let shape = match g {
                     urdf_rs::Geometry::Box { size } => {
                         if size.iter().all(|s| *s == 0.0) {
                             return Ok(None);
                         }
-                        Shape::Box { half_extents: Vector3::new(size[0], size[1], size[2]) / 2.0 }
+                        Shape::Box {
+                            half_extents: Vector3::new(size[0], size[1], size[2]) / 2.0,
+                        }
                     }
-                    urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder { radius: *radius, half_length: length / 2.0 },
+                    urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+                        radius: *radius,
+                        half_length: length / 2.0,
+                    },
                     urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
                     other => {
-                        return Err(unsupported("link", &l.name, format!("geometry {other:?} is not supported; use box, cylinder or sphere")));
+                        return Err(unsupported(
+                            "link",
+                            &l.name,
+                            format!(
+                                "geometry {other:?} is not supported; use box, cylinder or sphere"
+                            ),
+                        ));
                     }
                 };
-                Ok(Some(Geometry { origin: pose(origin), shape }))
+                Ok(Some(Geometry {
+                    origin: pose(origin),
+                    shape,
+                }))
             };
-            let collisions = l.collision.iter().map(|c| geometry(&c.geometry, &c.origin)).collect::<Result<Vec<_>, _>>()?;
-            let visuals = l.visual.iter().map(|v| geometry(&v.geometry, &v.origin)).collect::<Result<Vec<_>, _>>()?;
+            let collisions = l
+                .collision
+                .iter()
+                .map(|c| geometry(&c.geometry, &c.origin))
+                .collect::<Result<Vec<_>, _>>()?;
+            let visuals = l
+                .visual
+                .iter()
+                .map(|v| geometry(&v.geometry, &v.origin))
+                .collect::<Result<Vec<_>, _>>()?;
             let color = l
                 .visual
                 .iter()
                 .find_map(|v| v.material.as_ref().and_then(|m| m.color.as_ref()))
                 .or_else(|| {
-                    let name = l.visual.iter().find_map(|v| v.material.as_ref().map(|m| m.name.clone()))?;
-                    urdf.materials.iter().find(|m| m.name == name).and_then(|m| m.color.as_ref())
+                    let name = l
+                        .visual
+                        .iter()
+                        .find_map(|v| v.material.as_ref().map(|m| m.name.clone()))?;
+                    urdf.materials
+                        .iter()
+                        .find(|m| m.name == name)
+                        .and_then(|m| m.color.as_ref())
                 })
                 .map_or([0.7, 0.7, 0.7, 1.0], |c| c.rgba.0);
             links.push(Link {
@@ -189,29 +229,72 @@ impl Robot {
             let kind = match j.joint_type {
                 urdf_rs::JointType::Revolute => {
                     let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-                    let axis = Unit::try_new(a, 1e-12).ok_or_else(|| unsupported("joint", &j.name, "zero rotation axis".into()))?;
-                    if !(j.limit.lower <= j.limit.upper) {
-                        return Err(unsupported("joint", &j.name, format!("limit lower {} above upper {}", j.limit.lower, j.limit.upper)));
+                    let axis = Unit::try_new(a, 1e-12).ok_or_else(|| {
+                        unsupported("joint", &j.name, "zero rotation axis".into())
+                    })?;
+                    if j.limit.lower.is_nan()
+                        || j.limit.upper.is_nan()
+                        || j.limit.lower > j.limit.upper
+                    {
+                        return Err(unsupported(
+                            "joint",
+                            &j.name,
+                            format!(
+                                "limit lower {} above upper {}",
+                                j.limit.lower, j.limit.upper
+                            ),
+                        ));
                     }
-                    JointKind::Revolute { axis, limits: [j.limit.lower, j.limit.upper] }
+                    JointKind::Revolute {
+                        axis,
+                        limits: [j.limit.lower, j.limit.upper],
+                    }
                 }
                 urdf_rs::JointType::Fixed => JointKind::Fixed,
                 ref other => {
-                    return Err(unsupported("joint", &j.name, format!("type {other:?} is not supported; use revolute or fixed")));
+                    return Err(unsupported(
+                        "joint",
+                        &j.name,
+                        format!("type {other:?} is not supported; use revolute or fixed"),
+                    ));
                 }
             };
-            let parent = index(&j.parent.link).ok_or_else(|| structure(format!("joint `{}`: unknown parent link `{}`", j.name, j.parent.link)))?;
-            let child = index(&j.child.link).ok_or_else(|| structure(format!("joint `{}`: unknown child link `{}`", j.name, j.child.link)))?;
+            let parent = index(&j.parent.link).ok_or_else(|| {
+                structure(format!(
+                    "joint `{}`: unknown parent link `{}`",
+                    j.name, j.parent.link
+                ))
+            })?;
+            let child = index(&j.child.link).ok_or_else(|| {
+                structure(format!(
+                    "joint `{}`: unknown child link `{}`",
+                    j.name, j.child.link
+                ))
+            })?;
             if parent_joint[child].is_some() {
-                return Err(structure(format!("link `{}` has two parent joints", j.child.link)));
+                return Err(structure(format!(
+                    "link `{}` has two parent joints",
+                    j.child.link
+                )));
             }
             parent_joint[child] = Some(unsorted.len());
-            unsorted.push(Joint { name: j.name.clone(), parent, child, origin: pose(&j.origin), kind });
+            unsorted.push(Joint {
+                name: j.name.clone(),
+                parent,
+                child,
+                origin: pose(&j.origin),
+                kind,
+            });
         }
-        let roots: Vec<usize> = (0..links.len()).filter(|&i| parent_joint[i].is_none()).collect();
+        let roots: Vec<usize> = (0..links.len())
+            .filter(|&i| parent_joint[i].is_none())
+            .collect();
         if roots.len() != 1 {
             let names: Vec<&str> = roots.iter().map(|&i| links[i].name.as_str()).collect();
-            return Err(structure(format!("expected one root link, found {}: {names:?}", roots.len())));
+            return Err(structure(format!(
+                "expected one root link, found {}: {names:?}",
+                roots.len()
+            )));
         }
         let root = roots[0];
         // Breadth-first from the root: parents before children; unreachable joints mean a cycle.
@@ -224,31 +307,45 @@ impl Robot {
             }
         }
         if joints.len() != unsorted.len() {
-            return Err(structure("the joints form a cycle or a detached part".into()));
+            return Err(structure(
+                "the joints form a cycle or a detached part".into(),
+            ));
         }
         let mut parent_joint = vec![None; links.len()];
         for (i, j) in joints.iter().enumerate() {
             parent_joint[j.child] = Some(i);
         }
-        Ok(Self { name: urdf.name.clone(), links, joints, root, parent_joint })
+        Ok(Self {
+            name: urdf.name.clone(),
+            links,
+            joints,
+            root,
+            parent_joint,
+        })
     }
 
     /// Index of a link by name.
     pub fn link_index(&self, name: &str) -> Result<usize, RobotError> {
-        self.links.iter().position(|l| l.name == name).ok_or_else(|| RobotError::UnknownName {
-            element: "link",
-            name: name.into(),
-            robot: self.name.clone(),
-        })
+        self.links
+            .iter()
+            .position(|l| l.name == name)
+            .ok_or_else(|| RobotError::UnknownName {
+                element: "link",
+                name: name.into(),
+                robot: self.name.clone(),
+            })
     }
 
     /// Index of a joint by name.
     pub fn joint_index(&self, name: &str) -> Result<usize, RobotError> {
-        self.joints.iter().position(|j| j.name == name).ok_or_else(|| RobotError::UnknownName {
-            element: "joint",
-            name: name.into(),
-            robot: self.name.clone(),
-        })
+        self.joints
+            .iter()
+            .position(|j| j.name == name)
+            .ok_or_else(|| RobotError::UnknownName {
+                element: "joint",
+                name: name.into(),
+                robot: self.name.clone(),
+            })
     }
 
     /// The joint whose child is `link`, if any.
@@ -271,8 +368,19 @@ impl Robot {
         poses
     }
 
+    /// [lower, upper] of a revolute joint by name (rad), as the URDF gives them.
+    pub fn joint_limits(&self, name: &str) -> Option<[f64; 2]> {
+        self.joints
+            .iter()
+            .find(|j| j.name == name)
+            .and_then(Joint::limits)
+    }
+
     /// Number of revolute joints (degrees of freedom).
     pub fn dofs(&self) -> usize {
-        self.joints.iter().filter(|j| matches!(j.kind, JointKind::Revolute { .. })).count()
+        self.joints
+            .iter()
+            .filter(|j| matches!(j.kind, JointKind::Revolute { .. }))
+            .count()
     }
 }

@@ -5,4 +5,7 @@ mod error;
 mod schema;
 
 pub use error::ScenarioError;
-pub use schema::{Checks, CostMapConfig, Demonstrations, Learning, NamedContext, Reproduction, Scenario, Scene, Sensors, Task};
+pub use schema::{
+    Checks, CostMapConfig, Demonstrations, Learning, NamedContext, Reproduction, Scenario, Scene,
+    Sensors, Task,
+};

@@ -74,7 +74,11 @@ pub struct Sensors {
 
 impl Default for Sensors {
     fn default() -> Self {
-        Self { encoder_pulses_per_degree: 209.0, rate_hz: 15.0, vision_noise_m: 0.0058 }
+        Self {
+            encoder_pulses_per_degree: 209.0,
+            rate_hz: 15.0,
+            vision_noise_m: 0.0058,
+        }
     }
 }
 
@@ -100,7 +104,14 @@ pub struct Scene {
 
 impl Default for Scene {
     fn default() -> Self {
-        Self { table_height_m: 0.28, square_m: 0.025, goal: [0.171, -0.10], queen_offset: [-0.05, 0.0], sugar: [0.10, -0.13], head: [0.0, 0.0] }
+        Self {
+            table_height_m: 0.28,
+            square_m: 0.025,
+            goal: [0.171, -0.10],
+            queen_offset: [-0.05, 0.0],
+            sugar: [0.10, -0.13],
+            head: [0.0, 0.0],
+        }
     }
 }
 
@@ -148,7 +159,12 @@ pub struct Learning {
 
 impl Default for Learning {
     fn default() -> Self {
-        Self { max_states: 15, restarts: 5, encoding: crate::learn::Encoding::Hmm, covariance: crate::learn::CovarianceRule::Linear }
+        Self {
+            max_states: 15,
+            restarts: 5,
+            encoding: crate::learn::Encoding::Hmm,
+            covariance: crate::learn::CovarianceRule::Linear,
+        }
     }
 }
 
@@ -168,7 +184,11 @@ pub struct Reproduction {
 
 impl Default for Reproduction {
     fn default() -> Self {
-        Self { steps: 100, physics: true, grasp_tolerance_m: 0.04 }
+        Self {
+            steps: 100,
+            physics: true,
+            grasp_tolerance_m: 0.04,
+        }
     }
 }
 
@@ -254,12 +274,11 @@ fn line_of(text: &str, table: &str, key: &str) -> usize {
         let l = line.trim();
         if l.starts_with('[') {
             current = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
-        } else if current == table {
-            if let Some((k, _)) = l.split_once('=') {
-                if k.trim() == key {
-                    return i + 1;
-                }
-            }
+        } else if current == table
+            && let Some((k, _)) = l.split_once('=')
+            && k.trim() == key
+        {
+            return i + 1;
         }
     }
     0
@@ -268,7 +287,10 @@ fn line_of(text: &str, table: &str, key: &str) -> usize {
 impl Scenario {
     /// Reads, parses and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: path.into(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.into(),
+            source,
+        })?;
         Self::from_str_at(&text, path)
     }
 
@@ -276,7 +298,12 @@ impl Scenario {
     pub fn from_str_at(text: &str, path: &Path) -> Result<Self, ScenarioError> {
         let mut s: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             path: path.into(),
-            message: e.to_string().lines().filter(|l| !l.trim().is_empty()).collect::<Vec<_>>().join(" "),
+            message: e
+                .to_string()
+                .lines()
+                .filter(|l| !l.trim().is_empty())
+                .collect::<Vec<_>>()
+                .join(" "),
         })?;
         s.source = path.into();
         s.validate(text)?;
@@ -288,27 +315,53 @@ impl Scenario {
         if self.robot.is_absolute() {
             self.robot.clone()
         } else {
-            self.source.parent().unwrap_or(Path::new(".")).join(&self.robot)
+            self.source
+                .parent()
+                .unwrap_or(Path::new("."))
+                .join(&self.robot)
         }
     }
 
+    // The head's range below is the HOAP-2's, as hoap2.md gives it (1.0472 is 60 degrees, not pi/3
+    // to the last digit); the URDF's own limits apply again where the head is moved.
+    #[allow(clippy::approx_constant)]
     fn validate(&self, text: &str) -> Result<(), ScenarioError> {
-        let err = |table: &str, key: &str, value: String, expected: &str| ScenarioError::OutOfRange {
-            path: self.source.clone(),
-            line: line_of(text, table, key),
-            field: if table.is_empty() { key.to_string() } else { format!("{table}.{key}") },
-            value,
-            expected: expected.into(),
-        };
+        let err =
+            |table: &str, key: &str, value: String, expected: &str| ScenarioError::OutOfRange {
+                path: self.source.clone(),
+                line: line_of(text, table, key),
+                field: if table.is_empty() {
+                    key.to_string()
+                } else {
+                    format!("{table}.{key}")
+                },
+                value,
+                expected: expected.into(),
+            };
         let d = &self.demonstrations;
         if self.name.is_empty() || self.name.contains(['/', '\\']) || self.name.starts_with('.') {
-            return Err(err("", "name", format!("{:?}", self.name), "a non-empty folder name without slashes"));
+            return Err(err(
+                "",
+                "name",
+                format!("{:?}", self.name),
+                "a non-empty folder name without slashes",
+            ));
         }
         if !(2..=100).contains(&d.count) {
-            return Err(err("demonstrations", "count", d.count.to_string(), "between 2 and 100"));
+            return Err(err(
+                "demonstrations",
+                "count",
+                d.count.to_string(),
+                "between 2 and 100",
+            ));
         }
         if !(10..=10_000).contains(&d.samples) {
-            return Err(err("demonstrations", "samples", d.samples.to_string(), "between 10 and 10000"));
+            return Err(err(
+                "demonstrations",
+                "samples",
+                d.samples.to_string(),
+                "between 10 and 10000",
+            ));
         }
         let nonneg = [
             ("start_spread_rad", d.start_spread_rad, 1.0),
@@ -322,54 +375,128 @@ impl Scenario {
         ];
         for (key, v, max) in nonneg {
             if !(v >= 0.0 && v <= max) {
-                return Err(err("demonstrations", key, v.to_string(), &format!("between 0 and {max}")));
+                return Err(err(
+                    "demonstrations",
+                    key,
+                    v.to_string(),
+                    &format!("between 0 and {max}"),
+                ));
             }
         }
         let s = &self.sensors;
         if !(s.encoder_pulses_per_degree > 0.0 && s.encoder_pulses_per_degree.is_finite()) {
-            return Err(err("sensors", "encoder_pulses_per_degree", s.encoder_pulses_per_degree.to_string(), "a positive number"));
+            return Err(err(
+                "sensors",
+                "encoder_pulses_per_degree",
+                s.encoder_pulses_per_degree.to_string(),
+                "a positive number",
+            ));
         }
         if !(s.rate_hz >= 1.0 && s.rate_hz <= 1000.0) {
-            return Err(err("sensors", "rate_hz", s.rate_hz.to_string(), "between 1 and 1000 (the encoders run at 1000 Hz)"));
+            return Err(err(
+                "sensors",
+                "rate_hz",
+                s.rate_hz.to_string(),
+                "between 1 and 1000 (the encoders run at 1000 Hz)",
+            ));
         }
         if !(s.vision_noise_m >= 0.0 && s.vision_noise_m <= 0.1) {
-            return Err(err("sensors", "vision_noise_m", s.vision_noise_m.to_string(), "between 0 and 0.1"));
+            return Err(err(
+                "sensors",
+                "vision_noise_m",
+                s.vision_noise_m.to_string(),
+                "between 0 and 0.1",
+            ));
         }
         let sc = &self.scene;
         if !(sc.table_height_m >= 0.15 && sc.table_height_m <= 0.36) {
-            return Err(err("scene", "table_height_m", sc.table_height_m.to_string(), "between 0.15 and 0.36 (the robot's waist is at 0.29)"));
+            return Err(err(
+                "scene",
+                "table_height_m",
+                sc.table_height_m.to_string(),
+                "between 0.15 and 0.36 (the robot's waist is at 0.29)",
+            ));
         }
         if !(sc.square_m >= 0.015 && sc.square_m <= 0.06) {
-            return Err(err("scene", "square_m", sc.square_m.to_string(), "between 0.015 and 0.06"));
+            return Err(err(
+                "scene",
+                "square_m",
+                sc.square_m.to_string(),
+                "between 0.015 and 0.06",
+            ));
         }
-        for (key, v) in [("goal", sc.goal), ("sugar", sc.sugar), ("queen_offset", sc.queen_offset)] {
+        for (key, v) in [
+            ("goal", sc.goal),
+            ("sugar", sc.sugar),
+            ("queen_offset", sc.queen_offset),
+        ] {
             if v.iter().any(|x| !x.is_finite() || x.abs() > 0.5) {
-                return Err(err("scene", key, format!("{v:?}"), "[x, y] within 0.5 m of the robot"));
+                return Err(err(
+                    "scene",
+                    key,
+                    format!("{v:?}"),
+                    "[x, y] within 0.5 m of the robot",
+                ));
             }
         }
         if !(-1.0472..=1.0472).contains(&sc.head[0]) || !(-0.2618..=1.0472).contains(&sc.head[1]) {
-            return Err(err("scene", "head", format!("{:?}", sc.head), "[pan, tilt] within the head's limits [-1.0472, 1.0472] x [-0.2618, 1.0472]"));
+            return Err(err(
+                "scene",
+                "head",
+                format!("{:?}", sc.head),
+                "[pan, tilt] within the head's limits [-1.0472, 1.0472] x [-0.2618, 1.0472]",
+            ));
         }
         if !(1..=15).contains(&self.learning.max_states) {
-            return Err(err("learning", "max_states", self.learning.max_states.to_string(), "between 1 and 15"));
+            return Err(err(
+                "learning",
+                "max_states",
+                self.learning.max_states.to_string(),
+                "between 1 and 15",
+            ));
         }
         if !(1..=50).contains(&self.learning.restarts) {
-            return Err(err("learning", "restarts", self.learning.restarts.to_string(), "between 1 and 50"));
+            return Err(err(
+                "learning",
+                "restarts",
+                self.learning.restarts.to_string(),
+                "between 1 and 50",
+            ));
         }
         if !(2..=10_000).contains(&self.reproduction.steps) {
-            return Err(err("reproduction", "steps", self.reproduction.steps.to_string(), "between 2 and 10000"));
+            return Err(err(
+                "reproduction",
+                "steps",
+                self.reproduction.steps.to_string(),
+                "between 2 and 10000",
+            ));
         }
         let g = self.reproduction.grasp_tolerance_m;
         if !(g > 0.0 && g <= 0.1) {
-            return Err(err("reproduction", "grasp_tolerance_m", g.to_string(), "between 0 and 0.1"));
+            return Err(err(
+                "reproduction",
+                "grasp_tolerance_m",
+                g.to_string(),
+                "between 0 and 0.1",
+            ));
         }
-        if let Some([lo, hi]) = self.checks.states {
-            if lo > hi || lo == 0 {
-                return Err(err("checks", "states", format!("[{lo}, {hi}]"), "[min, max] with 1 <= min <= max"));
-            }
+        if let Some([lo, hi]) = self.checks.states
+            && (lo > hi || lo == 0)
+        {
+            return Err(err(
+                "checks",
+                "states",
+                format!("[{lo}, {hi}]"),
+                "[min, max] with 1 <= min <= max",
+            ));
         }
         if !(2..=201).contains(&self.costmap.cells) {
-            return Err(err("costmap", "cells", self.costmap.cells.to_string(), "between 2 and 201"));
+            return Err(err(
+                "costmap",
+                "cells",
+                self.costmap.cells.to_string(),
+                "between 2 and 201",
+            ));
         }
         for (i, c) in self.contexts.iter().enumerate() {
             let ok = match self.task {
@@ -383,7 +510,10 @@ impl Scenario {
                 };
                 return Err(ScenarioError::OutOfRange {
                     path: self.source.clone(),
-                    line: text.lines().position(|l| l.contains(&format!("\"{}\"", c.name))).map_or(0, |p| p + 1),
+                    line: text
+                        .lines()
+                        .position(|l| l.contains(&format!("\"{}\"", c.name)))
+                        .map_or(0, |p| p + 1),
                     field: format!("contexts[{i}]"),
                     value: c.name.clone(),
                     expected: want.into(),
@@ -412,25 +542,40 @@ mod tests {
 
     #[test]
     fn unknown_key_names_the_key_and_line() {
-        let e = parse("name = \"c\"\ntask = \"chess\"\n[demonstrations]\ncuont = 3\n").unwrap_err().to_string();
+        let e = parse("name = \"c\"\ntask = \"chess\"\n[demonstrations]\ncuont = 3\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("cuont") && e.contains("line 4"), "{e}");
     }
 
     #[test]
     fn out_of_range_names_field_and_line() {
-        let e = parse("name = \"c\"\ntask = \"chess\"\n\n[demonstrations]\ncount = 1\n").unwrap_err().to_string();
-        assert!(e.contains("demonstrations.count") && e.contains("line 5") && e.contains("between 2 and 100"), "{e}");
+        let e = parse("name = \"c\"\ntask = \"chess\"\n\n[demonstrations]\ncount = 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("demonstrations.count")
+                && e.contains("line 5")
+                && e.contains("between 2 and 100"),
+            "{e}"
+        );
     }
 
     #[test]
     fn unknown_task_is_an_error() {
-        let e = parse("name = \"c\"\ntask = \"juggle\"\n").unwrap_err().to_string();
+        let e = parse("name = \"c\"\ntask = \"juggle\"\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("juggle") && e.contains("line 2"), "{e}");
     }
 
     #[test]
     fn context_must_match_task() {
-        let e = parse("name = \"c\"\ntask = \"sugar\"\n[[contexts]]\nname = \"x\"\ngoal = [0.1, 0.0]\n").unwrap_err().to_string();
+        let e = parse(
+            "name = \"c\"\ntask = \"sugar\"\n[[contexts]]\nname = \"x\"\ngoal = [0.1, 0.0]\n",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("contexts[0]") && e.contains("head"), "{e}");
     }
 }

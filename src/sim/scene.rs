@@ -102,7 +102,13 @@ impl SceneLayout {
     pub fn with_goal(&self, goal: [f64; 2]) -> Self {
         let d = [goal[0] - self.goal[0], goal[1] - self.goal[1]];
         let mv = |p: [f64; 2]| [p[0] + d[0], p[1] + d[1]];
-        Self { goal, queen: mv(self.queen), knight: mv(self.knight), bishop: mv(self.bishop), ..self.clone() }
+        Self {
+            goal,
+            queen: mv(self.queen),
+            knight: mv(self.knight),
+            bishop: mv(self.bishop),
+            ..self.clone()
+        }
     }
 
     /// The whole chess set-up (board, goal, pieces) translated by `d` = [dx, dy] on the table, as
@@ -115,7 +121,10 @@ impl SceneLayout {
 
     /// The same layout with the head at `head` = [pan, tilt].
     pub fn with_head(&self, head: [f64; 2]) -> Self {
-        Self { head, ..self.clone() }
+        Self {
+            head,
+            ..self.clone()
+        }
     }
 
     /// Height of the board's top surface.
@@ -127,16 +136,30 @@ impl SceneLayout {
     pub fn object_center(&self, kind: ObjectKind) -> Vector3<f64> {
         let z = self.board_top();
         match kind {
-            ObjectKind::Queen => Vector3::new(self.queen[0], self.queen[1], z + QUEEN_HEIGHT_M / 2.0),
-            ObjectKind::Knight => Vector3::new(self.knight[0], self.knight[1], z + MINOR_HEIGHT_M / 2.0),
-            ObjectKind::Bishop => Vector3::new(self.bishop[0], self.bishop[1], z + MINOR_HEIGHT_M / 2.0),
-            ObjectKind::Sugar => Vector3::new(self.sugar[0], self.sugar[1], self.table_height_m + SUGAR_SIDE_M / 2.0),
+            ObjectKind::Queen => {
+                Vector3::new(self.queen[0], self.queen[1], z + QUEEN_HEIGHT_M / 2.0)
+            }
+            ObjectKind::Knight => {
+                Vector3::new(self.knight[0], self.knight[1], z + MINOR_HEIGHT_M / 2.0)
+            }
+            ObjectKind::Bishop => {
+                Vector3::new(self.bishop[0], self.bishop[1], z + MINOR_HEIGHT_M / 2.0)
+            }
+            ObjectKind::Sugar => Vector3::new(
+                self.sugar[0],
+                self.sugar[1],
+                self.table_height_m + SUGAR_SIDE_M / 2.0,
+            ),
         }
     }
 
     /// The goal point for the object: the queen's centre on the goal square (chess).
     pub fn chess_goal(&self) -> Vector3<f64> {
-        Vector3::new(self.goal[0], self.goal[1], self.board_top() + QUEEN_HEIGHT_M / 2.0)
+        Vector3::new(
+            self.goal[0],
+            self.goal[1],
+            self.board_top() + QUEEN_HEIGHT_M / 2.0,
+        )
     }
 
     /// The objects present in this task's scene.
@@ -156,14 +179,19 @@ impl SceneLayout {
             Task::Chess => self.chess_goal(),
             Task::Sugar => {
                 let mut q = super::standing_posture(robot);
-                for (name, v) in [("head_joint_1", self.head[0]), ("head_joint_2", self.head[1])] {
+                for (name, v) in [
+                    ("head_joint_1", self.head[0]),
+                    ("head_joint_2", self.head[1]),
+                ] {
                     if let Ok(j) = robot.joint_index(name) {
                         q[j] = v;
                     }
                 }
                 let base = Isometry3::translation(0.0, 0.0, super::WAIST_HEIGHT_M);
                 let poses = robot.link_poses(&base, &q);
-                robot.link_index("mouth_marker").map_or_else(|_| Vector3::zeros(), |i| poses[i].translation.vector)
+                robot
+                    .link_index("mouth_marker")
+                    .map_or_else(|_| Vector3::zeros(), |i| poses[i].translation.vector)
             }
         }
     }
@@ -172,7 +200,10 @@ impl SceneLayout {
     /// at `arm` (the full joint vector for [`Robot::link_poses`]).
     pub fn posture(&self, robot: &Robot, arm: &[f64]) -> Vec<f64> {
         let mut q = super::standing_posture(robot);
-        for (name, v) in [("head_joint_1", self.head[0]), ("head_joint_2", self.head[1])] {
+        for (name, v) in [
+            ("head_joint_1", self.head[0]),
+            ("head_joint_2", self.head[1]),
+        ] {
             if let Ok(j) = robot.joint_index(name) {
                 q[j] = v;
             }
@@ -192,25 +223,53 @@ pub fn scene_shapes(layout: &SceneLayout) -> Vec<(String, Isometry3<f64>, crate:
     use crate::robot::Shape;
     let mut out = vec![(
         "table".to_string(),
-        Isometry3::translation(layout.table_center[0], layout.table_center[1], layout.table_height_m - TABLE_THICKNESS_M / 2.0),
-        Shape::Box { half_extents: Vector3::new(layout.table_half[0], layout.table_half[1], TABLE_THICKNESS_M / 2.0) },
+        Isometry3::translation(
+            layout.table_center[0],
+            layout.table_center[1],
+            layout.table_height_m - TABLE_THICKNESS_M / 2.0,
+        ),
+        Shape::Box {
+            half_extents: Vector3::new(
+                layout.table_half[0],
+                layout.table_half[1],
+                TABLE_THICKNESS_M / 2.0,
+            ),
+        },
     )];
     if layout.task == Task::Chess {
         let half = 4.0 * layout.square_m;
         out.push((
             "board".into(),
-            Isometry3::translation(layout.board_center[0], layout.board_center[1], layout.table_height_m + BOARD_THICKNESS_M / 2.0),
-            Shape::Box { half_extents: Vector3::new(half, half, BOARD_THICKNESS_M / 2.0) },
+            Isometry3::translation(
+                layout.board_center[0],
+                layout.board_center[1],
+                layout.table_height_m + BOARD_THICKNESS_M / 2.0,
+            ),
+            Shape::Box {
+                half_extents: Vector3::new(half, half, BOARD_THICKNESS_M / 2.0),
+            },
         ));
     }
     for &kind in layout.objects() {
         let c = layout.object_center(kind);
         let shape = match kind {
-            ObjectKind::Queen => Shape::Cylinder { radius: PIECE_RADIUS_M, half_length: QUEEN_HEIGHT_M / 2.0 },
-            ObjectKind::Knight | ObjectKind::Bishop => Shape::Cylinder { radius: PIECE_RADIUS_M, half_length: MINOR_HEIGHT_M / 2.0 },
-            ObjectKind::Sugar => Shape::Box { half_extents: Vector3::repeat(SUGAR_SIDE_M / 2.0) },
+            ObjectKind::Queen => Shape::Cylinder {
+                radius: PIECE_RADIUS_M,
+                half_length: QUEEN_HEIGHT_M / 2.0,
+            },
+            ObjectKind::Knight | ObjectKind::Bishop => Shape::Cylinder {
+                radius: PIECE_RADIUS_M,
+                half_length: MINOR_HEIGHT_M / 2.0,
+            },
+            ObjectKind::Sugar => Shape::Box {
+                half_extents: Vector3::repeat(SUGAR_SIDE_M / 2.0),
+            },
         };
-        out.push((kind.name().to_string(), Isometry3::translation(c.x, c.y, c.z), shape));
+        out.push((
+            kind.name().to_string(),
+            Isometry3::translation(c.x, c.y, c.z),
+            shape,
+        ));
     }
     out
 }

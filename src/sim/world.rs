@@ -23,7 +23,12 @@ pub struct WorldParams {
 
 impl Default for WorldParams {
     fn default() -> Self {
-        Self { dt_s: 0.001, arm_stiffness: 4e4, arm_damping: 400.0, grasp_tolerance_m: 0.03 }
+        Self {
+            dt_s: 0.001,
+            arm_stiffness: 4e4,
+            arm_damping: 400.0,
+            grasp_tolerance_m: 0.03,
+        }
     }
 }
 
@@ -71,7 +76,12 @@ fn from_pose(p: &Pose) -> Isometry3<f64> {
     let r = p.rotation;
     Isometry3::from_parts(
         Translation3::new(f64::from(t.x), f64::from(t.y), f64::from(t.z)),
-        UnitQuaternion::from_quaternion(Quaternion::new(f64::from(r.w), f64::from(r.x), f64::from(r.y), f64::from(r.z))),
+        UnitQuaternion::from_quaternion(Quaternion::new(
+            f64::from(r.w),
+            f64::from(r.x),
+            f64::from(r.y),
+            f64::from(r.z),
+        )),
     )
 }
 
@@ -106,7 +116,13 @@ pub struct World {
 
 impl World {
     /// Builds the world for `layout`, the robot standing with its right arm at `arm_start` (rad).
-    pub fn new(urdf_path: &Path, robot: &Robot, layout: &SceneLayout, arm_start: [f64; 4], params: WorldParams) -> Result<Self, SimError> {
+    pub fn new(
+        urdf_path: &Path,
+        robot: &Robot,
+        layout: &SceneLayout,
+        arm_start: [f64; 4],
+        params: WorldParams,
+    ) -> Result<Self, SimError> {
         let base = Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M);
         // Bodies must never fall asleep: a sleeping arm ignores new motor targets.
         let options = UrdfLoaderOptions {
@@ -115,16 +131,37 @@ impl World {
             rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
             ..Default::default()
         };
-        let (urdf_robot, urdf) = UrdfRobot::from_file(urdf_path, options, None)
-            .map_err(|e| SimError::Urdf { path: urdf_path.display().to_string(), message: format!("{e:#}") })?;
+        let (urdf_robot, urdf) =
+            UrdfRobot::from_file(urdf_path, options, None).map_err(|e| SimError::Urdf {
+                path: urdf_path.display().to_string(),
+                message: format!("{e:#}"),
+            })?;
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
         physics.integration_parameters.dt = params.dt_s as f32;
-        let find_joint = |n: &str| robot.joint_index(n).map_err(|_| SimError::Missing { what: "joint", name: n.into() });
-        let find_link = |n: &str| robot.link_index(n).map_err(|_| SimError::Missing { what: "link", name: n.into() });
-        let arm = [find_joint(RIGHT_ARM[0])?, find_joint(RIGHT_ARM[1])?, find_joint(RIGHT_ARM[2])?, find_joint(RIGHT_ARM[3])?];
+        let find_joint = |n: &str| {
+            robot.joint_index(n).map_err(|_| SimError::Missing {
+                what: "joint",
+                name: n.into(),
+            })
+        };
+        let find_link = |n: &str| {
+            robot.link_index(n).map_err(|_| SimError::Missing {
+                what: "link",
+                name: n.into(),
+            })
+        };
+        let arm = [
+            find_joint(RIGHT_ARM[0])?,
+            find_joint(RIGHT_ARM[1])?,
+            find_joint(RIGHT_ARM[2])?,
+            find_joint(RIGHT_ARM[3])?,
+        ];
         let mut targets = standing_posture(robot);
-        for (name, v) in [("head_joint_1", layout.head[0]), ("head_joint_2", layout.head[1])] {
+        for (name, v) in [
+            ("head_joint_1", layout.head[0]),
+            ("head_joint_2", layout.head[1]),
+        ] {
             targets[find_joint(name)?] = v;
         }
         for (k, &j) in arm.iter().enumerate() {
@@ -138,14 +175,23 @@ impl World {
         for j in &mut urdf_robot.joints {
             let i = robot.joint_index(&urdf.joints[j.urdf_joint_index].name)?;
             if !arm.contains(&i) && matches!(robot.joints[i].kind, JointKind::Revolute { .. }) {
-                let frame1 = j.joint.local_frame1 * Pose::from_rotation(Rotation::from_rotation_x(targets[i] as f32));
+                let frame1 = j.joint.local_frame1
+                    * Pose::from_rotation(Rotation::from_rotation_x(targets[i] as f32));
                 j.joint.local_frame1 = frame1;
                 j.joint.locked_axes = JointAxesMask::LOCKED_FIXED_AXES;
                 j.joint.limit_axes = JointAxesMask::empty();
             }
         }
-        let link_names: Vec<String> = urdf_robot.links.iter().map(|l| urdf.links[l.urdf_link_index].name.clone()).collect();
-        let joint_names: Vec<String> = urdf_robot.joints.iter().map(|j| urdf.joints[j.urdf_joint_index].name.clone()).collect();
+        let link_names: Vec<String> = urdf_robot
+            .links
+            .iter()
+            .map(|l| urdf.links[l.urdf_link_index].name.clone())
+            .collect();
+        let joint_names: Vec<String> = urdf_robot
+            .joints
+            .iter()
+            .map(|j| urdf.joints[j.urdf_joint_index].name.clone())
+            .collect();
         let handles = urdf_robot.insert_using_multibody_joints(
             &mut physics.bodies,
             &mut physics.colliders,
@@ -165,7 +211,10 @@ impl World {
         }
         let hand_link = find_link("rarm_hand")?;
         let hand_point_link = find_link("rarm_hand_point")?;
-        let hand_point = robot.joints[robot.parent_joint(hand_point_link).expect("hand point has a parent joint")].origin;
+        let hand_point = robot.joints[robot
+            .parent_joint(hand_point_link)
+            .expect("hand point has a parent joint")]
+        .origin;
         let mouth_link = find_link("mouth_marker")?;
         let arm_colliders = ["rarm_link1", "rarm_upper_arm", "rarm_forearm", "rarm_hand"]
             .iter()
@@ -201,12 +250,20 @@ impl World {
     /// Sets every multibody's coordinates to the targets (the start posture) and the motors.
     fn place_robot_at_targets(&mut self) {
         for i in self.arm {
-            let Some(h) = self.joint_handles[i] else { continue };
+            let Some(h) = self.joint_handles[i] else {
+                continue;
+            };
             let (stiffness, damping) = (self.params.arm_stiffness, self.params.arm_damping);
             let target = self.targets[i];
             if let Some((mb, link_id)) = self.physics.multibody_joints.get_mut(h) {
                 let link = mb.link_mut(link_id).expect("link of its own joint");
-                link.joint.data.set_motor(JointAxis::AngX, target as f32, 0.0, stiffness as f32, damping as f32);
+                link.joint.data.set_motor(
+                    JointAxis::AngX,
+                    target as f32,
+                    0.0,
+                    stiffness as f32,
+                    damping as f32,
+                );
                 let current = link.joint.coords()[3];
                 let dof = link.assembly_id();
                 let mut disp = vec![0.0; mb.ndofs()];
@@ -214,13 +271,21 @@ impl World {
                 mb.apply_displacements(&disp);
             }
         }
-        let roots: Vec<_> = self.physics.multibody_joints.multibodies().map(|m| m.root().rigid_body_handle()).collect();
+        let roots: Vec<_> = self
+            .physics
+            .multibody_joints
+            .multibodies()
+            .map(|m| m.root().rigid_body_handle())
+            .collect();
         for root in roots {
-            if let Some(&link) = self.physics.multibody_joints.rigid_body_link(root) {
-                if let Some(mb) = self.physics.multibody_joints.get_multibody_mut(link.multibody) {
-                    mb.forward_kinematics(&self.physics.bodies, true);
-                    mb.update_rigid_bodies(&mut self.physics.bodies, true);
-                }
+            if let Some(&link) = self.physics.multibody_joints.rigid_body_link(root)
+                && let Some(mb) = self
+                    .physics
+                    .multibody_joints
+                    .get_multibody_mut(link.multibody)
+            {
+                mb.forward_kinematics(&self.physics.bodies, true);
+                mb.update_rigid_bodies(&mut self.physics.bodies, true);
             }
         }
     }
@@ -228,10 +293,16 @@ impl World {
     fn build_scene(&mut self, layout: &SceneLayout) {
         for (name, pose, shape) in super::scene::scene_shapes(layout) {
             let builder = match shape {
-                Shape::Box { half_extents: h } => ColliderBuilder::cuboid(h.x as f32, h.y as f32, h.z as f32),
+                Shape::Box { half_extents: h } => {
+                    ColliderBuilder::cuboid(h.x as f32, h.y as f32, h.z as f32)
+                }
                 // rapier's cylinders are along y, the scene's along z.
-                Shape::Cylinder { radius, half_length } => ColliderBuilder::cylinder(half_length as f32, radius as f32)
-                    .position(Pose::from_rotation(Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2))),
+                Shape::Cylinder {
+                    radius,
+                    half_length,
+                } => ColliderBuilder::cylinder(half_length as f32, radius as f32).position(
+                    Pose::from_rotation(Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2)),
+                ),
                 Shape::Sphere { radius } => ColliderBuilder::ball(radius as f32),
             };
             let kind = layout.objects().iter().copied().find(|k| k.name() == name);
@@ -246,7 +317,9 @@ impl World {
                 None => RigidBodyBuilder::fixed(),
             }
             .pose(to_pose(&pose));
-            let (handle, collider) = self.physics.insert(body, builder.friction(friction).density(density));
+            let (handle, collider) = self
+                .physics
+                .insert(body, builder.friction(friction).density(density));
             match kind {
                 Some(k) => self.objects.push((k, handle, collider)),
                 None => self.scenery.push((collider, name)),
@@ -273,16 +346,28 @@ impl World {
     pub fn command_arm(&mut self, q: [f64; 4], qd: [f64; 4]) {
         for (k, j) in self.arm.into_iter().enumerate() {
             self.targets[j] = q[k];
-            self.set_motor(j, q[k], qd[k], self.params.arm_stiffness, self.params.arm_damping);
+            self.set_motor(
+                j,
+                q[k],
+                qd[k],
+                self.params.arm_stiffness,
+                self.params.arm_damping,
+            );
         }
     }
 
     fn set_motor(&mut self, joint: usize, q: f64, qd: f64, stiffness: f64, damping: f64) {
-        if let Some(h) = self.joint_handles[joint] {
-            if let Some((mb, link_id)) = self.physics.multibody_joints.get_mut(h) {
-                let link = mb.link_mut(link_id).expect("link of its own joint");
-                link.joint.data.set_motor(JointAxis::AngX, q as f32, qd as f32, stiffness as f32, damping as f32);
-            }
+        if let Some(h) = self.joint_handles[joint]
+            && let Some((mb, link_id)) = self.physics.multibody_joints.get_mut(h)
+        {
+            let link = mb.link_mut(link_id).expect("link of its own joint");
+            link.joint.data.set_motor(
+                JointAxis::AngX,
+                q as f32,
+                qd as f32,
+                stiffness as f32,
+                damping as f32,
+            );
         }
     }
 
@@ -298,20 +383,33 @@ impl World {
     pub fn arm_contacts(&self) -> Vec<Contact> {
         let mut out = Vec::new();
         let grasped = self.grasp.map(|g| g.0);
-        let others = self
-            .scenery
-            .iter()
-            .map(|(c, n)| (*c, n.clone()))
-            .chain(self.objects.iter().filter(|o| Some(o.0) != grasped).map(|o| (o.2, o.0.name().to_string())));
+        let others = self.scenery.iter().map(|(c, n)| (*c, n.clone())).chain(
+            self.objects
+                .iter()
+                .filter(|o| Some(o.0) != grasped)
+                .map(|o| (o.2, o.0.name().to_string())),
+        );
         for (other, name) in others {
             for (arm, link) in &self.arm_colliders {
                 // Manifolds also hold speculative points ahead of a moving body; a contact is a
                 // point that pushed (a normal impulse this step) or is within 0.1 mm of touching.
-                let touching = self.physics.narrow_phase.contact_pair(*arm, other).is_some_and(|p| {
-                    p.manifolds().iter().any(|m| m.points.iter().any(|c| c.dist < 1e-4 || c.data.impulse > 0.0))
-                });
+                let touching = self
+                    .physics
+                    .narrow_phase
+                    .contact_pair(*arm, other)
+                    .is_some_and(|p| {
+                        p.manifolds().iter().any(|m| {
+                            m.points
+                                .iter()
+                                .any(|c| c.dist < 1e-4 || c.data.impulse > 0.0)
+                        })
+                    });
                 if touching {
-                    out.push(Contact { time_s: self.time_s(), link: link.clone(), other: name.clone() });
+                    out.push(Contact {
+                        time_s: self.time_s(),
+                        link: link.clone(),
+                        other: name.clone(),
+                    });
                 }
             }
         }
@@ -343,7 +441,10 @@ impl World {
         match self.link_bodies[link] {
             Some(b) => from_pose(self.physics.bodies[b].position()),
             None => {
-                let j = self.robot.parent_joint(link).expect("a frame-only link has a parent");
+                let j = self
+                    .robot
+                    .parent_joint(link)
+                    .expect("a frame-only link has a parent");
                 let joint = &self.robot.joints[j];
                 self.link_pose(joint.parent) * joint.transform(self.joint_position(j))
             }
@@ -352,12 +453,16 @@ impl World {
 
     /// World pose of every link.
     pub fn link_poses(&self) -> Vec<Isometry3<f64>> {
-        (0..self.robot.links.len()).map(|i| self.link_pose(i)).collect()
+        (0..self.robot.links.len())
+            .map(|i| self.link_pose(i))
+            .collect()
     }
 
     /// The hand point (grasp point) in the world frame.
     pub fn hand_point(&self) -> Vector3<f64> {
-        (self.link_pose(self.hand_link) * self.hand_point).translation.vector
+        (self.link_pose(self.hand_link) * self.hand_point)
+            .translation
+            .vector
     }
 
     /// The mouth marker (on the lips) in the world frame; it moves with head pan and tilt.
@@ -372,7 +477,10 @@ impl World {
 
     /// World pose of an object.
     pub fn object_pose(&self, kind: ObjectKind) -> Option<Isometry3<f64>> {
-        self.objects.iter().find(|o| o.0 == kind).map(|o| from_pose(self.physics.bodies[o.1].position()))
+        self.objects
+            .iter()
+            .find(|o| o.0 == kind)
+            .map(|o| from_pose(self.physics.bodies[o.1].position()))
     }
 
     /// The kinds of objects in the world.
@@ -391,10 +499,16 @@ impl World {
     /// hand link's frame) as it closes, as a gripper centres what it grasps; its orientation
     /// relative to the hand is kept.
     pub fn close_at(&mut self, kind: ObjectKind, offset: Option<Vector3<f64>>) -> bool {
-        let Some(&(_, body, _)) = self.objects.iter().find(|o| o.0 == kind) else { return false };
-        let Some(hand_body) = self.link_bodies[self.hand_link] else { return false };
+        let Some(&(_, body, _)) = self.objects.iter().find(|o| o.0 == kind) else {
+            return false;
+        };
+        let Some(hand_body) = self.link_bodies[self.hand_link] else {
+            return false;
+        };
         let obj = from_pose(self.physics.bodies[body].position());
-        if (obj.translation.vector - self.hand_point()).norm() > self.params.grasp_tolerance_m || self.grasp.is_some() {
+        if (obj.translation.vector - self.hand_point()).norm() > self.params.grasp_tolerance_m
+            || self.grasp.is_some()
+        {
             return false;
         }
         let hand = self.link_pose(self.hand_link);
@@ -402,8 +516,14 @@ impl World {
         if let Some(o) = offset {
             rel.translation.vector = o;
         }
-        let joint = FixedJointBuilder::new().local_frame1(to_pose(&rel)).local_frame2(Pose::IDENTITY).contacts_enabled(false);
-        let h = self.physics.impulse_joints.insert(hand_body, body, joint, true);
+        let joint = FixedJointBuilder::new()
+            .local_frame1(to_pose(&rel))
+            .local_frame2(Pose::IDENTITY)
+            .contacts_enabled(false);
+        let h = self
+            .physics
+            .impulse_joints
+            .insert(hand_body, body, joint, true);
         self.grasp = Some((kind, h));
         true
     }
@@ -418,7 +538,11 @@ impl World {
     /// The centre of `kind` in the hand link's frame (m).
     pub fn offset_in_hand(&self, kind: ObjectKind) -> Option<Vector3<f64>> {
         let obj = self.object_pose(kind)?;
-        Some((self.link_pose(self.hand_link).inverse() * obj).translation.vector)
+        Some(
+            (self.link_pose(self.hand_link).inverse() * obj)
+                .translation
+                .vector,
+        )
     }
 
     /// The object held, if any.
@@ -426,4 +550,3 @@ impl World {
         self.grasp.map(|g| g.0)
     }
 }
-

@@ -14,14 +14,24 @@ pub struct IkParams {
 
 impl Default for IkParams {
     fn default() -> Self {
-        Self { damping: 0.01, posture_gain: 0.2, limit_margin_rad: 0.015 }
+        Self {
+            damping: 0.01,
+            posture_gain: 0.2,
+            limit_margin_rad: 0.015,
+        }
     }
 }
 
 /// One damped least-squares step towards `target` (chain base frame, m):
 /// `dq = J^T (J J^T + lambda^2 I)^-1 e + (I - J^+ J) k (q_rest - q)`, then clamped inside the
 /// limits (less the margin). Returns the new joint positions.
-pub fn dls_step(chain: &Chain, q: &[f64], target: &Vector3<f64>, rest: &[f64], p: &IkParams) -> Vec<f64> {
+pub fn dls_step(
+    chain: &Chain,
+    q: &[f64],
+    target: &Vector3<f64>,
+    rest: &[f64],
+    p: &IkParams,
+) -> Vec<f64> {
     let (x, j) = chain.position_jacobian(q);
     let e = target - x;
     let jjt = &j * j.transpose() + Matrix3::identity() * (p.damping * p.damping);

@@ -12,4 +12,7 @@ mod teacher;
 pub use ik::{IkParams, dls_step};
 pub use motion::{MinimumJerk, Tremor};
 pub use sensors::{quantize_encoder, vision_sample};
-pub use teacher::{ContactSpan, DemoSummary, Demonstration, Frame, HAND_COLUMNS, JOINT_COLUMNS, TeachError, Teacher};
+pub use teacher::{
+    ContactSpan, DemoSummary, Demonstration, Frame, HAND_COLUMNS, JOINT_COLUMNS, TeachError,
+    Teacher,
+};

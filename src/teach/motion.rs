@@ -52,7 +52,9 @@ impl Tremor {
 
     /// Offset at time `t` (s) of a motion of total duration `total_s`.
     pub fn offset(&self, t: f64, total_s: f64) -> Vector3<f64> {
-        let fade = (t / 0.2).clamp(0.0, 1.0).min(((total_s - t) / 0.2).clamp(0.0, 1.0));
+        let fade = (t / 0.2)
+            .clamp(0.0, 1.0)
+            .min(((total_s - t) / 0.2).clamp(0.0, 1.0));
         let mut v = Vector3::zeros();
         for &(axis, f, p, a) in &self.terms {
             v[axis] += a * (2.0 * PI * f * t + p).sin();
@@ -67,7 +69,12 @@ mod tests {
 
     #[test]
     fn minimum_jerk_ends_at_rest_at_the_end_points() {
-        let m = MinimumJerk { from: Vector3::zeros(), to: Vector3::new(1.0, 2.0, 3.0), bump: Vector3::new(0.0, 0.5, 0.0), duration_s: 2.0 };
+        let m = MinimumJerk {
+            from: Vector3::zeros(),
+            to: Vector3::new(1.0, 2.0, 3.0),
+            bump: Vector3::new(0.0, 0.5, 0.0),
+            duration_s: 2.0,
+        };
         assert_eq!(m.position(0.0), Vector3::zeros());
         assert!((m.position(2.0) - m.to).norm() < 1e-15);
         let h = 1e-6;

@@ -10,7 +10,12 @@ pub fn quantize_encoder(angle_rad: f64, pulses_per_degree: f64) -> f64 {
 
 /// A vision reading of the hand relative to the goal marker: the true offset plus independent
 /// Gaussian noise of standard deviation `noise_m` per axis.
-pub fn vision_sample(hand: &Vector3<f64>, marker: &Vector3<f64>, noise_m: f64, rng: &mut ChaCha8Rng) -> Vector3<f64> {
+pub fn vision_sample(
+    hand: &Vector3<f64>,
+    marker: &Vector3<f64>,
+    noise_m: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vector3<f64> {
     let noise = Normal::new(0.0, noise_m).expect("finite, non-negative standard deviation");
     hand - marker + Vector3::new(noise.sample(rng), noise.sample(rng), noise.sample(rng))
 }

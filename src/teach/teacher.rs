@@ -23,7 +23,9 @@ pub enum TeachError {
     #[error(transparent)]
     Sim(#[from] SimError),
     /// The script could not grasp the object (the layout puts it out of reach).
-    #[error("demonstration {index}: the hand did not get within the grasp tolerance of the {object} ({distance_m:.4} m away); move it within the arm's reach")]
+    #[error(
+        "demonstration {index}: the hand did not get within the grasp tolerance of the {object} ({distance_m:.4} m away); move it within the arm's reach"
+    )]
     GraspFailed {
         /// Demonstration number (1-based).
         index: usize,
@@ -180,7 +182,14 @@ impl Teacher {
         let chain = Chain::try_new(&robot, "waist", "rarm_hand_point", &RIGHT_ARM, |_| 0.0)?;
         let layout = SceneLayout::demonstrated(scenario.task, &scenario.scene);
         let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
-        Ok(Self { scenario: scenario.clone(), urdf, robot, chain, layout, base })
+        Ok(Self {
+            scenario: scenario.clone(),
+            urdf,
+            robot,
+            chain,
+            layout,
+            base,
+        })
     }
 
     /// The demonstrated layout.
@@ -201,13 +210,20 @@ impl Teacher {
     /// All demonstrations, in parallel; demonstration i uses the random stream ("teach", i), so
     /// the result does not depend on the thread count.
     pub fn demonstrate_all(&self) -> Result<Vec<Demonstration>, TeachError> {
-        (1..=self.scenario.demonstrations.count).into_par_iter().map(|i| self.demonstrate(i)).collect()
+        (1..=self.scenario.demonstrations.count)
+            .into_par_iter()
+            .map(|i| self.demonstrate(i))
+            .collect()
     }
 
     /// The start posture of demonstration `index`: the ready posture plus Gaussian spread,
     /// redrawn until the hand is clear above the table and in front of the body.
     fn start_posture(&self, rng: &mut ChaCha8Rng) -> [f64; 4] {
-        let spread = Normal::new(0.0, self.scenario.demonstrations.start_spread_rad.max(1e-12)).expect("valid");
+        let spread = Normal::new(
+            0.0,
+            self.scenario.demonstrations.start_spread_rad.max(1e-12),
+        )
+        .expect("valid");
         let clear_z = self.layout.board_top() + 0.08;
         for _ in 0..1000 {
             let mut q = [0.0; 4];
@@ -229,13 +245,27 @@ impl Teacher {
     }
 
     /// The script: task-space phases from the start hand position.
-    fn script(&self, layout: &SceneLayout, start: Vector3<f64>, rng: &mut ChaCha8Rng) -> Vec<Phase> {
+    fn script(
+        &self,
+        layout: &SceneLayout,
+        start: Vector3<f64>,
+        rng: &mut ChaCha8Rng,
+    ) -> Vec<Phase> {
         let d = &self.scenario.demonstrations;
         let mut rng2 = seed::stream(self.scenario.seed, "teach-jitter", rng.random::<u64>());
-        let mut dur = |base: f64| base * (1.0 + d.duration_spread * (2.0 * rng.random::<f64>() - 1.0));
+        let mut dur =
+            |base: f64| base * (1.0 + d.duration_spread * (2.0 * rng.random::<f64>() - 1.0));
         let (object, grasp_offset, pre_offset) = match self.scenario.task {
-            Task::Chess => (ObjectKind::Queen, Vector3::new(-0.011, 0.0, 0.015), Vector3::new(0.0, 0.0, 0.03)),
-            Task::Sugar => (ObjectKind::Sugar, Vector3::new(-0.007, 0.0, 0.012), Vector3::new(0.0, 0.0, 0.03)),
+            Task::Chess => (
+                ObjectKind::Queen,
+                Vector3::new(-0.011, 0.0, 0.015),
+                Vector3::new(0.0, 0.0, 0.03),
+            ),
+            Task::Sugar => (
+                ObjectKind::Sugar,
+                Vector3::new(-0.007, 0.0, 0.012),
+                Vector3::new(0.0, 0.0, 0.03),
+            ),
         };
         // The demonstrator pauses while the gripper closes: longer on the sugar, which is picked
         // up, than on the queen, which is pushed on.
@@ -250,15 +280,35 @@ impl Teacher {
         let mut bump = Self::jitter(&mut rng2, d.approach_jitter_m);
         bump.z = bump.z.abs();
         let mut phases = vec![
-            Phase { guide: Guide::Hand(MinimumJerk { from: start, to: pre, bump, duration_s: d_approach }), at_start: Action::None, at_end: Action::None, rest_deg: REST_DEG },
             Phase {
-                guide: Guide::Hand(MinimumJerk { from: pre, to: grasp, bump: Vector3::zeros(), duration_s: d_descend }),
+                guide: Guide::Hand(MinimumJerk {
+                    from: start,
+                    to: pre,
+                    bump,
+                    duration_s: d_approach,
+                }),
                 at_start: Action::None,
                 at_end: Action::None,
                 rest_deg: REST_DEG,
             },
             Phase {
-                guide: Guide::Hand(MinimumJerk { from: grasp, to: grasp, bump: Vector3::zeros(), duration_s: d_grasp }),
+                guide: Guide::Hand(MinimumJerk {
+                    from: pre,
+                    to: grasp,
+                    bump: Vector3::zeros(),
+                    duration_s: d_descend,
+                }),
+                at_start: Action::None,
+                at_end: Action::None,
+                rest_deg: REST_DEG,
+            },
+            Phase {
+                guide: Guide::Hand(MinimumJerk {
+                    from: grasp,
+                    to: grasp,
+                    bump: Vector3::zeros(),
+                    duration_s: d_grasp,
+                }),
                 at_start: Action::Close(object),
                 at_end: Action::None,
                 rest_deg: REST_DEG,
@@ -272,16 +322,33 @@ impl Teacher {
                 let skim = Vector3::new(0.0, 0.0, 0.001);
                 let goal = layout.chess_goal()
                     + skim
-                    + Self::jitter(&mut rng2, d.grasp_jitter_m).component_mul(&Vector3::new(1.0, 1.0, 0.0));
+                    + Self::jitter(&mut rng2, d.grasp_jitter_m)
+                        .component_mul(&Vector3::new(1.0, 1.0, 0.0));
                 let c = c + skim;
                 phases.push(Phase {
-                    guide: Guide::Object(MinimumJerk { from: c, to: goal, bump: Vector3::zeros(), duration_s: dur(1.3) }, object),
+                    guide: Guide::Object(
+                        MinimumJerk {
+                            from: c,
+                            to: goal,
+                            bump: Vector3::zeros(),
+                            duration_s: dur(1.3),
+                        },
+                        object,
+                    ),
                     at_start: Action::None,
                     at_end: Action::None,
                     rest_deg: REST_DEG,
                 });
                 phases.push(Phase {
-                    guide: Guide::Object(MinimumJerk { from: goal, to: goal, bump: Vector3::zeros(), duration_s: 0.25 }, object),
+                    guide: Guide::Object(
+                        MinimumJerk {
+                            from: goal,
+                            to: goal,
+                            bump: Vector3::zeros(),
+                            duration_s: 0.25,
+                        },
+                        object,
+                    ),
                     at_start: Action::None,
                     at_end: Action::Open,
                     rest_deg: REST_DEG,
@@ -294,19 +361,43 @@ impl Teacher {
                 let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
                 bring_bump.z = bring_bump.z.abs();
                 phases.push(Phase {
-                    guide: Guide::Object(MinimumJerk { from: c, to: lift, bump: Vector3::zeros(), duration_s: dur(0.6) }, object),
+                    guide: Guide::Object(
+                        MinimumJerk {
+                            from: c,
+                            to: lift,
+                            bump: Vector3::zeros(),
+                            duration_s: dur(0.6),
+                        },
+                        object,
+                    ),
                     at_start: Action::None,
                     at_end: Action::None,
                     rest_deg: REST_DEG,
                 });
                 phases.push(Phase {
-                    guide: Guide::Object(MinimumJerk { from: lift, to: near, bump: bring_bump, duration_s: dur(1.3) }, object),
+                    guide: Guide::Object(
+                        MinimumJerk {
+                            from: lift,
+                            to: near,
+                            bump: bring_bump,
+                            duration_s: dur(1.3),
+                        },
+                        object,
+                    ),
                     at_start: Action::None,
                     at_end: Action::None,
                     rest_deg: MOUTH_DEG,
                 });
                 phases.push(Phase {
-                    guide: Guide::Object(MinimumJerk { from: near, to: near, bump: Vector3::zeros(), duration_s: 0.5 }, object),
+                    guide: Guide::Object(
+                        MinimumJerk {
+                            from: near,
+                            to: near,
+                            bump: Vector3::zeros(),
+                            duration_s: 0.5,
+                        },
+                        object,
+                    ),
                     at_start: Action::None,
                     at_end: Action::None,
                     rest_deg: MOUTH_DEG,
@@ -328,7 +419,18 @@ impl Teacher {
             Task::Sugar => {
                 let n = Normal::new(0.0, d.head_spread_rad.max(1e-12)).expect("valid");
                 let h = self.layout.head;
-                self.layout.with_head([(h[0] + n.sample(rng)).clamp(-1.0472, 1.0472), (h[1] + n.sample(rng)).clamp(-0.2618, 1.0472)])
+                let pan = self
+                    .robot
+                    .joint_limits("head_joint_1")
+                    .unwrap_or([-1.0, 1.0]);
+                let tilt = self
+                    .robot
+                    .joint_limits("head_joint_2")
+                    .unwrap_or([-0.25, 1.0]);
+                self.layout.with_head([
+                    (h[0] + n.sample(rng)).clamp(pan[0], pan[1]),
+                    (h[1] + n.sample(rng)).clamp(tilt[0], tilt[1]),
+                ])
             }
         }
     }
@@ -341,13 +443,21 @@ impl Teacher {
     /// Demonstration `index` (1-based): the script run in physics and recorded by the sensors.
     pub fn demonstrate(&self, index: usize) -> Result<Demonstration, TeachError> {
         let mut rng = seed::stream(self.scenario.seed, "teach", index as u64);
-        let layout = self.demonstration_layout(&mut seed::stream(self.scenario.seed, "teach-layout", index as u64));
+        let layout = self.demonstration_layout(&mut seed::stream(
+            self.scenario.seed,
+            "teach-layout",
+            index as u64,
+        ));
         let q0 = self.start_posture(&mut rng);
         let mut world = World::new(&self.urdf, &self.robot, &layout, q0, WorldParams::default())?;
         let start = world.hand_point();
         let phases = self.script(&layout, start, &mut rng);
         let tremor = Tremor::new(self.scenario.demonstrations.tremor_m, &mut rng);
-        let habit = Normal::new(0.0, self.scenario.demonstrations.posture_spread_rad.max(1e-12)).expect("valid");
+        let habit = Normal::new(
+            0.0,
+            self.scenario.demonstrations.posture_spread_rad.max(1e-12),
+        )
+        .expect("valid");
         // The habit is the humeral rotation the demonstrator prefers: the arm's redundant
         // degree of freedom (elbow swivel about the shoulder-hand line).
         let habit: [f64; 4] = [0.0, 0.0, habit.sample(&mut rng), 0.0];
@@ -373,10 +483,18 @@ impl Teacher {
             .filter(|k| matches!(k, ObjectKind::Knight | ObjectKind::Bishop))
             .map(|k| (k, world.object_pose(k).expect("present").translation.vector))
             .collect();
-        let record = |world: &World, times: &mut Vec<f64>, joints: &mut Vec<f64>, hand: &mut Vec<f64>, frames: &mut Vec<Frame>, rng: &mut ChaCha8Rng| {
+        let record = |world: &World,
+                      times: &mut Vec<f64>,
+                      joints: &mut Vec<f64>,
+                      hand: &mut Vec<f64>,
+                      frames: &mut Vec<Frame>,
+                      rng: &mut ChaCha8Rng| {
             let t = world.time_s();
             let q = world.arm_positions();
-            joints.extend(q.iter().map(|v| quantize_encoder(*v, sensors.encoder_pulses_per_degree)));
+            joints.extend(
+                q.iter()
+                    .map(|v| quantize_encoder(*v, sensors.encoder_pulses_per_degree)),
+            );
             let h = world.hand_point();
             let x = vision_sample(&h, &marker, sensors.vision_noise_m, rng);
             hand.extend(x.iter());
@@ -391,7 +509,11 @@ impl Teacher {
                     .map(|k| {
                         let p = world.object_pose(k).expect("present");
                         let r = p.rotation.quaternion();
-                        (k.name().to_string(), [p.translation.x, p.translation.y, p.translation.z], [r.i, r.j, r.k, r.w])
+                        (
+                            k.name().to_string(),
+                            [p.translation.x, p.translation.y, p.translation.z],
+                            [r.i, r.j, r.k, r.w],
+                        )
                     })
                     .collect(),
             });
@@ -407,17 +529,33 @@ impl Teacher {
                     grasp_offset = world.offset_in_hand(kind).unwrap_or_default();
                     if !world.close(kind) {
                         let c = world.object_pose(kind).expect("present").translation.vector;
-                        return Err(TeachError::GraspFailed { index, object: kind.name(), distance_m: (c - world.hand_point()).norm() });
+                        return Err(TeachError::GraspFailed {
+                            index,
+                            object: kind.name(),
+                            distance_m: (c - world.hand_point()).norm(),
+                        });
                     }
                 }
                 Action::Open => world.open(),
                 Action::None => {}
             }
             let steps = (phase.duration() / dt).round() as u64;
-            let rest: Vec<f64> = phase.rest_deg.iter().zip(&habit).map(|(d, h)| d.to_radians() + h).collect();
+            let rest: Vec<f64> = phase
+                .rest_deg
+                .iter()
+                .zip(&habit)
+                .map(|(d, h)| d.to_radians() + h)
+                .collect();
             for s in 0..steps {
                 if world.steps() == sample_step(next_sample) {
-                    record(&world, &mut times, &mut joints, &mut hand, &mut frames, &mut vision_rng);
+                    record(
+                        &world,
+                        &mut times,
+                        &mut joints,
+                        &mut hand,
+                        &mut frames,
+                        &mut vision_rng,
+                    );
                     next_sample += 1;
                 }
                 let t_local = (s + 1) as f64 * dt;
@@ -425,7 +563,11 @@ impl Teacher {
                 let target = match &phase.guide {
                     Guide::Hand(m) => m.position(t_local),
                     Guide::Object(m, kind) => {
-                        let obj = world.object_pose(*kind).expect("present").translation.vector;
+                        let obj = world
+                            .object_pose(*kind)
+                            .expect("present")
+                            .translation
+                            .vector;
                         m.position(t_local) - (obj - world.hand_point())
                     }
                 } + tremor.offset(t_global, total);
@@ -434,9 +576,16 @@ impl Teacher {
                 for _ in 0..2 {
                     q_new = dls_step(&self.chain, &q_new, &target_base.coords, &rest, &ik);
                 }
-                let qd: Vec<f64> = q_new.iter().zip(&q_cmd).map(|(a, b)| (a - b) / dt).collect();
+                let qd: Vec<f64> = q_new
+                    .iter()
+                    .zip(&q_cmd)
+                    .map(|(a, b)| (a - b) / dt)
+                    .collect();
                 q_cmd = q_new;
-                world.command_arm([q_cmd[0], q_cmd[1], q_cmd[2], q_cmd[3]], [qd[0], qd[1], qd[2], qd[3]]);
+                world.command_arm(
+                    [q_cmd[0], q_cmd[1], q_cmd[2], q_cmd[3]],
+                    [qd[0], qd[1], qd[2], qd[3]],
+                );
                 for c in world.step() {
                     add_contact(&mut spans, c);
                 }
@@ -450,7 +599,14 @@ impl Teacher {
         // Hold still until the next sensor instant so the last sample is the final state.
         while world.steps() <= sample_step(next_sample) {
             if world.steps() == sample_step(next_sample) {
-                record(&world, &mut times, &mut joints, &mut hand, &mut frames, &mut vision_rng);
+                record(
+                    &world,
+                    &mut times,
+                    &mut joints,
+                    &mut hand,
+                    &mut frames,
+                    &mut vision_rng,
+                );
                 break;
             }
             world.command_arm([q_cmd[0], q_cmd[1], q_cmd[2], q_cmd[3]], [0.0; 4]);
@@ -460,14 +616,27 @@ impl Teacher {
         }
         let final_error_m = match self.scenario.task {
             Task::Chess => {
-                let q = world.object_pose(ObjectKind::Queen).expect("present").translation.vector;
+                let q = world
+                    .object_pose(ObjectKind::Queen)
+                    .expect("present")
+                    .translation
+                    .vector;
                 ((q.x - marker.x).powi(2) + (q.y - marker.y).powi(2)).sqrt()
             }
-            Task::Sugar => (world.object_pose(ObjectKind::Sugar).expect("present").translation.vector - marker).norm(),
+            Task::Sugar => (world
+                .object_pose(ObjectKind::Sugar)
+                .expect("present")
+                .translation
+                .vector
+                - marker)
+                .norm(),
         };
-        let obstacles_moved =
-            obstacles_start.iter().any(|(k, p)| (world.object_pose(*k).expect("present").translation.vector - p).norm() > 0.001);
-        let obstacle_contact = spans.iter().any(|s| s.other == "knight" || s.other == "bishop");
+        let obstacles_moved = obstacles_start.iter().any(|(k, p)| {
+            (world.object_pose(*k).expect("present").translation.vector - p).norm() > 0.001
+        });
+        let obstacle_contact = spans
+            .iter()
+            .any(|s| s.other == "knight" || s.other == "bishop");
         let n = times.len();
         let summary = DemoSummary {
             index,
@@ -493,8 +662,16 @@ impl Teacher {
 }
 
 fn add_contact(spans: &mut Vec<ContactSpan>, c: Contact) {
-    match spans.iter_mut().find(|s| s.link == c.link && s.other == c.other) {
+    match spans
+        .iter_mut()
+        .find(|s| s.link == c.link && s.other == c.other)
+    {
         Some(s) => s.steps += 1,
-        None => spans.push(ContactSpan { link: c.link, other: c.other, first_s: c.time_s, steps: 1 }),
+        None => spans.push(ContactSpan {
+            link: c.link,
+            other: c.other,
+            first_s: c.time_s,
+            steps: 1,
+        }),
     }
 }

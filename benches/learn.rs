@@ -50,5 +50,10 @@ fn learn(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, learn);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's plotting needs system fonts, which imitate's plotters build leaves out.
+    config = Criterion::default().without_plots();
+    targets = learn
+}
 criterion_main!(benches);

@@ -5,7 +5,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use imitate::data::Dataset;
 use imitate::learn::{LearnParams, fit_task};
 use imitate::reproduce::{Desired, costmap};
-use imitate::robot::{Chain, RIGHT_ARM};
+use imitate::robot::Chain;
 use imitate::scenario::Scenario;
 use imitate::teach::{HAND_COLUMNS, JOINT_COLUMNS, Teacher};
 use std::hint::black_box;
@@ -57,13 +57,7 @@ fn map(c: &mut Criterion) {
         let mt = fit_task(&theta, &params, &()).expect("fits").model;
         let mx = fit_task(&x, &params, &()).expect("fits").model;
         let desired = Desired::from_models(&mt, &mx, 100).expect("matching models");
-        let chain = Chain::try_new(
-            teacher.robot(),
-            "waist",
-            "rarm_hand_point",
-            &RIGHT_ARM,
-            |_| 0.0,
-        )
+        let chain = Chain::right_arm(teacher.robot())
         .expect("arm chain");
         let mut group = c.benchmark_group("costmap");
         group.sample_size(10);
@@ -85,5 +79,10 @@ fn map(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, teach, map);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's plotting needs system fonts, which imitate's plotters build leaves out.
+    config = Criterion::default().without_plots();
+    targets = teach, map
+}
 criterion_main!(benches);

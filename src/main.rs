@@ -1,4 +1,4 @@
-//! The `imitate` command line: one command per pipeline stage (../ARCHITECTURE.md).
+//! The `imitate` command line: one command per pipeline stage (ARCHITECTURE.md).
 
 use clap::Parser;
 use std::process::ExitCode;

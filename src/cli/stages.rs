@@ -1,7 +1,7 @@
 use clap::Args;
 use imitate::learn::TaskModel;
 use imitate::reproduce::{CollisionChecker, Context, Desired, Method, costmap, reproduce};
-use imitate::robot::{Chain, RIGHT_ARM};
+use imitate::robot::Chain;
 use imitate::scenario::Scenario;
 use imitate::teach::Teacher;
 use std::path::PathBuf;
@@ -44,13 +44,7 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
     let x: TaskModel = super::learn::load_model(&dir.join("model_x.json"))?;
     let desired = Desired::from_models(&theta, &x, scenario.reproduction.steps)?;
     let teacher = Teacher::new(&scenario)?;
-    let chain = Chain::try_new(
-        teacher.robot(),
-        "waist",
-        "rarm_hand_point",
-        &RIGHT_ARM,
-        |_| 0.0,
-    )?;
+    let chain = Chain::right_arm(teacher.robot())?;
     Ok(Loaded {
         scenario,
         teacher,
@@ -64,15 +58,7 @@ pub fn reproduce_cmd(a: StageArgs) -> anyhow::Result<ExitCode> {
     let l = load(&a)?;
     let robot = l.teacher.robot();
     let base = l.teacher.layout().clone();
-    let mut contexts = vec![Context::new("demonstrated", base.clone(), robot)];
-    for c in &l.scenario.contexts {
-        let layout = match (c.goal, c.head) {
-            (Some(g), _) => base.with_goal(g),
-            (None, Some(h)) => base.with_head(h),
-            (None, None) => base.clone(),
-        };
-        contexts.push(Context::new(c.name.clone(), layout, robot));
-    }
+    let contexts = Context::named(&l.scenario, &base, robot);
     let mut reps = Vec::new();
     for ctx in &contexts {
         let checker = CollisionChecker::new(robot, &ctx.layout);

@@ -1,4 +1,4 @@
-//! Demonstrations as data: the CSV format of ../ARCHITECTURE.md, validation, time normalisation
+//! Demonstrations as data: the CSV format of ARCHITECTURE.md, validation, time normalisation
 //! and resampling.
 //!
 //! A demonstration file has a header whose first column is `t` (seconds) and whose other columns

@@ -229,9 +229,13 @@ impl Gmm {
                 total += max;
                 continue;
             }
+            // Terms below e^-40 of the largest change neither the sum (they are under its
+            // rounding) nor, measurably, the M step: they are set to exactly zero, which spares
+            // the exponential here and the component's update there.
             let mut sum = 0.0;
             for v in row.iter_mut() {
-                *v = (*v - max).exp();
+                let d = *v - max;
+                *v = if d < -40.0 { 0.0 } else { d.exp() };
                 sum += *v;
             }
             let inv = 1.0 / sum;
@@ -254,6 +258,9 @@ impl Gmm {
         for (x, r) in points.rows().zip(resp.chunks_exact(k)) {
             for j in 0..k {
                 let w = r[j];
+                if w == 0.0 {
+                    continue;
+                }
                 nk[j] += w;
                 for (m, v) in means[j * d..(j + 1) * d].iter_mut().zip(x) {
                     *m += w * v;

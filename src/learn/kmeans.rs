@@ -38,6 +38,15 @@ fn dist_sq(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
+/// The nearest centre to `r` and its squared distance (ties to the lower index).
+fn nearest(r: &[f64], centers: &[Vec<f64>]) -> (usize, f64) {
+    centers
+        .iter()
+        .enumerate()
+        .map(|(j, c)| (j, dist_sq(r, c)))
+        .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+}
+
 impl KMeans {
     /// k-means++ seeding (Arthur & Vassilvitskii 2007) then Lloyd iterations, `restarts` times.
     ///
@@ -98,11 +107,7 @@ impl KMeans {
         for _ in 0..max_iterations.max(1) {
             let mut changed = false;
             for (i, r) in points.rows().enumerate() {
-                let (best, bd) = centers
-                    .iter()
-                    .enumerate()
-                    .map(|(j, c)| (j, dist_sq(r, c)))
-                    .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+                let (best, bd) = nearest(r, &centers);
                 changed |= labels[i] != best;
                 labels[i] = best;
                 dists[i] = bd;
@@ -135,11 +140,7 @@ impl KMeans {
         // Final assignment against the final centres.
         let mut inertia = 0.0;
         for (i, r) in points.rows().enumerate() {
-            let (best, bd) = centers
-                .iter()
-                .enumerate()
-                .map(|(j, c)| (j, dist_sq(r, c)))
-                .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+            let (best, bd) = nearest(r, &centers);
             labels[i] = best;
             inertia += bd;
         }

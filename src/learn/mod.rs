@@ -3,7 +3,7 @@
 //!
 //! Pure numerics: nothing here touches files, rapier or rerun. [`fit_task`] runs the whole chain
 //! on a [`Dataset`](crate::data::Dataset) and returns a [`TaskModel`], the JSON model file of
-//! ../ARCHITECTURE.md.
+//! ARCHITECTURE.md.
 
 mod error;
 mod fit;

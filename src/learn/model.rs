@@ -41,7 +41,7 @@ pub struct GmrJson {
     pub covariance: CovarianceRule,
 }
 
-/// One BIC candidate (../ARCHITECTURE.md).
+/// One BIC candidate (ARCHITECTURE.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Candidate {
     /// K.
@@ -76,7 +76,7 @@ pub struct Recognized {
     pub accepted: bool,
 }
 
-/// A learned task model: the JSON model file of ../ARCHITECTURE.md, `"format": "imitate-model/1"`.
+/// A learned task model: the JSON model file of ARCHITECTURE.md, `"format": "imitate-model/1"`.
 ///
 /// Built by [`fit_task`](super::fit_task) or loaded with [`TaskModel::from_json`], which checks
 /// every field; either way every covariance in it is positive definite.

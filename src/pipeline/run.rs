@@ -189,7 +189,7 @@ fn dataset(columns: &[&str], seqs: Vec<Sequence>) -> Dataset {
     }
 }
 
-/// Runs the whole pipeline for `scenario` and writes `opts.out` (../ARCHITECTURE.md outputs).
+/// Runs the whole pipeline for `scenario` and writes `opts.out` (ARCHITECTURE.md outputs).
 pub fn run(
     scenario: &Scenario,
     opts: &RunOptions,
@@ -324,24 +324,10 @@ pub fn run(
     let t = Instant::now();
     let desired = Desired::from_models(&theta_model, &x_model, scenario.reproduction.steps)?;
     let robot = teacher.robot();
-    let chain = Chain::try_new(
-        robot,
-        "waist",
-        "rarm_hand_point",
-        &crate::robot::RIGHT_ARM,
-        |_| 0.0,
-    )
+    let chain = Chain::right_arm(robot)
     .map_err(TeachError::from)?;
     let base_layout = teacher.layout().clone();
-    let mut contexts = vec![Context::new("demonstrated", base_layout.clone(), robot)];
-    for c in &scenario.contexts {
-        let layout = match (c.goal, c.head) {
-            (Some(g), _) => base_layout.with_goal(g),
-            (None, Some(h)) => base_layout.with_head(h),
-            (None, None) => base_layout.clone(),
-        };
-        contexts.push(Context::new(c.name.clone(), layout, robot));
-    }
+    let contexts = Context::named(scenario, &base_layout, robot);
     let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
     let grasp_at = demos
         .iter()

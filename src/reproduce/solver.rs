@@ -42,6 +42,21 @@ pub struct Context {
 }
 
 impl Context {
+    /// "demonstrated" (the demonstrations' layout) and the scenario's named contexts: the goal
+    /// square moved on the board (chess) or the head turned (sugar).
+    pub fn named(scenario: &crate::scenario::Scenario, base: &SceneLayout, robot: &Robot) -> Vec<Self> {
+        let mut out = vec![Self::new("demonstrated", base.clone(), robot)];
+        for c in &scenario.contexts {
+            let layout = match (c.goal, c.head) {
+                (Some(g), _) => base.with_goal(g),
+                (None, Some(h)) => base.with_head(h),
+                (None, None) => base.clone(),
+            };
+            out.push(Self::new(c.name.clone(), layout, robot));
+        }
+        out
+    }
+
     /// A context from a layout, computing its goal marker.
     pub fn new(name: impl Into<String>, layout: SceneLayout, robot: &Robot) -> Self {
         let goal = layout.goal_marker(robot);

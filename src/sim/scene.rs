@@ -178,15 +178,8 @@ impl SceneLayout {
         match self.task {
             Task::Chess => self.chess_goal(),
             Task::Sugar => {
-                let mut q = super::standing_posture(robot);
-                for (name, v) in [
-                    ("head_joint_1", self.head[0]),
-                    ("head_joint_2", self.head[1]),
-                ] {
-                    if let Ok(j) = robot.joint_index(name) {
-                        q[j] = v;
-                    }
-                }
+                // The arm does not move the mouth: the standing posture's will do.
+                let q = self.posture(robot, &[]);
                 let base = Isometry3::translation(0.0, 0.0, super::WAIST_HEIGHT_M);
                 let poses = robot.link_poses(&base, &q);
                 robot

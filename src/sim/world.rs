@@ -5,7 +5,7 @@ use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::path::Path;
 
-/// Height of the waist (the robot's root) above the floor (m), from ../shared/hoap2.md.
+/// Height of the waist (the robot's root) above the floor (m), from the HOAP-2 figures (robots/hoap2.urdf).
 pub const WAIST_HEIGHT_M: f64 = 0.29;
 
 /// Settings of the simulated world.
@@ -44,7 +44,7 @@ pub struct Contact {
 }
 
 /// The standing posture of the HOAP-2: straight legs, left arm down, right arm down (deg):
-/// [+90, -10, +10, -25] for joints 1..4 (../shared/hoap2.md).
+/// [+90, -10, +10, -25] for joints 1..4 (the HOAP-2 figures (robots/hoap2.urdf)).
 pub fn standing_posture(robot: &Robot) -> Vec<f64> {
     let d = std::f64::consts::PI / 180.0;
     let mut q = robot.zero_positions();

@@ -1,6 +1,6 @@
 use super::{IkParams, MinimumJerk, Tremor, dls_step, quantize_encoder, vision_sample};
 use crate::data::Sequence;
-use crate::robot::{Chain, RIGHT_ARM, Robot, RobotError};
+use crate::robot::{Chain, Robot, RobotError};
 use crate::scenario::{Scenario, Task};
 use crate::seed;
 use crate::sim::{Contact, ObjectKind, SceneLayout, SimError, World, WorldParams};
@@ -41,7 +41,7 @@ pub enum TeachError {
 const READY_DEG: [f64; 4] = [55.0, -25.0, 0.0, -70.0];
 /// Rest posture the IK's null-space pull keeps the arm near (deg).
 const REST_DEG: [f64; 4] = [40.0, -25.0, -10.0, -80.0];
-/// Posture near which the mouth marker is reached (deg; ../shared/hoap2.md): the null-space
+/// Posture near which the mouth marker is reached (deg; the HOAP-2 figures (robots/hoap2.urdf)): the null-space
 /// pull steers the arm to this branch while it brings the sugar up.
 const MOUTH_DEG: [f64; 4] = [-38.0, -17.0, -87.0, -113.0];
 
@@ -157,6 +157,33 @@ struct Phase {
 }
 
 impl Phase {
+    /// The hand point moves from `from` to `to` (detour `bump`) in `duration_s`.
+    fn hand(from: Vector3<f64>, to: Vector3<f64>, bump: Vector3<f64>, duration_s: f64) -> Self {
+        Self {
+            guide: Guide::Hand(MinimumJerk { from, to, bump, duration_s }),
+            at_start: Action::None,
+            at_end: Action::None,
+            rest_deg: REST_DEG,
+        }
+    }
+
+    /// The held object's centre moves from `from` to `to` (detour `bump`) in `duration_s`.
+    fn object(kind: ObjectKind, from: Vector3<f64>, to: Vector3<f64>, bump: Vector3<f64>, duration_s: f64) -> Self {
+        Self { guide: Guide::Object(MinimumJerk { from, to, bump, duration_s }, kind), ..Self::hand(from, to, bump, duration_s) }
+    }
+
+    fn starting_with(self, at_start: Action) -> Self {
+        Self { at_start, ..self }
+    }
+
+    fn ending_with(self, at_end: Action) -> Self {
+        Self { at_end, ..self }
+    }
+
+    fn resting_near(self, rest_deg: [f64; 4]) -> Self {
+        Self { rest_deg, ..self }
+    }
+
     fn duration(&self) -> f64 {
         match &self.guide {
             Guide::Hand(m) | Guide::Object(m, _) => m.duration_s,
@@ -179,7 +206,7 @@ impl Teacher {
     pub fn new(scenario: &Scenario) -> Result<Self, TeachError> {
         let urdf = scenario.robot_path();
         let robot = Robot::from_file(&urdf)?;
-        let chain = Chain::try_new(&robot, "waist", "rarm_hand_point", &RIGHT_ARM, |_| 0.0)?;
+        let chain = Chain::right_arm(&robot)?;
         let layout = SceneLayout::demonstrated(scenario.task, &scenario.scene);
         let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
         Ok(Self {
@@ -279,40 +306,11 @@ impl Teacher {
         let pre = grasp + pre_offset + Self::jitter(&mut rng2, d.grasp_jitter_m * 3.0);
         let mut bump = Self::jitter(&mut rng2, d.approach_jitter_m);
         bump.z = bump.z.abs();
+        let z = Vector3::zeros();
         let mut phases = vec![
-            Phase {
-                guide: Guide::Hand(MinimumJerk {
-                    from: start,
-                    to: pre,
-                    bump,
-                    duration_s: d_approach,
-                }),
-                at_start: Action::None,
-                at_end: Action::None,
-                rest_deg: REST_DEG,
-            },
-            Phase {
-                guide: Guide::Hand(MinimumJerk {
-                    from: pre,
-                    to: grasp,
-                    bump: Vector3::zeros(),
-                    duration_s: d_descend,
-                }),
-                at_start: Action::None,
-                at_end: Action::None,
-                rest_deg: REST_DEG,
-            },
-            Phase {
-                guide: Guide::Hand(MinimumJerk {
-                    from: grasp,
-                    to: grasp,
-                    bump: Vector3::zeros(),
-                    duration_s: d_grasp,
-                }),
-                at_start: Action::Close(object),
-                at_end: Action::None,
-                rest_deg: REST_DEG,
-            },
+            Phase::hand(start, pre, bump, d_approach),
+            Phase::hand(pre, grasp, z, d_descend),
+            Phase::hand(grasp, grasp, z, d_grasp).starting_with(Action::Close(object)),
         ];
         match self.scenario.task {
             Task::Chess => {
@@ -324,35 +322,8 @@ impl Teacher {
                     + skim
                     + Self::jitter(&mut rng2, d.grasp_jitter_m)
                         .component_mul(&Vector3::new(1.0, 1.0, 0.0));
-                let c = c + skim;
-                phases.push(Phase {
-                    guide: Guide::Object(
-                        MinimumJerk {
-                            from: c,
-                            to: goal,
-                            bump: Vector3::zeros(),
-                            duration_s: dur(1.3),
-                        },
-                        object,
-                    ),
-                    at_start: Action::None,
-                    at_end: Action::None,
-                    rest_deg: REST_DEG,
-                });
-                phases.push(Phase {
-                    guide: Guide::Object(
-                        MinimumJerk {
-                            from: goal,
-                            to: goal,
-                            bump: Vector3::zeros(),
-                            duration_s: 0.25,
-                        },
-                        object,
-                    ),
-                    at_start: Action::None,
-                    at_end: Action::Open,
-                    rest_deg: REST_DEG,
-                });
+                phases.push(Phase::object(object, c + skim, goal, z, dur(1.3)));
+                phases.push(Phase::object(object, goal, goal, z, 0.25).ending_with(Action::Open));
             }
             Task::Sugar => {
                 let lift = c + Vector3::new(0.0, 0.0, 0.05);
@@ -360,48 +331,9 @@ impl Teacher {
                 let near = mouth + Self::jitter(&mut rng2, d.grasp_jitter_m);
                 let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
                 bring_bump.z = bring_bump.z.abs();
-                phases.push(Phase {
-                    guide: Guide::Object(
-                        MinimumJerk {
-                            from: c,
-                            to: lift,
-                            bump: Vector3::zeros(),
-                            duration_s: dur(0.6),
-                        },
-                        object,
-                    ),
-                    at_start: Action::None,
-                    at_end: Action::None,
-                    rest_deg: REST_DEG,
-                });
-                phases.push(Phase {
-                    guide: Guide::Object(
-                        MinimumJerk {
-                            from: lift,
-                            to: near,
-                            bump: bring_bump,
-                            duration_s: dur(1.3),
-                        },
-                        object,
-                    ),
-                    at_start: Action::None,
-                    at_end: Action::None,
-                    rest_deg: MOUTH_DEG,
-                });
-                phases.push(Phase {
-                    guide: Guide::Object(
-                        MinimumJerk {
-                            from: near,
-                            to: near,
-                            bump: Vector3::zeros(),
-                            duration_s: 0.5,
-                        },
-                        object,
-                    ),
-                    at_start: Action::None,
-                    at_end: Action::None,
-                    rest_deg: MOUTH_DEG,
-                });
+                phases.push(Phase::object(object, c, lift, z, dur(0.6)));
+                phases.push(Phase::object(object, lift, near, bring_bump, dur(1.3)).resting_near(MOUTH_DEG));
+                phases.push(Phase::object(object, near, near, z, 0.5).resting_near(MOUTH_DEG));
             }
         }
         phases

@@ -57,8 +57,7 @@ fn map(c: &mut Criterion) {
         let mt = fit_task(&theta, &params, &()).expect("fits").model;
         let mx = fit_task(&x, &params, &()).expect("fits").model;
         let desired = Desired::from_models(&mt, &mx, 100).expect("matching models");
-        let chain = Chain::right_arm(teacher.robot())
-        .expect("arm chain");
+        let chain = Chain::right_arm(teacher.robot()).expect("arm chain");
         let mut group = c.benchmark_group("costmap");
         group.sample_size(10);
         group.bench_function(format!("{name}_21x21"), |b| {

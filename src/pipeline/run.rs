@@ -324,8 +324,7 @@ pub fn run(
     let t = Instant::now();
     let desired = Desired::from_models(&theta_model, &x_model, scenario.reproduction.steps)?;
     let robot = teacher.robot();
-    let chain = Chain::right_arm(robot)
-    .map_err(TeachError::from)?;
+    let chain = Chain::right_arm(robot).map_err(TeachError::from)?;
     let base_layout = teacher.layout().clone();
     let contexts = Context::named(scenario, &base_layout, robot);
     let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;

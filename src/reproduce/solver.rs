@@ -44,7 +44,11 @@ pub struct Context {
 impl Context {
     /// "demonstrated" (the demonstrations' layout) and the scenario's named contexts: the goal
     /// square moved on the board (chess) or the head turned (sugar).
-    pub fn named(scenario: &crate::scenario::Scenario, base: &SceneLayout, robot: &Robot) -> Vec<Self> {
+    pub fn named(
+        scenario: &crate::scenario::Scenario,
+        base: &SceneLayout,
+        robot: &Robot,
+    ) -> Vec<Self> {
         let mut out = vec![Self::new("demonstrated", base.clone(), robot)];
         for c in &scenario.contexts {
             let layout = match (c.goal, c.head) {

@@ -112,7 +112,9 @@ impl Chain {
     /// The paper's arm: from the waist (the robot's root) to the right hand point, moved by the
     /// four right-arm joints, the gripper joint held at 0.
     pub fn right_arm(robot: &Robot) -> Result<Self, RobotError> {
-        Self::try_new(robot, "waist", "rarm_hand_point", &super::RIGHT_ARM, |_| 0.0)
+        Self::try_new(robot, "waist", "rarm_hand_point", &super::RIGHT_ARM, |_| {
+            0.0
+        })
     }
 
     /// Number of controlled joints n.

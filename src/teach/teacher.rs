@@ -160,7 +160,12 @@ impl Phase {
     /// The hand point moves from `from` to `to` (detour `bump`) in `duration_s`.
     fn hand(from: Vector3<f64>, to: Vector3<f64>, bump: Vector3<f64>, duration_s: f64) -> Self {
         Self {
-            guide: Guide::Hand(MinimumJerk { from, to, bump, duration_s }),
+            guide: Guide::Hand(MinimumJerk {
+                from,
+                to,
+                bump,
+                duration_s,
+            }),
             at_start: Action::None,
             at_end: Action::None,
             rest_deg: REST_DEG,
@@ -168,8 +173,25 @@ impl Phase {
     }
 
     /// The held object's centre moves from `from` to `to` (detour `bump`) in `duration_s`.
-    fn object(kind: ObjectKind, from: Vector3<f64>, to: Vector3<f64>, bump: Vector3<f64>, duration_s: f64) -> Self {
-        Self { guide: Guide::Object(MinimumJerk { from, to, bump, duration_s }, kind), ..Self::hand(from, to, bump, duration_s) }
+    fn object(
+        kind: ObjectKind,
+        from: Vector3<f64>,
+        to: Vector3<f64>,
+        bump: Vector3<f64>,
+        duration_s: f64,
+    ) -> Self {
+        Self {
+            guide: Guide::Object(
+                MinimumJerk {
+                    from,
+                    to,
+                    bump,
+                    duration_s,
+                },
+                kind,
+            ),
+            ..Self::hand(from, to, bump, duration_s)
+        }
     }
 
     fn starting_with(self, at_start: Action) -> Self {
@@ -332,7 +354,9 @@ impl Teacher {
                 let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
                 bring_bump.z = bring_bump.z.abs();
                 phases.push(Phase::object(object, c, lift, z, dur(0.6)));
-                phases.push(Phase::object(object, lift, near, bring_bump, dur(1.3)).resting_near(MOUTH_DEG));
+                phases.push(
+                    Phase::object(object, lift, near, bring_bump, dur(1.3)).resting_near(MOUTH_DEG),
+                );
                 phases.push(Phase::object(object, near, near, z, 0.5).resting_near(MOUTH_DEG));
             }
         }

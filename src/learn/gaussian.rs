@@ -121,8 +121,46 @@ impl Gaussian {
     }
 
     /// `(x - mu)^T Sigma^-1 (x - mu)` by forward substitution with L.
+    ///
+    /// Dimensions up to 8 run a version with the size known at compile time (fully unrolled);
+    /// the result is the same to the last bit.
     #[inline]
     pub fn mahalanobis_sq_with(&self, x: &[f64], scratch: &mut [f64]) -> f64 {
+        match self.mean.len() {
+            1 => self.mahalanobis_fixed::<1>(x),
+            2 => self.mahalanobis_fixed::<2>(x),
+            3 => self.mahalanobis_fixed::<3>(x),
+            4 => self.mahalanobis_fixed::<4>(x),
+            5 => self.mahalanobis_fixed::<5>(x),
+            6 => self.mahalanobis_fixed::<6>(x),
+            7 => self.mahalanobis_fixed::<7>(x),
+            8 => self.mahalanobis_fixed::<8>(x),
+            _ => self.mahalanobis_any(x, scratch),
+        }
+    }
+
+    #[inline]
+    fn mahalanobis_fixed<const D: usize>(&self, x: &[f64]) -> f64 {
+        let (x, mu) = (&x[..D], &self.mean.as_slice()[..D]);
+        let packed = &self.packed[..D * (D - 1) / 2];
+        let inv = &self.inv_diag[..D];
+        let mut y = [0.0; D];
+        let mut sum = 0.0;
+        let mut row = 0;
+        for i in 0..D {
+            let mut dot = 0.0;
+            for j in 0..i {
+                dot += packed[row + j] * y[j];
+            }
+            let v = (x[i] - mu[i] - dot) * inv[i];
+            y[i] = v;
+            sum += v * v;
+            row += i;
+        }
+        sum
+    }
+
+    fn mahalanobis_any(&self, x: &[f64], scratch: &mut [f64]) -> f64 {
         let d = self.mean.len();
         let (x, mu, y) = (&x[..d], self.mean.as_slice(), &mut scratch[..d]);
         let mut sum = 0.0;

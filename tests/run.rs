@@ -118,6 +118,46 @@ fn check_run(name: &str) {
         "3",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
+    // One stage alone from the run's models: the same reproductions, and the same cost map.
+    let scen = scenario(name);
+    let out = imitate([
+        "reproduce",
+        scen.to_str().unwrap(),
+        "--results",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        stdout(&out),
+        std::fs::read_to_string(dir.join("reproductions.csv")).unwrap()
+    );
+    let out = imitate([
+        "--quiet",
+        "costmap",
+        scen.to_str().unwrap(),
+        "--results",
+        dir.to_str().unwrap(),
+        "--cells",
+        "7",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        stdout(&out),
+        costmap,
+        "the cost map of `costmap` is the run's"
+    );
+    // Without a viewer on PATH, `view` says how to get the matching one.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_imitate"))
+        .args(["view", dir.to_str().unwrap()])
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("pip install rerun-sdk==0.36.3"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 #[test]

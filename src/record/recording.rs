@@ -3,15 +3,17 @@
 //! - `world/table`, `world/board`: the scene, static; `world/robot/<link>`: the robot's body
 //!   (everything but the right arm) at its standing posture, static;
 //! - `demos/<i>/arm/<link>`, `demos/<i>/objects/<name>`: the right arm and the objects of
-//!   demonstration i, posed on the `sim_time` timeline (s from its start);
+//!   demonstration i, posed on the `sim_time` timeline (s from its start) and on `step`
+//!   (sample index);
 //! - `demos/<i>/hand` (world frame) and `demos/<i>/hand_rel` (relative to the goal, drawn at
 //!   the demonstrated goal): hand paths; `demos/<i>/theta/theta<j>`: joint angles (scalars);
 //! - `model/x/states/<k>` and `model/theta/states/<k>`: GMM states as 1- and 2-sigma ellipsoids
 //!   (hand states at the goal; joint states over theta1..theta3); `model/x/desired`: x_d(t) at
 //!   the goal; `model/x/weights`: W_x(t) as a chain of 1-sigma ellipsoids along it;
 //! - `reproductions/<context>/hand` (x'(t)), `.../desired` (x_d at the goal), `.../desired_joints`
-//!   (f(theta_d(t))), `.../collisions` (points), `.../cost` (H(t), scalars on `step`),
-//!   `.../arm/<link>` (the arm on `step`);
+//!   (f(theta_d(t))), `.../collisions` (points), `.../cost` (H(t), scalars),
+//!   `.../arm/<link>` (the arm), on `step` and on `sim_time` over the demonstrations' mean
+//!   duration;
 //! - `costmap/grid` (cells in the board plane, or the pan-tilt plane in front of the face),
 //!   `costmap/image` (the map as an image), `costmap/contexts` (the named contexts).
 
@@ -167,7 +169,9 @@ pub fn write_recording(
     layout: &SceneLayout,
 ) -> Result<(), RecordingError> {
     let tmp = crate::atomic::temp_path(path);
-    let rec = RecordingStreamBuilder::new("imitate").save(&tmp)?;
+    let rec = RecordingStreamBuilder::new("imitate")
+        .with_blueprint(blueprint())
+        .save(&tmp)?;
     log_run(&rec, report, robot, layout)?;
     rec.flush_blocking()?;
     drop(rec);
@@ -176,6 +180,33 @@ pub fn write_recording(
         source,
     })?;
     Ok(())
+}
+
+/// The layout the viewer opens with: the 3-D scene large on the left; joint angles, the cost
+/// H(t) and the cost map image stacked on the right.
+fn blueprint() -> rerun::blueprint::Blueprint {
+    use rerun::blueprint::{
+        Blueprint, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, TimeSeriesView,
+        Vertical,
+    };
+    // Entity filters take a trailing `/**` only; time-series views show scalars only, so the
+    // whole subtree can be given. The joint-space states (radians) stay out of the 3-D scene.
+    let scene = Spatial3DView::new("scene").with_origin("/").with_contents([
+        "+ /world/**",
+        "+ /demos/**",
+        "+ /model/x/**",
+        "+ /reproductions/**",
+        "+ /costmap/grid",
+        "+ /costmap/contexts",
+    ]);
+    let joints =
+        TimeSeriesView::new("demonstrations: joint angles (rad)").with_contents(["+ /demos/**"]);
+    let cost =
+        TimeSeriesView::new("reproductions: cost H(t)").with_contents(["+ /reproductions/**"]);
+    let map = Spatial2DView::new("cost map").with_contents(["+ /costmap/image"]);
+    let side: Vec<ContainerLike> = vec![joints.into(), cost.into(), map.into()];
+    let root: Vec<ContainerLike> = vec![scene.into(), Vertical::new(side).into()];
+    Blueprint::new(Horizontal::new(root).with_column_shares([3.0, 2.0]))
 }
 
 fn log_run(
@@ -286,8 +317,9 @@ fn log_demos(
                 .with_colors([color])
                 .with_radii([0.001f32]),
         )?;
-        for fr in &d.frames {
+        for (k, fr) in d.frames.iter().enumerate() {
             rec.set_duration_secs("sim_time", fr.t_s);
+            rec.set_time_sequence("step", k as i64);
             let q = layout.posture(robot, &fr.arm);
             log_arm_pose(rec, &prefix, robot, &robot.link_poses(base, &q), arm)?;
             for (name, p, r) in &fr.objects {
@@ -406,6 +438,12 @@ fn log_reproductions(
     base: &Isometry3<f64>,
     arm: &[usize],
 ) -> Result<(), RecordingError> {
+    let duration_s = report
+        .demos
+        .iter()
+        .map(|d| d.summary.duration_s)
+        .sum::<f64>()
+        / report.demos.len().max(1) as f64;
     for r in report
         .reproductions
         .iter()
@@ -458,8 +496,12 @@ fn log_reproductions(
             )?;
         }
         let context_layout = &r.layout;
+        let n = r.theta.len().max(2);
         for (k, q) in r.theta.iter().enumerate() {
+            // Both timelines: the reproduction plays alongside the demonstrations on `sim_time`
+            // (over their mean duration) and step by step on `step`.
             rec.set_time_sequence("step", k as i64);
+            rec.set_duration_secs("sim_time", duration_s * k as f64 / (n - 1) as f64);
             rec.log(format!("{prefix}/cost"), &rerun::Scalars::new([r.cost[k]]))?;
             let poses = robot.link_poses(base, &context_layout.posture(robot, q.as_slice()));
             log_arm_pose(rec, &prefix, robot, &poses, arm)?;

@@ -427,10 +427,7 @@ impl Teacher {
 
         let mut q_cmd = q0.to_vec();
         let mut spans: Vec<ContactSpan> = Vec::new();
-        let mut joints = Vec::new();
-        let mut hand = Vec::new();
-        let mut times = Vec::new();
-        let mut frames = Vec::new();
+        let mut log = SensorLog::default();
         let mut max_tracking: f64 = 0.0;
         let mut next_sample = 0usize;
         let obstacles_start: Vec<(ObjectKind, Vector3<f64>)> = world
@@ -439,41 +436,6 @@ impl Teacher {
             .filter(|k| matches!(k, ObjectKind::Knight | ObjectKind::Bishop))
             .map(|k| (k, world.object_pose(k).expect("present").translation.vector))
             .collect();
-        let record = |world: &World,
-                      times: &mut Vec<f64>,
-                      joints: &mut Vec<f64>,
-                      hand: &mut Vec<f64>,
-                      frames: &mut Vec<Frame>,
-                      rng: &mut ChaCha8Rng| {
-            let t = world.time_s();
-            let q = world.arm_positions();
-            joints.extend(
-                q.iter()
-                    .map(|v| quantize_encoder(*v, sensors.encoder_pulses_per_degree)),
-            );
-            let h = world.hand_point();
-            let x = vision_sample(&h, &marker, sensors.vision_noise_m, rng);
-            hand.extend(x.iter());
-            times.push(t);
-            frames.push(Frame {
-                t_s: t,
-                arm: q,
-                hand: [h.x, h.y, h.z],
-                objects: world
-                    .object_kinds()
-                    .into_iter()
-                    .map(|k| {
-                        let p = world.object_pose(k).expect("present");
-                        let r = p.rotation.quaternion();
-                        (
-                            k.name().to_string(),
-                            [p.translation.x, p.translation.y, p.translation.z],
-                            [r.i, r.j, r.k, r.w],
-                        )
-                    })
-                    .collect(),
-            });
-        };
         let sample_step = |k: usize| ((k as f64) * 1000.0 / sensors.rate_hz).round() as u64;
         let mut t_phase_start = 0.0;
         let mut grasp_s = 0.0;
@@ -504,14 +466,7 @@ impl Teacher {
                 .collect();
             for s in 0..steps {
                 if world.steps() == sample_step(next_sample) {
-                    record(
-                        &world,
-                        &mut times,
-                        &mut joints,
-                        &mut hand,
-                        &mut frames,
-                        &mut vision_rng,
-                    );
+                    log.sample(&world, &marker, sensors, &mut vision_rng);
                     next_sample += 1;
                 }
                 let t_local = (s + 1) as f64 * dt;
@@ -555,14 +510,7 @@ impl Teacher {
         // Hold still until the next sensor instant so the last sample is the final state.
         while world.steps() <= sample_step(next_sample) {
             if world.steps() == sample_step(next_sample) {
-                record(
-                    &world,
-                    &mut times,
-                    &mut joints,
-                    &mut hand,
-                    &mut frames,
-                    &mut vision_rng,
-                );
+                log.sample(&world, &marker, sensors, &mut vision_rng);
                 break;
             }
             world.command_arm([q_cmd[0], q_cmd[1], q_cmd[2], q_cmd[3]], [0.0; 4]);
@@ -593,10 +541,10 @@ impl Teacher {
         let obstacle_contact = spans
             .iter()
             .any(|s| s.other == "knight" || s.other == "bishop");
-        let n = times.len();
+        let n = log.times.len();
         let summary = DemoSummary {
             index,
-            duration_s: times[n - 1],
+            duration_s: log.times[n - 1],
             samples: n,
             final_error_m,
             obstacle_contact,
@@ -608,12 +556,63 @@ impl Teacher {
         };
         Ok(Demonstration {
             index,
-            joints: Sequence::new(format!("theta_{index}"), times.clone(), joints, 4),
-            hand: Sequence::new(format!("x_{index}"), times, hand, 3),
-            frames,
+            joints: Sequence::new(format!("theta_{index}"), log.times.clone(), log.joints, 4),
+            hand: Sequence::new(format!("x_{index}"), log.times, log.hand, 3),
+            frames: log.frames,
             goal_marker: [marker.x, marker.y, marker.z],
             summary,
         })
+    }
+}
+
+/// What the sensors recorded, one entry per sensor instant.
+#[derive(Default)]
+struct SensorLog {
+    times: Vec<f64>,
+    joints: Vec<f64>,
+    hand: Vec<f64>,
+    frames: Vec<Frame>,
+}
+
+impl SensorLog {
+    /// Reads the encoders (quantised) and the vision system (hand relative to `marker`, with
+    /// noise from `rng`), and keeps the world state for recordings.
+    fn sample(
+        &mut self,
+        world: &World,
+        marker: &Vector3<f64>,
+        sensors: &crate::scenario::Sensors,
+        rng: &mut ChaCha8Rng,
+    ) {
+        let t = world.time_s();
+        let q = world.arm_positions();
+        self.joints.extend(
+            q.iter()
+                .map(|v| quantize_encoder(*v, sensors.encoder_pulses_per_degree)),
+        );
+        let h = world.hand_point();
+        self.hand
+            .extend(vision_sample(&h, marker, sensors.vision_noise_m, rng).iter());
+        self.times.push(t);
+        let objects = world
+            .object_kinds()
+            .into_iter()
+            .map(|k| {
+                let p = world.object_pose(k).expect("present");
+                let r = p.rotation.quaternion();
+                (
+                    k.name().to_string(),
+                    [p.translation.x, p.translation.y, p.translation.z],
+                    [r.i, r.j, r.k, r.w],
+                )
+            })
+            .collect();
+        self.frames.push(Frame {
+            t_s: t,
+            arm: q,
+            hand: [h.x, h.y, h.z],
+            objects,
+        });
     }
 }
 

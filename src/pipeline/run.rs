@@ -502,13 +502,21 @@ pub fn run(
         })
     })
     .map_err(|e| match e {
-        e @ PipelineError::Write { .. } => e,
+        // The folder itself (creating, replacing, renaming): name it.
+        PipelineError::Write { path, message } if path.as_os_str() == "results" => {
+            PipelineError::Write {
+                path: opts.out.clone(),
+                message,
+            }
+        }
         other => other,
     })?;
     stages.end(&format!("{}", opts.out.display()));
     Ok(report)
 }
 
+/// An I/O error of the results folder itself; [`run`] replaces the placeholder path with the
+/// folder's.
 impl From<std::io::Error> for PipelineError {
     fn from(e: std::io::Error) -> Self {
         PipelineError::Write {

@@ -382,8 +382,10 @@ fn calibrate(
 ) -> Recognition {
     let s = data.sequences.len();
     let (scores, how): (Vec<f64>, &str) = if s >= 3 {
-        let scores = (0..s)
-            .into_par_iter()
+        // Every (fold, restart) pair is one parallel task, so that the two cores stay busy
+        // to the end; each fold then keeps its best restart (the first on ties), exactly as
+        // `Gmm::fit` would.
+        let folds: Vec<(Dataset, Points, GmmParams)> = (0..s)
             .map(|i| {
                 let rest = data.without(i);
                 let pooled = pool(&rest, params.encoding);
@@ -392,8 +394,30 @@ fn calibrate(
                     seed: gmm_params.seed ^ (0x100 + i as u64),
                     ..gmm_params.clone()
                 };
-                let fit = super::Gmm::fit(&pooled, &p);
-                let enc = encode(&rest, &fit.gmm, params, gmm_params.regularization);
+                (rest, pooled, p)
+            })
+            .collect();
+        let restarts = gmm_params.restarts.max(1);
+        let fits: Vec<super::GmmFit> = (0..s * restarts)
+            .into_par_iter()
+            .map(|j| {
+                let (_, pooled, p) = &folds[j / restarts];
+                super::Gmm::fit_once(pooled, p, j % restarts)
+            })
+            .collect();
+        let scores = folds
+            .par_iter()
+            .zip(fits.par_chunks(restarts))
+            .enumerate()
+            .map(|(i, ((rest, _, _), group))| {
+                let best = group
+                    .iter()
+                    .fold(None, |b: Option<&super::GmmFit>, f| match b {
+                        Some(b) if b.log_likelihood >= f.log_likelihood => Some(b),
+                        _ => Some(f),
+                    })
+                    .expect("restarts >= 1");
+                let enc = encode(rest, &best.gmm, params, gmm_params.regularization);
                 let seq = &data.sequences[i];
                 let score =
                     sequence_log_likelihood(&enc.emissions, &enc.hmm, seq) / seq.len() as f64;

@@ -121,6 +121,22 @@ fn log_link(
     Ok(())
 }
 
+/// The principal axes of a 3x3 covariance: 1-sigma half sizes and the rotation taking the
+/// axes to the world (eigenvectors, made a proper rotation).
+fn principal_axes(cov: &Matrix3<f64>) -> ([f64; 3], rerun::Quaternion) {
+    let eig = nalgebra::SymmetricEigen::new(*cov);
+    let mut r = eig.eigenvectors;
+    if r.determinant() < 0.0 {
+        r.column_mut(2).neg_mut();
+    }
+    let q = *nalgebra::UnitQuaternion::from_matrix(&r).quaternion();
+    let half = [0, 1, 2].map(|i| eig.eigenvalues[i].max(0.0).sqrt());
+    (
+        half,
+        rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)]),
+    )
+}
+
 /// 1- and 2-sigma ellipsoids of a 3x3 covariance centred at `c`.
 fn ellipsoids(
     c: &Vector3<f64>,
@@ -128,29 +144,13 @@ fn ellipsoids(
     color: [u8; 3],
     sigmas: &[f64],
 ) -> rerun::Ellipsoids3D {
-    let eig = nalgebra::SymmetricEigen::new(*cov);
-    let mut r = eig.eigenvectors;
-    if r.determinant() < 0.0 {
-        r.column_mut(2).neg_mut();
-    }
-    let q = nalgebra::UnitQuaternion::from_matrix(&r);
-    let q = q.quaternion();
-    let half = |s: f64| {
-        [
-            f(s * eig.eigenvalues[0].max(0.0).sqrt()),
-            f(s * eig.eigenvalues[1].max(0.0).sqrt()),
-            f(s * eig.eigenvalues[2].max(0.0).sqrt()),
-        ]
-    };
+    let (axes, q) = principal_axes(cov);
+    let half = |s: f64| axes.map(|a| f(s * a));
     rerun::Ellipsoids3D::from_centers_and_half_sizes(
         sigmas.iter().map(|_| point(c)),
         sigmas.iter().map(|s| half(*s)),
     )
-    .with_quaternions(
-        sigmas
-            .iter()
-            .map(|_| rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)])),
-    )
+    .with_quaternions(sigmas.iter().map(|_| q))
     .with_colors(sigmas.iter().map(|s| {
         if *s <= 1.0 {
             color
@@ -402,24 +402,10 @@ fn log_model(
     let mut quats = Vec::new();
     for k in (0..d.len()).step_by(5) {
         let cov = d.w_x[k].try_inverse().unwrap_or_else(Matrix3::zeros);
-        let e = nalgebra::SymmetricEigen::new(cov);
-        let mut r = e.eigenvectors;
-        if r.determinant() < 0.0 {
-            r.column_mut(2).neg_mut();
-        }
-        let q = *nalgebra::UnitQuaternion::from_matrix(&r).quaternion();
+        let (half, q) = principal_axes(&cov);
         centers.push(point(&(d.x[k] + goal)));
-        halves.push([
-            f(e.eigenvalues[0].max(0.0).sqrt()),
-            f(e.eigenvalues[1].max(0.0).sqrt()),
-            f(e.eigenvalues[2].max(0.0).sqrt()),
-        ]);
-        quats.push(rerun::Quaternion::from_xyzw([
-            f(q.i),
-            f(q.j),
-            f(q.k),
-            f(q.w),
-        ]));
+        halves.push(half.map(f));
+        quats.push(q);
     }
     rec.log_static(
         "model/x/weights",

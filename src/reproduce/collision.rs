@@ -1,8 +1,8 @@
 use crate::robot::{Robot, Shape};
-use crate::sim::scene_shapes;
 use crate::sim::{ObjectKind, SceneLayout};
+use crate::sim::{scene_shapes, to_pose};
 use nalgebra::Isometry3;
-use parry3d::math::{Pose, Rotation, Vector};
+use parry3d::math::{Pose, Vector};
 use parry3d::shape::{Ball, Cuboid, Cylinder, SharedShape};
 
 /// A link's index, name and collision shapes (placed in the link frame).
@@ -27,15 +27,6 @@ pub struct CollisionChecker {
     arm: Vec<LinkShapes>,
     body: Vec<LinkShapes>,
     scene: Vec<(String, Pose, SharedShape)>,
-}
-
-pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
-    let t = iso.translation.vector;
-    let q = iso.rotation.quaternion();
-    Pose::from_parts(
-        Vector::new(t.x as f32, t.y as f32, t.z as f32),
-        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32),
-    )
 }
 
 fn shape(s: &Shape) -> (Isometry3<f64>, SharedShape) {

@@ -9,4 +9,4 @@ mod world;
 
 pub use error::SimError;
 pub use scene::{ObjectKind, SceneLayout, scene_shapes};
-pub use world::{Contact, WAIST_HEIGHT_M, World, WorldParams, standing_posture};
+pub use world::{Contact, WAIST_HEIGHT_M, World, WorldParams, standing_posture, to_pose};

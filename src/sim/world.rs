@@ -62,7 +62,8 @@ pub fn standing_posture(robot: &Robot) -> Vec<f64> {
     q
 }
 
-fn to_pose(iso: &Isometry3<f64>) -> Pose {
+/// An f64 nalgebra isometry as rapier's and parry3d's f32 pose.
+pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
     let t = iso.translation.vector;
     let q = iso.rotation.quaternion();
     Pose::from_parts(

@@ -173,6 +173,8 @@ pub struct Report {
     pub reproductions: Vec<Reproduction>,
     /// The cost map.
     pub costmap: CostMap,
+    /// The replays' timing and grip, from the demonstrations.
+    pub grasp: GraspPlan,
 }
 
 impl Report {
@@ -445,6 +447,7 @@ pub fn run(
         desired,
         reproductions,
         costmap: map,
+        grasp,
     };
 
     // Results folder, written whole through a temporary sibling.

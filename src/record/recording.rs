@@ -424,12 +424,7 @@ fn log_reproductions(
     base: &Isometry3<f64>,
     arm: &[usize],
 ) -> Result<(), RecordingError> {
-    let duration_s = report
-        .demos
-        .iter()
-        .map(|d| d.summary.duration_s)
-        .sum::<f64>()
-        / report.demos.len().max(1) as f64;
+    let duration_s = report.grasp.duration_s;
     for r in report
         .reproductions
         .iter()

@@ -56,7 +56,10 @@ fn map(c: &mut Criterion) {
         };
         let mt = fit_task(&theta, &params, &()).expect("fits").model;
         let mx = fit_task(&x, &params, &()).expect("fits").model;
-        let desired = Desired::from_models(&mt, &mx, 100).expect("matching models");
+        let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
+        let desired = Desired::from_models(&mt, &mx, 100)
+            .expect("matching models")
+            .with_duration(duration);
         let chain = Chain::right_arm(teacher.robot()).expect("arm chain");
         let mut group = c.benchmark_group("costmap");
         group.sample_size(10);

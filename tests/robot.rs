@@ -106,6 +106,17 @@ fn limits_come_from_the_file() {
     );
     let r2 = Robot::from_urdf_str(&changed, "changed.urdf").unwrap();
     assert_eq!(arm(&r2).limits()[3], [-1.5, 0.25]);
+    // Speed limits too; a file without one (velocity 0) leaves the joint unbounded.
+    assert_eq!(arm(&r).max_velocity(), [6.0; 4]);
+    let slow = text.replace(
+        r#"lower="-1.6755" upper="0.0175" effort="2.0" velocity="6.0""#,
+        r#"lower="-1.6755" upper="0.0175" effort="2.0" velocity="1.5""#,
+    );
+    let r3 = Robot::from_urdf_str(&slow, "slow.urdf").unwrap();
+    assert_eq!(arm(&r3).max_velocity(), [6.0, 1.5, 6.0, 6.0]);
+    let unbounded = text.replace(r#"velocity="6.0""#, r#"velocity="0""#);
+    let r4 = Robot::from_urdf_str(&unbounded, "unbounded.urdf").unwrap();
+    assert!(arm(&r4).max_velocity().iter().all(|v| v.is_infinite()));
     let j = r.joint_index("head_joint_2").unwrap();
     assert!(matches!(
         r.joints[j].kind,

@@ -88,7 +88,43 @@ fn check_run(name: &str) {
     assert_eq!(contexts.len(), 4 * 3, "4 contexts x 3 methods");
     for c in contexts {
         assert_eq!(c["physics"].is_null(), c["method"] != "metric", "{c}");
+        if !c["physics"].is_null() {
+            // Every replay grasped, within the 20 mm capture range of the demonstrated grip.
+            assert_eq!(c["physics"]["grasped"], true, "{c}");
+            assert!(c["physics"]["grasp_miss_m"].as_f64().unwrap() < 0.02, "{c}");
+        }
     }
+    // No reproduced step is faster than the joints' speed limit (6 rad/s in robots/hoap2.urdf)
+    // over the demonstrations' mean duration.
+    let demos: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("demos/summary.json")).unwrap())
+            .unwrap();
+    let demos = demos.as_array().unwrap();
+    let duration = demos
+        .iter()
+        .map(|d| d["duration_s"].as_f64().unwrap())
+        .sum::<f64>()
+        / demos.len() as f64;
+    let max_step = 6.0 * duration / 99.0;
+    let reps = std::fs::read_to_string(dir.join("reproductions.csv")).unwrap();
+    let rows: Vec<Vec<String>> = reps
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let mut fastest: f64 = 0.0;
+    for w in rows.windows(2) {
+        if w[0][0] == w[1][0] && w[0][1] == w[1][1] {
+            for (a, b) in w[0][6..10].iter().zip(&w[1][6..10]) {
+                let d = b.parse::<f64>().unwrap() - a.parse::<f64>().unwrap();
+                fastest = fastest.max(d.abs());
+            }
+        }
+    }
+    assert!(
+        fastest > 0.0 && fastest <= max_step * (1.0 + 1e-9),
+        "largest step {fastest} rad, limit {max_step}"
+    );
     let checks = s["checks"].as_array().unwrap();
     assert!(
         checks.len() > 10 && checks.iter().all(|c| c["passed"] == true),
@@ -146,18 +182,21 @@ fn check_run(name: &str) {
         costmap,
         "the cost map of `costmap` is the run's"
     );
-    // Without a viewer on PATH, `view` says how to get the matching one.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_imitate"))
-        .args(["view", dir.to_str().unwrap()])
-        .env("PATH", "/nonexistent")
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    assert!(
-        stderr(&out).contains("pip install rerun-sdk==0.36.3"),
-        "{}",
-        stderr(&out)
-    );
+    // Without a viewer on PATH, `view` says how to get the matching one (the recording exists
+    // only with the default `rerun` feature).
+    if cfg!(feature = "rerun") {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_imitate"))
+            .args(["view", dir.to_str().unwrap()])
+            .env("PATH", "/nonexistent")
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        assert!(
+            stderr(&out).contains("pip install rerun-sdk==0.36.3"),
+            "{}",
+            stderr(&out)
+        );
+    }
 }
 
 #[test]

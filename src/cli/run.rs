@@ -95,8 +95,9 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     for c in &s.contexts {
         let mut physics = c.physics.as_ref().map_or(String::new(), |p| {
             format!(
-                ", physics: grasp at {:.0} mm, object {:.1} mm from the goal",
-                p.grasp_distance_m * 1000.0,
+                ", physics: {} {:.0} mm off the demonstrated grip, object {:.1} mm from the goal",
+                if p.grasped { "grasped" } else { "missed" },
+                p.grasp_miss_m * 1000.0,
                 p.object_error_m * 1000.0
             )
         });

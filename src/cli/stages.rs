@@ -42,7 +42,8 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
         .unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
     let theta: TaskModel = super::learn::load_model(&dir.join("model_theta.json"))?;
     let x: TaskModel = super::learn::load_model(&dir.join("model_x.json"))?;
-    let desired = Desired::from_models(&theta, &x, scenario.reproduction.steps)?;
+    let desired = Desired::from_models(&theta, &x, scenario.reproduction.steps)?
+        .with_duration(mean_duration(&dir.join("demos").join("summary.json"))?);
     let teacher = Teacher::new(&scenario)?;
     let chain = Chain::right_arm(teacher.robot())?;
     Ok(Loaded {
@@ -51,6 +52,37 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
         desired,
         chain,
     })
+}
+
+/// The demonstrations' mean duration (s) from a run's `demos/summary.json`: the time a
+/// reproduction takes on the robot, which bounds its steps by the joints' speed limits.
+fn mean_duration(path: &std::path::Path) -> anyhow::Result<f64> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: cannot read the demonstrations' summary ({e}); run `imitate run SCENARIO.toml` first",
+            path.display()
+        )
+    })?;
+    let bad = |what: &str| anyhow::anyhow!("{}: {what}", path.display());
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| bad(&format!("not JSON: {e}")))?;
+    let demos = v
+        .as_array()
+        .filter(|a| !a.is_empty())
+        .ok_or_else(|| bad("expected a non-empty array of demonstrations"))?;
+    let mut sum = 0.0;
+    for (i, d) in demos.iter().enumerate() {
+        sum += d["duration_s"]
+            .as_f64()
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .ok_or_else(|| {
+                bad(&format!(
+                    "demonstration {}: expected a positive `duration_s`",
+                    i + 1
+                ))
+            })?;
+    }
+    Ok(sum / demos.len() as f64)
 }
 
 /// `imitate reproduce`: the three methods at every named context; reproductions CSV to stdout.

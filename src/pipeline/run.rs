@@ -102,8 +102,10 @@ pub struct ContextEntry {
     pub final_error: f64,
     /// Steps with a collision.
     pub collisions: usize,
-    /// Joint-steps at a limit.
+    /// Joint-steps at a position limit.
     pub saturations: usize,
+    /// Joint-steps held at the joint's speed limit.
+    pub velocity_saturations: usize,
     /// The distinct `link/other` pairs that collided.
     pub collided: Vec<String>,
     /// Physics replay outcome (metric reproductions of the named contexts).
@@ -324,12 +326,13 @@ pub fn run(
 
     // Reproductions at the named contexts.
     let t = Instant::now();
-    let desired = Desired::from_models(&theta_model, &x_model, scenario.reproduction.steps)?;
+    let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
+    let desired = Desired::from_models(&theta_model, &x_model, scenario.reproduction.steps)?
+        .with_duration(duration);
     let robot = teacher.robot();
     let chain = Chain::right_arm(robot).map_err(TeachError::from)?;
     let base_layout = teacher.layout().clone();
     let contexts = Context::named(scenario, &base_layout, robot);
-    let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
     let grasp_at = demos
         .iter()
         .map(|d| d.summary.grasp_s / d.summary.duration_s)
@@ -382,6 +385,7 @@ pub fn run(
             final_error: r.final_error,
             collisions: r.collision_steps,
             saturations: r.saturations,
+            velocity_saturations: r.velocity_saturations,
             collided: {
                 let mut v: Vec<String> = r
                     .collisions

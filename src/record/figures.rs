@@ -349,10 +349,13 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
             .iter()
             .map(|r| Circle::new(mark(r), 6, RED.stroke_width(2))),
     )?;
-    chart.draw_series(metric.iter().map(|r| {
+    // Labels alternate above and below their markers, so that neighbours on one row or column
+    // do not overwrite each other.
+    chart.draw_series(metric.iter().enumerate().map(|(i, r)| {
+        let below = if i % 2 == 0 { 1.0 } else { -2.5 };
         Text::new(
             r.context.clone(),
-            (mark(r).0 + s1, mark(r).1 + s2),
+            (mark(r).0 + s1, mark(r).1 + below * s2),
             ("sans-serif", 14).into_font().color(&WHITE),
         )
     }))?;

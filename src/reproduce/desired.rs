@@ -35,6 +35,9 @@ pub struct Desired {
     pub x: Vec<Vector3<f64>>,
     /// W_x(t).
     pub w_x: Vec<Matrix3<f64>>,
+    /// How long the reproduction lasts on the robot (s), if known: the demonstrations' mean
+    /// duration. With it every step is bounded by the joints' speed limits.
+    pub duration_s: Option<f64>,
 }
 
 /// Inverse of a covariance by Cholesky, with diagonal jitter if it is not quite positive definite.
@@ -93,7 +96,20 @@ impl Desired {
                 .map(|r| Matrix3::from_iterator(precision(&r.covariance).iter().copied()))
                 .collect(),
             times,
+            duration_s: None,
         })
+    }
+
+    /// The same trajectories played over `duration_s` seconds.
+    pub fn with_duration(mut self, duration_s: f64) -> Self {
+        self.duration_s = Some(duration_s);
+        self
+    }
+
+    /// Seconds between two time steps, if the duration is known.
+    pub fn step_s(&self) -> Option<f64> {
+        self.duration_s
+            .map(|d| d / (self.times.len().max(2) - 1) as f64)
     }
 
     /// Number of time steps.

@@ -15,9 +15,9 @@ pub struct GraspPlan {
     /// Where the gripper holds the object's centre in the hand frame (m): the demonstrations'
     /// mean; `None` keeps it where it is when the gripper closes.
     pub offset_m: Option<[f64; 3]>,
-    /// Largest hand-point-to-object-centre distance at which the gripper closes (m). The
-    /// reproduction follows the smoothed GMR trajectory, which can pass a little wider of the
-    /// object than the demonstrator's hand did; the distance at the grasp is reported.
+    /// The gripper closes only if the object's centre is within this distance (m) of where the
+    /// demonstrators held it (`offset_m`, in the hand frame; without it, of the hand point): its
+    /// capture range. The miss at the grasp is reported.
     pub tolerance_m: f64,
 }
 
@@ -31,9 +31,12 @@ pub struct PhysicsOutcome {
     pub object_error_m: f64,
     /// Chess: whether the knight or the bishop moved by more than 1 mm.
     pub obstacles_moved: bool,
-    /// Hand-point-to-object-centre distance when the gripper closed (or the closest approach in
-    /// the grasp window if it did not) (m).
+    /// Hand-point-to-object-centre distance when the gripper closed (or at the closest approach
+    /// in the grasp window if it did not) (m).
     pub grasp_distance_m: f64,
+    /// How far the object's centre was from where the demonstrators held it, in the hand frame,
+    /// when the gripper closed (or at the closest approach if it did not) (m).
+    pub grasp_miss_m: f64,
     /// Physics steps in which an arm link touched the table, the board, the knight or the bishop.
     pub contact_steps: u64,
     /// Replay duration (s).
@@ -43,8 +46,8 @@ pub struct PhysicsOutcome {
 /// Runs `rep`'s joint trajectory in the rapier world of its context: the arm's motors follow
 /// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; in the window
 /// [`grasp_at` - 0.15, `grasp_at` + 0.1] of normalised time around the demonstrations' mean grasp
-/// time, the gripper closes at the hand point's closest approach to the object's centre, if that
-/// is within the plan's tolerance, and centres the object where the demonstrator's grip held it;
+/// time, the gripper closes when the object is closest to where the demonstrators' grip held it
+/// (in the hand frame), if within the plan's capture range, and centres it there;
 /// the chess piece is released at the end.
 pub fn replay(
     urdf: &Path,
@@ -55,8 +58,11 @@ pub fn replay(
 ) -> Result<PhysicsOutcome, SimError> {
     let (duration_s, grasp_at) = (grasp.duration_s, grasp.at);
     let q0 = rep.theta[0];
+    // The world's own check is on the hand-point distance; the plan's capture range is judged
+    // here, against the demonstrated grip.
+    let grip = grasp.offset_m.map(nalgebra::Vector3::from);
     let params = WorldParams {
-        grasp_tolerance_m: grasp.tolerance_m,
+        grasp_tolerance_m: grasp.tolerance_m + grip.map_or(0.0, |g| g.norm()),
         ..WorldParams::default()
     };
     let mut world = World::new(
@@ -81,8 +87,8 @@ pub fn replay(
     let mut contact_steps = 0;
     let mut grasped = false;
     let mut prev_distance = f64::INFINITY;
-    let mut closest = f64::INFINITY;
-    let mut grasp_distance_m = f64::NAN;
+    let mut closest = (f64::INFINITY, f64::NAN);
+    let mut at_grasp = (f64::NAN, f64::NAN);
     for s in 0..steps {
         let u = (s + 1) as f64 / steps as f64;
         let pos = u * (n - 1) as f64;
@@ -95,20 +101,26 @@ pub fn replay(
         // The gripper closes as soon as the object is within reach, in the window around the
         // demonstrated grasp time (the user's "close" of the paper's hard-coded gripper).
         if !grasped && u >= grasp_at - 0.15 && u <= grasp_at + 0.1 {
-            let d = (world
+            let distance = (world
                 .object_pose(object)
                 .expect("present")
                 .translation
                 .vector
                 - world.hand_point())
             .norm();
+            let d = match grip {
+                Some(g) => (world.offset_in_hand(object).expect("present") - g).norm(),
+                None => distance,
+            };
             // At the closest approach: within reach and no longer getting closer (or at the
             // window's end).
             let last = u + 1.0 / steps as f64 > grasp_at + 0.1;
-            closest = closest.min(d);
+            if d < closest.0 {
+                closest = (d, distance);
+            }
             if d < grasp.tolerance_m && (d >= prev_distance || last) {
-                grasped = world.close_at(object, grasp.offset_m.map(nalgebra::Vector3::from));
-                grasp_distance_m = d;
+                grasped = world.close_at(object, grip);
+                at_grasp = (d, distance);
             }
             prev_distance = d;
         }
@@ -135,14 +147,13 @@ pub fn replay(
     let obstacles_moved = obstacles.iter().any(|(k, p0)| {
         (world.object_pose(*k).expect("present").translation.vector - p0).norm() > 0.001
     });
-    if !grasped {
-        grasp_distance_m = closest;
-    }
+    let (grasp_miss_m, grasp_distance_m) = if grasped { at_grasp } else { closest };
     Ok(PhysicsOutcome {
         grasped,
         object_error_m,
         obstacles_moved,
         grasp_distance_m,
+        grasp_miss_m,
         contact_steps,
         duration_s,
     })

@@ -93,8 +93,10 @@ pub struct Reproduction {
     pub mean_cost: f64,
     /// |x'(T) - x_d(T)|: how far the hand ends from where the task wants it relative to the goal (m).
     pub final_error: f64,
-    /// Joint-steps at a limit (a joint clamped at one step counts once).
+    /// Joint-steps at a position limit (a joint clamped at one step counts once).
     pub saturations: usize,
+    /// Joint-steps held at the joint's speed limit (URDF `velocity`).
+    pub velocity_saturations: usize,
     /// Steps with at least one collision.
     pub collision_steps: usize,
     /// Every collision found.
@@ -118,30 +120,26 @@ pub fn cost(theta: &Vector4<f64>, x: &Vector3<f64>, d: &Desired, k: usize) -> f6
 }
 
 /// Minimises `(q - c1)^T Wt (q - c1) + (J q - c2)^T Wx (J q - c2)` over the step q (eq. 4),
-/// i.e. `q = (Wt + J^T Wx J)^-1 (Wt c1 + J^T Wx c2)` (eq. 5), keeping `theta + q` inside the
-/// limits: joints that would leave them are fixed at the limit and the rest re-solved with those
-/// components known (the reduced normal equations), until none leaves. Returns the step and the
-/// number of joints fixed.
+/// i.e. `q = (Wt + J^T Wx J)^-1 (Wt c1 + J^T Wx c2)` (eq. 5), keeping each component of the step
+/// inside `bounds` (the joint limits and the speed limit, relative to the current posture):
+/// components that would leave their bounds are fixed at the bound and the rest re-solved with
+/// those known (the reduced normal equations), until none leaves. Returns the step and which
+/// components were fixed.
 fn lagrange_step(
-    theta: &Vector4<f64>,
     j: &nalgebra::Matrix3x4<f64>,
     wt: &Matrix4<f64>,
     wx: &Matrix3<f64>,
     c1: &Vector4<f64>,
     c2: &Vector3<f64>,
-    limits: &[[f64; 2]],
-) -> (Vector4<f64>, usize) {
+    bounds: &[[f64; 2]; 4],
+) -> (Vector4<f64>, [bool; 4]) {
     let a = wt + j.transpose() * wx * j;
     let b = wt * c1 + j.transpose() * wx * c2;
     let mut fixed: [Option<f64>; 4] = [None; 4];
+    let which = |fixed: &[Option<f64>; 4]| fixed.map(|f| f.is_some());
     for _ in 0..5 {
         let free: Vec<usize> = (0..4).filter(|i| fixed[*i].is_none()).collect();
-        let mut step = Vector4::zeros();
-        for i in 0..4 {
-            if let Some(v) = fixed[i] {
-                step[i] = v;
-            }
-        }
+        let mut step = Vector4::from_fn(|i, _| fixed[i].unwrap_or(0.0));
         if !free.is_empty() {
             let n = free.len();
             let aff = DMatrix::from_fn(n, n, |r, c| a[(free[r], free[c])]);
@@ -161,26 +159,44 @@ fn lagrange_step(
         }
         let mut changed = false;
         for &i in &free {
-            let [lo, hi] = limits[i];
-            let next = theta[i] + step[i];
-            if next < lo || next > hi {
-                fixed[i] = Some(next.clamp(lo, hi) - theta[i]);
+            let [lo, hi] = bounds[i];
+            if step[i] < lo || step[i] > hi {
+                fixed[i] = Some(step[i].clamp(lo, hi));
                 changed = true;
             }
         }
         if !changed {
-            return (step, fixed.iter().filter(|f| f.is_some()).count());
+            return (step, which(&fixed));
         }
     }
     // Every joint fixed: the step that clamps them all.
-    let step = Vector4::from_fn(|i, _| fixed[i].unwrap_or(0.0));
-    (step, fixed.iter().filter(|f| f.is_some()).count())
+    (
+        Vector4::from_fn(|i, _| fixed[i].unwrap_or(0.0)),
+        which(&fixed),
+    )
+}
+
+/// The bounds of one step from `theta`: inside the joint limits and no faster than the joints'
+/// speed limits over `step_s` seconds.
+fn step_bounds(
+    theta: &Vector4<f64>,
+    limits: &[[f64; 2]],
+    max_step: &Vector4<f64>,
+) -> [[f64; 2]; 4] {
+    std::array::from_fn(|i| {
+        [
+            (limits[i][0] - theta[i]).max(-max_step[i]).min(0.0),
+            (limits[i][1] - theta[i]).min(max_step[i]).max(0.0),
+        ]
+    })
 }
 
 /// Reproduces the task in `ctx` with `method` (paper section III-C): from theta_d(0) (clamped
 /// into the limits), each step solves eq. 5 with J at the previous posture,
 /// `c1 = theta_d(t) - theta(t-1)` and `c2 = x_d(t) - x(t-1)`, then
-/// `theta(t) = theta(t-1) + theta_dot(t)`. Every step is checked for collisions.
+/// `theta(t) = theta(t-1) + theta_dot(t)`. The robot's body bounds every step: the joint limits,
+/// and, when the desired trajectory has a duration, the joints' speed limits (a step of at most
+/// `velocity * step_s`). Every step is checked for collisions.
 pub fn reproduce(
     robot: &Robot,
     chain: &Chain,
@@ -194,19 +210,24 @@ pub fn reproduce(
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
     let world = |q: &Vector4<f64>| (base * Point3::from(chain.position(q.as_slice()))).coords;
     let n = desired.len();
+    let max_step = match desired.step_s() {
+        Some(dt) => Vector4::from_fn(|i, _| chain.max_velocity()[i] * dt),
+        None => Vector4::repeat(f64::INFINITY),
+    };
     let mut theta = Vec::with_capacity(n);
-    let mut saturations = 0;
+    let (mut saturations, mut velocity_saturations) = (0, 0);
     let start = clamp(desired.theta[0]);
     saturations += (0..4).filter(|&i| start[i] != desired.theta[0][i]).count();
     theta.push(start);
     let (wt_hand, wx_hand) = (Matrix4::identity() * 1e-6, Matrix3::identity());
     for k in 1..n {
         let prev = theta[k - 1];
-        let next = match method {
+        let bounds = step_bounds(&prev, limits, &max_step);
+        let (step, fixed) = match method {
             Method::Joints => {
-                let q = clamp(desired.theta[k]);
-                saturations += (0..4).filter(|&i| q[i] != desired.theta[k][i]).count();
-                q
+                let want = desired.theta[k] - prev;
+                let step = Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]));
+                (step, std::array::from_fn(|i| step[i] != want[i]))
             }
             Method::Metric | Method::Hand => {
                 let (p, j3) = chain.position_jacobian(prev.as_slice());
@@ -219,11 +240,19 @@ pub fn reproduce(
                 } else {
                     (wt_hand, wx_hand)
                 };
-                let (step, fixed) = lagrange_step(&prev, &j, &wt, &wx, &c1, &c2, limits);
-                saturations += fixed;
-                prev + step
+                lagrange_step(&j, &wt, &wx, &c1, &c2, &bounds)
             }
         };
+        let next = prev + step;
+        for i in (0..4).filter(|&i| fixed[i]) {
+            let at_limit =
+                (next[i] - limits[i][0]).abs() < 1e-12 || (next[i] - limits[i][1]).abs() < 1e-12;
+            if at_limit {
+                saturations += 1;
+            } else {
+                velocity_saturations += 1;
+            }
+        }
         theta.push(next);
     }
     let hand_world: Vec<Vector3<f64>> = theta.iter().map(world).collect();
@@ -250,6 +279,7 @@ pub fn reproduce(
         theta,
         x,
         saturations,
+        velocity_saturations,
         collision_steps,
         collisions,
         hand_world,
@@ -283,9 +313,9 @@ mod tests {
         );
         let c1 = Vector4::new(0.1, -0.05, 0.02, 0.0);
         let c2 = Vector3::new(0.01, 0.02, -0.03);
-        let limits = [[-10.0, 10.0]; 4];
-        let (q, fixed) = lagrange_step(&Vector4::zeros(), &j, &wt, &wx, &c1, &c2, &limits);
-        assert_eq!(fixed, 0);
+        let bounds = [[-10.0, 10.0]; 4];
+        let (q, fixed) = lagrange_step(&j, &wt, &wx, &c1, &c2, &bounds);
+        assert_eq!(fixed, [false; 4]);
         let h = |q: &Vector4<f64>| {
             ((q - c1).transpose() * wt * (q - c1))[0]
                 + ((j * q - c2).transpose() * wx * (j * q - c2))[0]
@@ -307,19 +337,47 @@ mod tests {
         let wx = Matrix3::zeros();
         let j = nalgebra::Matrix3x4::zeros();
         let c1 = Vector4::new(0.5, 0.1, -0.2, 0.0);
-        let limits = [[-1.0, 0.2], [-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]];
-        let (q, fixed) = lagrange_step(
-            &Vector4::zeros(),
-            &j,
-            &wt,
-            &wx,
-            &c1,
-            &Vector3::zeros(),
-            &limits,
-        );
-        assert_eq!(fixed, 1);
+        let bounds = [[-1.0, 0.2], [-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]];
+        let (q, fixed) = lagrange_step(&j, &wt, &wx, &c1, &Vector3::zeros(), &bounds);
+        assert_eq!(fixed, [true, false, false, false]);
         assert!((q[0] - 0.2).abs() < 1e-15);
         assert!((q[1] - 0.1).abs() < 1e-12 && (q[2] + 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn speed_bound_holds_the_step_and_the_rest_re_solved() {
+        // Wt = I, Wx = 0: the unconstrained step is c1. Joint 2 may move only 0.05 this step;
+        // with a coupled Wt the others re-solve the reduced system exactly.
+        let mut wt = Matrix4::identity();
+        wt[(0, 1)] = 0.5;
+        wt[(1, 0)] = 0.5;
+        let j = nalgebra::Matrix3x4::zeros();
+        let c1 = Vector4::new(0.1, 0.3, -0.2, 0.0);
+        let bounds = step_bounds(
+            &Vector4::zeros(),
+            &[[-1.0, 1.0]; 4],
+            &Vector4::new(1.0, 0.05, 1.0, 1.0),
+        );
+        assert_eq!(bounds[1], [-0.05, 0.05]);
+        let (q, fixed) = lagrange_step(&j, &wt, &Matrix3::zeros(), &c1, &Vector3::zeros(), &bounds);
+        assert_eq!(fixed, [false, true, false, false]);
+        assert!((q[1] - 0.05).abs() < 1e-15);
+        // Row 0 of Wt (q - c1) = 0 with q1 fixed: q0 + 0.5 q1 = c1_0 + 0.5 c1_1.
+        assert!((q[0] - (0.1 + 0.5 * 0.3 - 0.5 * 0.05)).abs() < 1e-12);
+        assert!((q[2] + 0.2).abs() < 1e-12 && q[3].abs() < 1e-12);
+    }
+
+    #[test]
+    fn step_bounds_take_the_tighter_of_limit_and_speed() {
+        let b = step_bounds(
+            &Vector4::new(0.95, -0.95, 0.0, 1.0),
+            &[[-1.0, 1.0]; 4],
+            &Vector4::repeat(0.1),
+        );
+        assert!((b[0][0] + 0.1).abs() < 1e-15 && (b[0][1] - 0.05).abs() < 1e-12);
+        assert!((b[1][0] + 0.05).abs() < 1e-12 && (b[1][1] - 0.1).abs() < 1e-15);
+        assert_eq!(b[2], [-0.1, 0.1]);
+        assert_eq!(b[3], [-0.1, 0.0]);
     }
 
     #[test]
@@ -333,7 +391,6 @@ mod tests {
         let c1 = Vector4::new(1.0, 2.0, 3.0, 4.0);
         let c2 = Vector3::new(-1.0, 0.0, 1.0);
         let (q, _) = lagrange_step(
-            &Vector4::zeros(),
             &j,
             &(Matrix4::identity() * a),
             &(Matrix3::identity() * b),

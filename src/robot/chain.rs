@@ -18,6 +18,7 @@ struct Step {
 pub struct Chain {
     steps: Vec<Step>,
     limits: Vec<[f64; 2]>,
+    max_velocity: Vec<f64>,
     names: Vec<String>,
 }
 
@@ -49,6 +50,7 @@ impl Chain {
         }
         path.reverse();
         let mut limits = vec![[0.0; 2]; controlled.len()];
+        let mut max_velocity = vec![f64::INFINITY; controlled.len()];
         let mut found = vec![false; controlled.len()];
         let mut steps = Vec::with_capacity(path.len());
         for &j in &path {
@@ -57,8 +59,16 @@ impl Chain {
                 &joint.kind,
                 controlled.iter().position(|c| *c == joint.name),
             ) {
-                (JointKind::Revolute { axis, limits: l }, Some(c)) => {
+                (
+                    JointKind::Revolute {
+                        axis,
+                        limits: l,
+                        max_velocity: v,
+                    },
+                    Some(c),
+                ) => {
                     limits[c] = *l;
+                    max_velocity[c] = *v;
                     found[c] = true;
                     steps.push(Step {
                         origin: joint.origin,
@@ -105,6 +115,7 @@ impl Chain {
         Ok(Self {
             steps: merged,
             limits,
+            max_velocity,
             names: controlled.iter().map(|s| s.to_string()).collect(),
         })
     }
@@ -125,6 +136,11 @@ impl Chain {
     /// [lower, upper] of each controlled joint (rad), read from the URDF.
     pub fn limits(&self) -> &[[f64; 2]] {
         &self.limits
+    }
+
+    /// Largest speed of each controlled joint (rad/s), read from the URDF (infinite if none).
+    pub fn max_velocity(&self) -> &[f64] {
+        &self.max_velocity
     }
 
     /// Names of the controlled joints.

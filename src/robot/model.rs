@@ -57,6 +57,8 @@ pub enum JointKind {
         axis: Unit<Vector3<f64>>,
         /// [lower, upper] in radians.
         limits: [f64; 2],
+        /// Largest speed (rad/s), URDF `<limit velocity>`; infinite when the file gives none (0).
+        max_velocity: f64,
     },
     /// No motion.
     Fixed,
@@ -245,9 +247,21 @@ impl Robot {
                             ),
                         ));
                     }
+                    if j.limit.velocity.is_nan() || j.limit.velocity < 0.0 {
+                        return Err(unsupported(
+                            "joint",
+                            &j.name,
+                            format!("limit velocity {} is negative", j.limit.velocity),
+                        ));
+                    }
                     JointKind::Revolute {
                         axis,
                         limits: [j.limit.lower, j.limit.upper],
+                        max_velocity: if j.limit.velocity > 0.0 {
+                            j.limit.velocity
+                        } else {
+                            f64::INFINITY
+                        },
                     }
                 }
                 urdf_rs::JointType::Fixed => JointKind::Fixed,

@@ -176,9 +176,9 @@ pub struct Reproduction {
     pub steps: usize,
     /// Replay the named contexts' metric reproductions in physics (default true).
     pub physics: bool,
-    /// In the replay, the largest hand-to-object distance at which the gripper closes (m,
-    /// default 0.04): the smoothed GMR path can pass wider of the object than the demonstrator's
-    /// hand; the distance at the grasp is reported.
+    /// The replay's gripper capture range (m, default 0.02): it closes only if the object is
+    /// within this distance of where the demonstrators held it (in the hand frame); the miss at
+    /// the grasp is reported as `physics.grasp_miss_m`.
     pub grasp_tolerance_m: f64,
 }
 
@@ -187,7 +187,7 @@ impl Default for Reproduction {
         Self {
             steps: 100,
             physics: true,
-            grasp_tolerance_m: 0.04,
+            grasp_tolerance_m: 0.02,
         }
     }
 }

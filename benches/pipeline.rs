@@ -52,6 +52,10 @@ fn map(c: &mut Criterion) {
         };
         let params = LearnParams {
             max_states: s.learning.max_states,
+            restarts: s.learning.restarts,
+            seed: s.seed,
+            encoding: s.learning.encoding,
+            covariance: s.learning.covariance,
             ..LearnParams::default()
         };
         let mt = fit_task(&theta, &params, &()).expect("fits").model;

@@ -108,6 +108,8 @@ fn recording_holds_the_documented_entities() {
         "reproductions/demonstrated/desired",
         "reproductions/demonstrated/desired_joints",
         "reproductions/left/collisions",
+        "reproductions/farther/physics/hand",
+        "reproductions/farther/physics/objects/queen/shape",
         "costmap/grid",
         "costmap/image",
         "costmap/contexts",
@@ -136,6 +138,24 @@ fn recording_holds_the_documented_entities() {
         get("demos/1/objects/queen").1.get("sim_time").copied(),
         Some(samples)
     );
+    // Each physics replay at 15 Hz over its duration and the 0.1 s of settling after it.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let duration = summary["contexts"][0]["physics"]["duration_s"]
+        .as_f64()
+        .unwrap();
+    let frames = ((duration + 0.1) * 15.0).floor() as usize + 1;
+    for p in [
+        "reproductions/right/physics/arm/rarm_hand",
+        "reproductions/right/physics/objects/queen",
+        "reproductions/right/physics/objects/bishop",
+    ] {
+        let n = get(p).1.get("sim_time").copied().unwrap_or(0);
+        assert!(
+            n.abs_diff(frames) <= 1,
+            "{p}: {n} frames, expected {frames}"
+        );
+    }
     // H(t) of each named context's reproduction on the `step` timeline: 100 steps.
     for c in ["demonstrated", "farther", "left", "right"] {
         assert_eq!(

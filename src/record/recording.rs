@@ -14,6 +14,9 @@
 //!   (f(theta_d(t))), `.../collisions` (points), `.../cost` (H(t), scalars),
 //!   `.../arm/<link>` (the arm), on `step` and on `sim_time` over the demonstrations' mean
 //!   duration;
+//! - `reproductions/<context>/physics/arm/<link>`, `.../physics/objects/<name>` and
+//!   `.../physics/hand`: the metric reproduction replayed in rapier3d (the arm as its motors
+//!   moved it, the objects, the hand's path), on `sim_time` at 15 Hz;
 //! - `costmap/grid` (cells in the board plane, or the pan-tilt plane in front of the face),
 //!   `costmap/image` (the map as an image), `costmap/contexts` (the named contexts).
 
@@ -170,7 +173,7 @@ pub fn write_recording(
 ) -> Result<(), RecordingError> {
     let tmp = crate::atomic::temp_path(path);
     let rec = RecordingStreamBuilder::new("imitate")
-        .with_blueprint(blueprint())
+        .with_blueprint(blueprint(report))
         .save(&tmp)?;
     log_run(&rec, report, robot, layout)?;
     rec.flush_blocking()?;
@@ -182,30 +185,50 @@ pub fn write_recording(
     Ok(())
 }
 
-/// The layout the viewer opens with: the 3-D scene large on the left; joint angles, the cost
-/// H(t) and the cost map image stacked on the right.
-fn blueprint() -> rerun::blueprint::Blueprint {
+/// The layout the viewer opens with: on the left, two tabs of 3-D views, the scene (the
+/// demonstrations, the model and the kinematic reproductions) and the physics replays (the scene
+/// with the replayed arms and objects); joint angles, the cost H(t) and the cost map image
+/// stacked on the right.
+fn blueprint(report: &Report) -> rerun::blueprint::Blueprint {
     use rerun::blueprint::{
-        Blueprint, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, TimeSeriesView,
+        Blueprint, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, Tabs, TimeSeriesView,
         Vertical,
     };
     // Entity filters take a trailing `/**` only; time-series views show scalars only, so the
     // whole subtree can be given. The joint-space states (radians) stay out of the 3-D scene.
-    let scene = Spatial3DView::new("scene").with_origin("/").with_contents([
+    let replays: Vec<String> = report
+        .reproductions
+        .iter()
+        .filter(|r| r.method == Method::Metric)
+        .map(|r| format!("/reproductions/{}/physics/**", r.context))
+        .collect();
+    let mut scene_filter: Vec<String> = [
         "+ /world/**",
         "+ /demos/**",
         "+ /model/x/**",
         "+ /reproductions/**",
         "+ /costmap/grid",
         "+ /costmap/contexts",
-    ]);
+    ]
+    .map(String::from)
+    .to_vec();
+    scene_filter.extend(replays.iter().map(|r| format!("- {r}")));
+    let scene = Spatial3DView::new("scene")
+        .with_origin("/")
+        .with_contents(scene_filter);
+    let mut physics_filter = vec!["+ /world/**".to_string()];
+    physics_filter.extend(replays.iter().map(|r| format!("+ {r}")));
+    let physics = Spatial3DView::new("physics replays")
+        .with_origin("/")
+        .with_contents(physics_filter);
     let joints =
         TimeSeriesView::new("demonstrations: joint angles (rad)").with_contents(["+ /demos/**"]);
     let cost =
         TimeSeriesView::new("reproductions: cost H(t)").with_contents(["+ /reproductions/**"]);
     let map = Spatial2DView::new("cost map").with_contents(["+ /costmap/image"]);
     let side: Vec<ContainerLike> = vec![joints.into(), cost.into(), map.into()];
-    let root: Vec<ContainerLike> = vec![scene.into(), Vertical::new(side).into()];
+    let views: Vec<ContainerLike> = vec![scene.into(), physics.into()];
+    let root: Vec<ContainerLike> = vec![Tabs::new(views).into(), Vertical::new(side).into()];
     Blueprint::new(Horizontal::new(root).with_column_shares([3.0, 2.0]))
 }
 
@@ -273,6 +296,51 @@ fn log_arm_pose(
     Ok(())
 }
 
+/// The objects' poses of one frame, under `<prefix>/objects/<name>`.
+fn log_objects(
+    rec: &RecordingStream,
+    prefix: &str,
+    fr: &crate::teach::Frame,
+) -> Result<(), RecordingError> {
+    for (name, p, r) in &fr.objects {
+        let iso = Isometry3::from_parts(
+            nalgebra::Translation3::new(p[0], p[1], p[2]),
+            nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                r[3], r[0], r[1], r[2],
+            )),
+        );
+        rec.log(format!("{prefix}/objects/{name}"), &pose(&iso))?;
+    }
+    Ok(())
+}
+
+/// The objects' shapes, static, under their posed entities `<prefix>/objects/<name>/shape`.
+fn log_object_shapes(
+    rec: &RecordingStream,
+    prefix: &str,
+    layout: &SceneLayout,
+    fr: &crate::teach::Frame,
+) -> Result<(), RecordingError> {
+    let shapes = scene_shapes(layout);
+    for (name, _, _) in &fr.objects {
+        if let Some((_, _, shape)) = shapes.iter().find(|(n, _, _)| n == name) {
+            let color = if name == "queen" || name == "sugar" {
+                [250, 250, 250]
+            } else {
+                [40, 40, 40]
+            };
+            log_shape(
+                rec,
+                &format!("{prefix}/objects/{name}/shape"),
+                &Isometry3::identity(),
+                shape,
+                color,
+            )?;
+        }
+    }
+    Ok(())
+}
+
 fn log_demos(
     rec: &RecordingStream,
     report: &Report,
@@ -322,15 +390,7 @@ fn log_demos(
             rec.set_time_sequence("step", k as i64);
             let q = layout.posture(robot, &fr.arm);
             log_arm_pose(rec, &prefix, robot, &robot.link_poses(base, &q), arm)?;
-            for (name, p, r) in &fr.objects {
-                let iso = Isometry3::from_parts(
-                    nalgebra::Translation3::new(p[0], p[1], p[2]),
-                    nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                        r[3], r[0], r[1], r[2],
-                    )),
-                );
-                rec.log(format!("{prefix}/objects/{name}"), &pose(&iso))?;
-            }
+            log_objects(rec, &prefix, fr)?;
             for (j, v) in fr.arm.iter().enumerate() {
                 rec.log(
                     format!("{prefix}/theta/theta{}", j + 1),
@@ -338,26 +398,8 @@ fn log_demos(
                 )?;
             }
         }
-        // Object shapes, static, under their posed entities.
         if let Some(fr) = d.frames.first() {
-            for (name, _, _) in &fr.objects {
-                if let Some((_, _, shape)) =
-                    scene_shapes(layout).into_iter().find(|(n, _, _)| n == name)
-                {
-                    let color = if name == "queen" || name == "sugar" {
-                        [250, 250, 250]
-                    } else {
-                        [40, 40, 40]
-                    };
-                    log_shape(
-                        rec,
-                        &format!("{prefix}/objects/{name}/shape"),
-                        &Isometry3::identity(),
-                        &shape,
-                        color,
-                    )?;
-                }
-            }
+            log_object_shapes(rec, &prefix, layout, fr)?;
         }
     }
     rec.reset_time();
@@ -487,6 +529,61 @@ fn log_reproductions(
             let poses = robot.link_poses(base, &context_layout.posture(robot, q.as_slice()));
             log_arm_pose(rec, &prefix, robot, &poses, arm)?;
         }
+        rec.reset_time();
+        let physics = report
+            .summary
+            .contexts
+            .iter()
+            .find(|c| c.name == r.context && c.method == Method::Metric)
+            .and_then(|c| c.physics.as_ref());
+        if let Some(p) = physics {
+            log_replay(rec, &format!("{prefix}/physics"), p, robot, r, base, arm)?;
+        }
+    }
+    rec.reset_time();
+    Ok(())
+}
+
+/// The physics replay of a reproduction on `sim_time`: the arm as the motors moved it, the
+/// objects as they were pushed or carried, and the hand's path.
+fn log_replay(
+    rec: &RecordingStream,
+    prefix: &str,
+    p: &crate::reproduce::PhysicsOutcome,
+    robot: &Robot,
+    r: &crate::reproduce::Reproduction,
+    base: &Isometry3<f64>,
+    arm: &[usize],
+) -> Result<(), RecordingError> {
+    let color = [214, 39, 40];
+    for &i in arm {
+        log_link(
+            rec,
+            &format!("{prefix}/arm/{}", robot.links[i].name),
+            robot,
+            i,
+            color,
+        )?;
+    }
+    let hand: Vec<[f32; 3]> = p
+        .frames
+        .iter()
+        .map(|fr| [f(fr.hand[0]), f(fr.hand[1]), f(fr.hand[2])])
+        .collect();
+    rec.log_static(
+        format!("{prefix}/hand"),
+        &rerun::LineStrips3D::new([hand])
+            .with_colors([color])
+            .with_radii([0.0015f32]),
+    )?;
+    if let Some(fr) = p.frames.first() {
+        log_object_shapes(rec, prefix, &r.layout, fr)?;
+    }
+    for fr in &p.frames {
+        rec.set_duration_secs("sim_time", fr.t_s);
+        let poses = robot.link_poses(base, &r.layout.posture(robot, &fr.arm));
+        log_arm_pose(rec, prefix, robot, &poses, arm)?;
+        log_objects(rec, prefix, fr)?;
     }
     rec.reset_time();
     Ok(())

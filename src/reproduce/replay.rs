@@ -41,7 +41,13 @@ pub struct PhysicsOutcome {
     pub contact_steps: u64,
     /// Replay duration (s).
     pub duration_s: f64,
+    /// The world at 15 Hz through the replay and the settling after it (for the recording).
+    #[serde(skip)]
+    pub frames: Vec<crate::teach::Frame>,
 }
+
+/// Rate at which a replay keeps the world state for the recording (Hz), the vision system's.
+const FRAME_RATE_HZ: f64 = 15.0;
 
 /// Runs `rep`'s joint trajectory in the rapier world of its context: the arm's motors follow
 /// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; in the window
@@ -87,6 +93,13 @@ pub fn replay(
     let mut contact_steps = 0;
     let mut grasped = false;
     let mut prev_distance = f64::INFINITY;
+    let mut frames = vec![crate::teach::Frame::capture(&world)];
+    let keep = |world: &World, frames: &mut Vec<crate::teach::Frame>| {
+        let due = (frames.len() as f64 * 1000.0 / FRAME_RATE_HZ).round();
+        if (world.time_s() * 1000.0).round() >= due {
+            frames.push(crate::teach::Frame::capture(world));
+        }
+    };
     let mut closest = (f64::INFINITY, f64::NAN);
     let mut at_grasp = (f64::NAN, f64::NAN);
     for s in 0..steps {
@@ -126,6 +139,7 @@ pub fn replay(
         }
         let contacts = world.step();
         contact_steps += u64::from(contacts.iter().any(|c| c.other != object.name()));
+        keep(&world, &mut frames);
     }
     if ctx.layout.task == Task::Chess {
         world.open();
@@ -134,6 +148,7 @@ pub fn replay(
     for _ in 0..100 {
         world.command_arm([last[0], last[1], last[2], last[3]], [0.0; 4]);
         world.step();
+        keep(&world, &mut frames);
     }
     let p = world
         .object_pose(object)
@@ -156,5 +171,6 @@ pub fn replay(
         grasp_miss_m,
         contact_steps,
         duration_s,
+        frames,
     })
 }

@@ -46,7 +46,7 @@ const REST_DEG: [f64; 4] = [40.0, -25.0, -10.0, -80.0];
 const MOUTH_DEG: [f64; 4] = [-38.0, -17.0, -87.0, -113.0];
 
 /// The world state at one vision sample, for recordings.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Frame {
     /// Time since the demonstration started (s).
     pub t_s: f64,
@@ -56,6 +56,32 @@ pub struct Frame {
     pub objects: Vec<(String, [f64; 3], [f64; 4])>,
     /// True hand point in the world frame (m).
     pub hand: [f64; 3],
+}
+
+impl Frame {
+    /// The state of `world` now: time, true arm angles, every object's pose, the hand point.
+    pub fn capture(world: &World) -> Self {
+        let h = world.hand_point();
+        let objects = world
+            .object_kinds()
+            .into_iter()
+            .map(|k| {
+                let p = world.object_pose(k).expect("present");
+                let r = p.rotation.quaternion();
+                (
+                    k.name().to_string(),
+                    [p.translation.x, p.translation.y, p.translation.z],
+                    [r.i, r.j, r.k, r.w],
+                )
+            })
+            .collect();
+        Self {
+            t_s: world.time_s(),
+            arm: world.arm_positions(),
+            objects,
+            hand: [h.x, h.y, h.z],
+        }
+    }
 }
 
 /// A contact during a demonstration, aggregated per (link, other) pair.
@@ -594,25 +620,7 @@ impl SensorLog {
         self.hand
             .extend(vision_sample(&h, marker, sensors.vision_noise_m, rng).iter());
         self.times.push(t);
-        let objects = world
-            .object_kinds()
-            .into_iter()
-            .map(|k| {
-                let p = world.object_pose(k).expect("present");
-                let r = p.rotation.quaternion();
-                (
-                    k.name().to_string(),
-                    [p.translation.x, p.translation.y, p.translation.z],
-                    [r.i, r.j, r.k, r.w],
-                )
-            })
-            .collect();
-        self.frames.push(Frame {
-            t_s: t,
-            arm: q,
-            hand: [h.x, h.y, h.z],
-            objects,
-        });
+        self.frames.push(Frame::capture(world));
     }
 }
 

@@ -335,6 +335,23 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
             RGBColor(r, g, b).filled(),
         )
     }))?;
+    // Cells where the arm collides in the kinematic reproduction.
+    chart
+        .draw_series(
+            map.cells
+                .iter()
+                .filter(|c| c.collisions > 0)
+                .map(|c| Cross::new((c.coords[0], c.coords[1]), 4, BLACK.mix(0.6))),
+        )?
+        .label("the arm collides")
+        .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
     let metric: Vec<_> = report
         .reproductions
         .iter()
@@ -349,16 +366,54 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
             .iter()
             .map(|r| Circle::new(mark(r), 6, RED.stroke_width(2))),
     )?;
-    // Labels alternate above and below their markers, so that neighbours on one row or column
-    // do not overwrite each other.
-    chart.draw_series(metric.iter().enumerate().map(|(i, r)| {
-        let below = if i % 2 == 0 { 1.0 } else { -2.5 };
-        Text::new(
+    // Each label takes the first of right, left, above and below its marker that stays on the
+    // map and clear of the markers and of the labels placed before it.
+    let area = chart.plotting_area().strip_coord_spec();
+    let (bx, by) = chart.plotting_area().get_base_pixel();
+    let (w, h) = area.dim_in_pixel();
+    let pixel = |r: &&crate::reproduce::Reproduction| {
+        let (x, y) = chart.backend_coord(&mark(r));
+        (x - bx, y - by)
+    };
+    let mut taken: Vec<[i32; 4]> = metric
+        .iter()
+        .map(|r| {
+            let (x, y) = pixel(r);
+            [x - 8, y - 8, x + 8, y + 8]
+        })
+        .collect();
+    let overlaps =
+        |a: &[i32; 4], b: &[i32; 4]| a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+    for r in &metric {
+        let (x, y) = pixel(r);
+        let (tw, th) = (r.context.chars().count() as i32 * 8, 16);
+        let candidates = [
+            (x + 10, y - th / 2),
+            (x - 10 - tw, y - th / 2),
+            (x - tw / 2, y - 10 - th),
+            (x - tw / 2, y + 10),
+        ];
+        let rect = |(cx, cy): (i32, i32)| [cx, cy, cx + tw, cy + th];
+        let fits = |c: &(i32, i32)| {
+            let b = rect(*c);
+            b[0] >= 0
+                && b[1] >= 0
+                && b[2] <= w as i32
+                && b[3] <= h as i32
+                && !taken.iter().any(|t| overlaps(t, &b))
+        };
+        let at = candidates
+            .iter()
+            .copied()
+            .find(fits)
+            .unwrap_or(candidates[0]);
+        taken.push(rect(at));
+        area.draw(&Text::new(
             r.context.clone(),
-            (mark(r).0 + s1, mark(r).1 + below * s2),
+            at,
             ("sans-serif", 14).into_font().color(&WHITE),
-        )
-    }))?;
+        ))?;
+    }
     // Colour scale (log).
     let mut scale = ChartBuilder::on(&scale_area)
         .margin_top(15)

@@ -296,6 +296,46 @@ fn log_arm_pose(
     Ok(())
 }
 
+/// The arm's link shapes, static, under `<prefix>/arm/<link>`.
+fn log_arm_shapes(
+    rec: &RecordingStream,
+    prefix: &str,
+    robot: &Robot,
+    arm: &[usize],
+    color: [u8; 3],
+) -> Result<(), RecordingError> {
+    for &i in arm {
+        log_link(
+            rec,
+            &format!("{prefix}/arm/{}", robot.links[i].name),
+            robot,
+            i,
+            color,
+        )?;
+    }
+    Ok(())
+}
+
+/// The true hand path of a run of frames, static, as `<prefix>/hand`.
+fn log_hand_path(
+    rec: &RecordingStream,
+    prefix: &str,
+    frames: &[crate::teach::Frame],
+    color: [u8; 3],
+) -> Result<(), RecordingError> {
+    let hand: Vec<[f32; 3]> = frames
+        .iter()
+        .map(|fr| [f(fr.hand[0]), f(fr.hand[1]), f(fr.hand[2])])
+        .collect();
+    rec.log_static(
+        format!("{prefix}/hand"),
+        &rerun::LineStrips3D::new([hand])
+            .with_colors([color])
+            .with_radii([0.0015f32]),
+    )?;
+    Ok(())
+}
+
 /// The objects' poses of one frame, under `<prefix>/objects/<name>`.
 fn log_objects(
     rec: &RecordingStream,
@@ -353,26 +393,8 @@ fn log_demos(
     for d in &report.demos {
         let prefix = format!("demos/{}", d.index);
         let color = PALETTE[(d.index - 1) % PALETTE.len()];
-        for &i in arm {
-            log_link(
-                rec,
-                &format!("{prefix}/arm/{}", robot.links[i].name),
-                robot,
-                i,
-                color,
-            )?;
-        }
-        let hand: Vec<[f32; 3]> = d
-            .frames
-            .iter()
-            .map(|fr| [f(fr.hand[0]), f(fr.hand[1]), f(fr.hand[2])])
-            .collect();
-        rec.log_static(
-            format!("{prefix}/hand"),
-            &rerun::LineStrips3D::new([hand])
-                .with_colors([color])
-                .with_radii([0.0015f32]),
-        )?;
+        log_arm_shapes(rec, &prefix, robot, arm, color)?;
+        log_hand_path(rec, &prefix, &d.frames, color)?;
         let rel: Vec<[f32; 3]> = (0..d.hand.len())
             .map(|n| {
                 let x = d.hand.row(n);
@@ -509,15 +531,7 @@ fn log_reproductions(
                 .with_radii([0.006f32])
                 .with_colors([[255, 0, 255]]),
         )?;
-        for &i in arm {
-            log_link(
-                rec,
-                &format!("{prefix}/arm/{}", robot.links[i].name),
-                robot,
-                i,
-                [31, 119, 180],
-            )?;
-        }
+        log_arm_shapes(rec, &prefix, robot, arm, [31, 119, 180])?;
         let context_layout = &r.layout;
         let n = r.theta.len().max(2);
         for (k, q) in r.theta.iter().enumerate() {
@@ -556,26 +570,8 @@ fn log_replay(
     arm: &[usize],
 ) -> Result<(), RecordingError> {
     let color = [214, 39, 40];
-    for &i in arm {
-        log_link(
-            rec,
-            &format!("{prefix}/arm/{}", robot.links[i].name),
-            robot,
-            i,
-            color,
-        )?;
-    }
-    let hand: Vec<[f32; 3]> = p
-        .frames
-        .iter()
-        .map(|fr| [f(fr.hand[0]), f(fr.hand[1]), f(fr.hand[2])])
-        .collect();
-    rec.log_static(
-        format!("{prefix}/hand"),
-        &rerun::LineStrips3D::new([hand])
-            .with_colors([color])
-            .with_radii([0.0015f32]),
-    )?;
+    log_arm_shapes(rec, prefix, robot, arm, color)?;
+    log_hand_path(rec, prefix, &p.frames, color)?;
     if let Some(fr) = p.frames.first() {
         log_object_shapes(rec, prefix, &r.layout, fr)?;
     }

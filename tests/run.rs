@@ -263,4 +263,23 @@ fn a_failed_check_exits_with_1() {
     );
     // Results are still written: the run completed, a threshold was not met.
     assert!(dir.join("out/summary.json").exists());
+    // A stage alone needs the demonstrations' durations as well as the models: without
+    // demos/summary.json it names the file and exits 2.
+    let models = dir.join("models-only");
+    std::fs::create_dir_all(&models).unwrap();
+    for f in ["model_theta.json", "model_x.json"] {
+        std::fs::copy(dir.join("out").join(f), models.join(f)).unwrap();
+    }
+    let out = imitate([
+        "reproduce",
+        s.to_str().unwrap(),
+        "--results",
+        models.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let e = stderr(&out);
+    assert!(
+        e.contains("demos/summary.json") && e.contains("imitate run") && e.lines().count() == 1,
+        "{e}"
+    );
 }

@@ -255,6 +255,9 @@ fn bic_figure(root: &Area, report: &Report) -> DrawResult {
             .configure_mesh()
             .x_desc("states K")
             .y_desc("S_BIC = -L + n/2 ln N")
+            .x_labels(kmax as usize)
+            .x_label_formatter(&|k| format!("{k:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
             .label_style(("sans-serif", 14))
             .draw()?;
         chart

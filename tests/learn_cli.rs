@@ -208,3 +208,32 @@ fn model_file_round_trips_bit_for_bit() {
         parsed
     );
 }
+
+#[test]
+fn a_sweep_that_ends_at_its_largest_k_says_so() {
+    let dir = scratch("learn-edge");
+    let demos = write_demos(&dir, 0, 0, 5);
+    let run = |extra: &[&str]| {
+        let mut args: Vec<String> = vec!["learn".into()];
+        args.extend(demos.iter().map(|p| p.display().to_string()));
+        args.extend(["--out".into(), dir.join("m.json").display().to_string()]);
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let out = imitate(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("m.json")).unwrap()).unwrap();
+        (stderr(&out), v)
+    };
+    // The data have more than one phase: a sweep of K = 1..2 ends at 2 and notes it.
+    let (e, v) = run(&["--max-states", "2"]);
+    assert_eq!(v["states"], 2);
+    assert!(
+        e.contains("note: BIC is lowest at the largest K tried (2)"),
+        "{e}"
+    );
+    // A fixed K is no sweep; --quiet silences the note.
+    let (e, _) = run(&["--states", "3"]);
+    assert!(!e.contains("note:"), "{e}");
+    let (e, _) = run(&["--max-states", "2", "--quiet"]);
+    assert!(!e.contains("note:"), "{e}");
+}

@@ -59,6 +59,12 @@ pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             data.samples()
         );
     }
+    if learned.model.bic_at_sweep_edge() && !quiet {
+        eprintln!(
+            "imitate: note: BIC is lowest at the largest K tried ({}); a larger --max-states may score better",
+            learned.model.states
+        );
+    }
     imitate::atomic::write_atomic(&a.out, learned.model.to_json().as_bytes())
         .with_context(|| format!("{}: cannot write the model", a.out.display()))?;
     Ok(ExitCode::SUCCESS)

@@ -92,6 +92,14 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         s.states.x,
         t0.elapsed().as_secs_f64()
     );
+    for (name, model) in [("theta", &report.theta_model), ("x", &report.x_model)] {
+        if model.bic_at_sweep_edge() {
+            println!(
+                "  note: BIC is lowest at the largest K of the sweep for {name} ({}); its curve has no minimum inside [learning] max_states (fig_bic.png)",
+                model.states
+            );
+        }
+    }
     for c in &s.contexts {
         let mut physics = c.physics.as_ref().map_or(String::new(), |p| {
             format!(

@@ -292,6 +292,13 @@ impl TaskModel {
         Ok(())
     }
 
+    /// True when the BIC sweep tried more than one K and chose the largest: its curve has no
+    /// minimum inside the sweep, so a larger `max_states` might score better still.
+    pub fn bic_at_sweep_edge(&self) -> bool {
+        self.selection.len() > 1
+            && self.selection.iter().map(|c| c.states).max() == Some(self.states)
+    }
+
     /// Signal names (without `t`).
     pub fn signals(&self) -> &[String] {
         &self.columns[1..]

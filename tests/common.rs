@@ -12,6 +12,37 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// A shipped scenario, `scenarios/<name>.toml`.
+pub fn scenario(name: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")).join(format!("{name}.toml"))
+}
+
+/// `imitate --quiet --threads T run scenarios/<name>.toml --out OUT --cells N`.
+pub fn run_scenario(name: &str, out: &Path, threads: &str, cells: &str) -> Output {
+    imitate([
+        "--quiet",
+        "--threads",
+        threads,
+        "run",
+        scenario(name).to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--cells",
+        cells,
+    ])
+}
+
+/// Asserts that each of `files` (relative paths) has the same bytes under `a` and under `b`.
+pub fn assert_same_files(a: &Path, b: &Path, files: &[&str]) {
+    for f in files {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
 /// A small deterministic generator (SplitMix64) so tests need no extra dependency.
 pub struct Mix(pub u64);
 impl Mix {

@@ -5,11 +5,7 @@
 mod common;
 use common::*;
 use imitate::robot::{Chain, RIGHT_ARM, Robot};
-use std::path::{Path, PathBuf};
-
-fn scenario(name: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")).join(format!("{name}.toml"))
-}
+use std::path::Path;
 
 fn run_demos(name: &str, out: &Path, threads: &str) {
     let o = imitate([
@@ -119,21 +115,19 @@ fn same_seed_gives_byte_identical_files_whatever_the_thread_count() {
     let (a, b) = (scratch("demos-same-a"), scratch("demos-same-b"));
     run_demos("chess", &a, "1");
     run_demos("chess", &b, "2");
-    for f in [
-        "theta_1.csv",
-        "x_1.csv",
-        "theta_5.csv",
-        "x_5.csv",
-        "raw/theta_2.csv",
-        "raw/x_4.csv",
-        "summary.json",
-    ] {
-        assert_eq!(
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
-            "{f}"
-        );
-    }
+    assert_same_files(
+        &a,
+        &b,
+        &[
+            "theta_1.csv",
+            "x_1.csv",
+            "theta_5.csv",
+            "x_5.csv",
+            "raw/theta_2.csv",
+            "raw/x_4.csv",
+            "summary.json",
+        ],
+    );
 }
 
 /// Mean over the samples in `range` of the across-demonstration standard deviation (norm over

@@ -8,17 +8,7 @@ use std::path::{Path, PathBuf};
 
 fn run_small(name: &str) -> PathBuf {
     let dir = scratch(&format!("rec-{name}"));
-    let s = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios"))
-        .join(format!("{name}.toml"));
-    let out = imitate([
-        "--quiet",
-        "run",
-        s.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-        "--cells",
-        "5",
-    ]);
+    let out = run_scenario(name, &dir, "2", "5");
     assert!(out.status.success(), "{}\n{}", stdout(&out), stderr(&out));
     dir
 }

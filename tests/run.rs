@@ -3,24 +3,10 @@
 
 mod common;
 use common::*;
-use std::path::{Path, PathBuf};
-
-fn scenario(name: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")).join(format!("{name}.toml"))
-}
+use std::path::Path;
 
 fn run(name: &str, out: &Path, threads: &str) -> std::process::Output {
-    imitate([
-        "--quiet",
-        "--threads",
-        threads,
-        "run",
-        scenario(name).to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--cells",
-        "7",
-    ])
+    run_scenario(name, out, threads, "7")
 }
 
 fn header(path: &Path) -> String {
@@ -214,20 +200,18 @@ fn results_do_not_depend_on_the_thread_count() {
     let (a, b) = (scratch("run-threads-1"), scratch("run-threads-2"));
     let _ = run("chess", &a, "1");
     let _ = run("chess", &b, "2");
-    for f in [
-        "costmap.csv",
-        "reproductions.csv",
-        "desired.csv",
-        "model_theta.json",
-        "model_x.json",
-        "demos/x_3.csv",
-    ] {
-        assert_eq!(
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
-            "{f}"
-        );
-    }
+    assert_same_files(
+        &a,
+        &b,
+        &[
+            "costmap.csv",
+            "reproductions.csv",
+            "desired.csv",
+            "model_theta.json",
+            "model_x.json",
+            "demos/x_3.csv",
+        ],
+    );
 }
 
 #[test]

@@ -327,11 +327,22 @@ fn log_hand_path(
         .iter()
         .map(|fr| [f(fr.hand[0]), f(fr.hand[1]), f(fr.hand[2])])
         .collect();
+    log_strip(rec, &format!("{prefix}/hand"), hand, color, 0.0015)
+}
+
+/// One static polyline at `path`.
+fn log_strip(
+    rec: &RecordingStream,
+    path: &str,
+    points: Vec<[f32; 3]>,
+    color: [u8; 3],
+    radius: f32,
+) -> Result<(), RecordingError> {
     rec.log_static(
-        format!("{prefix}/hand"),
-        &rerun::LineStrips3D::new([hand])
+        path,
+        &rerun::LineStrips3D::new([points])
             .with_colors([color])
-            .with_radii([0.0015f32]),
+            .with_radii([radius]),
     )?;
     Ok(())
 }
@@ -401,12 +412,7 @@ fn log_demos(
                 [f(goal.x + x[0]), f(goal.y + x[1]), f(goal.z + x[2])]
             })
             .collect();
-        rec.log_static(
-            format!("{prefix}/hand_rel"),
-            &rerun::LineStrips3D::new([rel])
-                .with_colors([color])
-                .with_radii([0.001f32]),
-        )?;
+        log_strip(rec, &format!("{prefix}/hand_rel"), rel, color, 0.001)?;
         for (k, fr) in d.frames.iter().enumerate() {
             rec.set_duration_secs("sim_time", fr.t_s);
             rec.set_time_sequence("step", k as i64);
@@ -455,12 +461,7 @@ fn log_model(
     }
     let d = &report.desired;
     let path: Vec<[f32; 3]> = d.x.iter().map(|x| point(&(x + goal))).collect();
-    rec.log_static(
-        "model/x/desired",
-        &rerun::LineStrips3D::new([path])
-            .with_colors([[20, 20, 20]])
-            .with_radii([0.002f32]),
-    )?;
+    log_strip(rec, "model/x/desired", path, [20, 20, 20], 0.002)?;
     let mut centers = Vec::new();
     let mut halves = Vec::new();
     let mut quats = Vec::new();
@@ -496,24 +497,24 @@ fn log_reproductions(
     {
         let prefix = format!("reproductions/{}", r.context);
         let strip = |v: &[Vector3<f64>]| v.iter().map(point).collect::<Vec<_>>();
-        rec.log_static(
-            format!("{prefix}/hand"),
-            &rerun::LineStrips3D::new([strip(&r.hand_world)])
-                .with_colors([[31, 119, 180]])
-                .with_radii([0.002f32]),
-        )?;
-        rec.log_static(
-            format!("{prefix}/desired"),
-            &rerun::LineStrips3D::new([strip(&r.desired_hand_world)])
-                .with_colors([[44, 160, 44]])
-                .with_radii([0.0012f32]),
-        )?;
-        rec.log_static(
-            format!("{prefix}/desired_joints"),
-            &rerun::LineStrips3D::new([strip(&r.desired_joints_hand_world)])
-                .with_colors([[255, 127, 14]])
-                .with_radii([0.0012f32]),
-        )?;
+        for (name, points, color, radius) in [
+            ("hand", &r.hand_world, [31, 119, 180], 0.002),
+            ("desired", &r.desired_hand_world, [44, 160, 44], 0.0012),
+            (
+                "desired_joints",
+                &r.desired_joints_hand_world,
+                [255, 127, 14],
+                0.0012,
+            ),
+        ] {
+            log_strip(
+                rec,
+                &format!("{prefix}/{name}"),
+                strip(points),
+                color,
+                radius,
+            )?;
+        }
         rec.log_static(
             format!("{prefix}/goal"),
             &rerun::Points3D::new([point(&r.goal)])

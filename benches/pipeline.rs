@@ -75,6 +75,7 @@ fn map(c: &mut Criterion) {
                     &desired,
                     teacher.layout(),
                     21,
+                    &s.reproduction.solver_params(),
                     &|| {},
                 ))
                 .cells

@@ -95,7 +95,15 @@ pub fn reproduce_cmd(a: StageArgs) -> anyhow::Result<ExitCode> {
     for ctx in &contexts {
         let checker = CollisionChecker::new(robot, &ctx.layout);
         for m in Method::ALL {
-            reps.push(reproduce(robot, &l.chain, &l.desired, ctx, m, &checker));
+            reps.push(reproduce(
+                robot,
+                &l.chain,
+                &l.desired,
+                ctx,
+                m,
+                &checker,
+                &l.scenario.reproduction.solver_params(),
+            ));
         }
     }
     super::emit(&imitate::record::reproductions_csv(&reps))?;
@@ -118,6 +126,7 @@ pub fn costmap_cmd(a: CostMapArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         &l.desired,
         l.teacher.layout(),
         n,
+        &l.scenario.reproduction.solver_params(),
         &|| imitate::learn::Progress::advance(&bar),
     );
     bar.finish(&format!("{} cells", map.cells.len()));

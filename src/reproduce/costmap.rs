@@ -1,4 +1,4 @@
-use super::{CollisionChecker, Context, Desired, Method, reproduce};
+use super::{CollisionChecker, Context, Desired, Method, SolverParams, reproduce};
 use crate::robot::{Chain, Robot};
 use crate::scenario::Task;
 use crate::sim::SceneLayout;
@@ -56,6 +56,7 @@ pub fn costmap(
     desired: &Desired,
     layout: &SceneLayout,
     n: usize,
+    solver: &SolverParams,
     on_cell: &(dyn Fn() + Sync),
 ) -> CostMap {
     let (first, second) = match layout.task {
@@ -94,7 +95,15 @@ pub fn costmap(
             };
             let ctx = Context::new("cell", l, robot);
             let checker = CollisionChecker::new(robot, &ctx.layout);
-            let r = reproduce(robot, chain, desired, &ctx, Method::Metric, &checker);
+            let r = reproduce(
+                robot,
+                chain,
+                desired,
+                &ctx,
+                Method::Metric,
+                &checker,
+                solver,
+            );
             on_cell();
             CostMapCell {
                 coords: c,

@@ -12,4 +12,6 @@ pub use collision::{Collision, CollisionChecker};
 pub use costmap::{CostMap, CostMapCell, costmap};
 pub use desired::{Desired, ReproduceError};
 pub use replay::{GraspPlan, PhysicsOutcome, replay};
-pub use solver::{Context, Method, Reproduction, cost, reproduce};
+pub use solver::{
+    Context, DEMONSTRATED, Method, Reproduction, SolverParams, StepSolver, cost, reproduce,
+};

@@ -1,7 +1,7 @@
 use super::{Collision, CollisionChecker, Desired};
 use crate::robot::{Chain, Robot};
 use crate::sim::SceneLayout;
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix4, Point3, Vector3, Vector4};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Vector3, Vector4};
 use serde::Serialize;
 
 /// How a reproduction chooses its joint trajectory.
@@ -30,6 +30,9 @@ impl Method {
     pub const ALL: [Method; 3] = [Method::Metric, Method::Joints, Method::Hand];
 }
 
+/// The name of the context the demonstrations were given in.
+pub const DEMONSTRATED: &str = "demonstrated";
+
 /// A context to reproduce the task in: a layout (goal moved or head turned) and its goal marker.
 #[derive(Debug, Clone)]
 pub struct Context {
@@ -49,7 +52,7 @@ impl Context {
         base: &SceneLayout,
         robot: &Robot,
     ) -> Vec<Self> {
-        let mut out = vec![Self::new("demonstrated", base.clone(), robot)];
+        let mut out = vec![Self::new(DEMONSTRATED, base.clone(), robot)];
         for c in &scenario.contexts {
             let layout = match (c.goal, c.head) {
                 (Some(g), _) => base.with_goal(g),
@@ -119,12 +122,12 @@ pub fn cost(theta: &Vector4<f64>, x: &Vector3<f64>, d: &Desired, k: usize) -> f6
     (dt.transpose() * d.w_theta[k] * dt)[0] + (dx.transpose() * d.w_x[k] * dx)[0]
 }
 
-/// Minimises `(q - c1)^T Wt (q - c1) + (J q - c2)^T Wx (J q - c2)` over the step q (eq. 4),
-/// i.e. `q = (Wt + J^T Wx J)^-1 (Wt c1 + J^T Wx c2)` (eq. 5), keeping each component of the step
-/// inside `bounds` (the joint limits and the speed limit, relative to the current posture):
-/// components that would leave their bounds are fixed at the bound and the rest re-solved with
-/// those known (the reduced normal equations), until none leaves. Returns the step and which
-/// components were fixed.
+/// Minimises the quadratic of eq. 4 over the step q,
+/// `(q - c1)^T Wt (q - c1) + (J q - c2)^T Wx (J q - c2)`, whose unconstrained minimum is eq. 5,
+/// `q = (Wt + J^T Wx J)^-1 (Wt c1 + J^T Wx c2)`, with each component of q kept inside `bounds`
+/// (the joint limits and the speed limit, relative to the point of linearisation; every bound
+/// contains 0): the exact minimum over the box ([`crate::qp::box_qp`]). Returns the step and
+/// which components end held at a bound.
 fn lagrange_step(
     j: &nalgebra::Matrix3x4<f64>,
     wt: &Matrix4<f64>,
@@ -135,45 +138,131 @@ fn lagrange_step(
 ) -> (Vector4<f64>, [bool; 4]) {
     let a = wt + j.transpose() * wx * j;
     let b = wt * c1 + j.transpose() * wx * c2;
-    let mut fixed: [Option<f64>; 4] = [None; 4];
-    let which = |fixed: &[Option<f64>; 4]| fixed.map(|f| f.is_some());
-    for _ in 0..5 {
-        let free: Vec<usize> = (0..4).filter(|i| fixed[*i].is_none()).collect();
-        let mut step = Vector4::from_fn(|i, _| fixed[i].unwrap_or(0.0));
-        if !free.is_empty() {
-            let n = free.len();
-            let aff = DMatrix::from_fn(n, n, |r, c| a[(free[r], free[c])]);
-            let rhs = DVector::from_fn(n, |r, _| {
-                b[free[r]]
-                    - (0..4)
-                        .filter_map(|s| fixed[s].map(|v| a[(free[r], s)] * v))
-                        .sum::<f64>()
-            });
-            let sol = match aff.clone().cholesky() {
-                Some(ch) => ch.solve(&rhs),
-                None => aff.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(n)),
-            };
-            for (r, &i) in free.iter().enumerate() {
-                step[i] = sol[r];
-            }
-        }
-        let mut changed = false;
-        for &i in &free {
-            let [lo, hi] = bounds[i];
-            if step[i] < lo || step[i] > hi {
-                fixed[i] = Some(step[i].clamp(lo, hi));
-                changed = true;
-            }
-        }
-        if !changed {
-            return (step, which(&fixed));
+    crate::qp::box_qp(&a, &b, bounds)
+}
+
+/// How each time step of a reproduction minimises its metric H(t).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StepSolver {
+    /// The paper's: one locally linear step of eq. 5 from the previous posture (J there).
+    SingleStep,
+    /// Eq. 5 re-linearised at the current estimate (Gauss-Newton) with a backtracking line
+    /// search on the true H(t), inside the same joint and speed limits, until H(t) stops falling:
+    /// the constrained minimum of H(t) near the previous posture.
+    #[default]
+    GaussNewton,
+}
+
+impl StepSolver {
+    /// The name in scenario and results files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::SingleStep => "single-step",
+            Self::GaussNewton => "gauss-newton",
         }
     }
-    // Every joint fixed: the step that clamps them all.
-    (
-        Vector4::from_fn(|i, _| fixed[i].unwrap_or(0.0)),
-        which(&fixed),
-    )
+}
+
+/// Settings of the per-step minimisation of a reproduction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverParams {
+    /// The method.
+    pub solver: StepSolver,
+    /// Most Gauss-Newton iterations per time step (ignored by the single step).
+    pub max_iterations: usize,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        Self {
+            solver: StepSolver::GaussNewton,
+            max_iterations: 20,
+        }
+    }
+}
+
+/// One time step's problem: reach the minimum of
+/// `H(theta) = (theta - theta_d)^T Wt (theta - theta_d) + (x(theta) - x_d)^T Wx (x(theta) - x_d)`
+/// (eq. 2, x relative to the goal) over theta in the box `lo..hi` (absolute joint angles).
+struct StepProblem<'a> {
+    chain: &'a Chain,
+    base: &'a Isometry3<f64>,
+    goal: &'a Vector3<f64>,
+    theta_d: Vector4<f64>,
+    x_d: Vector3<f64>,
+    wt: Matrix4<f64>,
+    wx: Matrix3<f64>,
+    box_: [[f64; 2]; 4],
+}
+
+impl StepProblem<'_> {
+    /// The hand relative to the goal at `theta`, and the position Jacobian there.
+    fn hand(&self, theta: &Vector4<f64>) -> (Vector3<f64>, nalgebra::Matrix3x4<f64>) {
+        let (p, j3) = self.chain.position_jacobian(theta.as_slice());
+        let j = nalgebra::Matrix3x4::from_iterator(j3.iter().copied());
+        ((self.base * Point3::from(p)).coords - self.goal, j)
+    }
+
+    fn cost(&self, theta: &Vector4<f64>) -> f64 {
+        let (x, _) = self.hand(theta);
+        let (dt, dx) = (theta - self.theta_d, x - self.x_d);
+        (dt.transpose() * self.wt * dt)[0] + (dx.transpose() * self.wx * dx)[0]
+    }
+
+    /// One linearised step from `theta` (eq. 5 with J at `theta`, inside the box): the step and
+    /// the components held at a bound.
+    fn linear_step(&self, theta: &Vector4<f64>) -> (Vector4<f64>, [bool; 4]) {
+        let (x, j) = self.hand(theta);
+        let bounds = std::array::from_fn(|i| {
+            [
+                (self.box_[i][0] - theta[i]).min(0.0),
+                (self.box_[i][1] - theta[i]).max(0.0),
+            ]
+        });
+        lagrange_step(
+            &j,
+            &self.wt,
+            &self.wx,
+            &(self.theta_d - theta),
+            &(self.x_d - x),
+            &bounds,
+        )
+    }
+
+    /// The minimum from `start` (inside the box) by `params`.
+    fn solve(&self, start: Vector4<f64>, params: &SolverParams) -> Vector4<f64> {
+        let (mut step, _) = self.linear_step(&start);
+        if params.solver == StepSolver::SingleStep {
+            return start + step;
+        }
+        let (mut theta, mut h) = (start, self.cost(&start));
+        for _ in 0..params.max_iterations.max(1) {
+            // Backtracking: the step minimises a convex model whose gradient at 0 is H's, so it
+            // is a descent direction; halve it until H falls.
+            let mut alpha = 1.0;
+            let mut accepted = None;
+            for _ in 0..30 {
+                let candidate = theta + step * alpha;
+                let hc = self.cost(&candidate);
+                if hc < h {
+                    accepted = Some((candidate, hc));
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let Some((next, hn)) = accepted else { break };
+            let moved = (next - theta).amax();
+            let fell = h - hn;
+            theta = next;
+            h = hn;
+            if moved < 1e-10 || fell <= 1e-14 * h.max(1e-300) {
+                break;
+            }
+            step = self.linear_step(&theta).0;
+        }
+        theta
+    }
 }
 
 /// The bounds of one step from `theta`: inside the joint limits and no faster than the joints'
@@ -204,6 +293,7 @@ pub fn reproduce(
     ctx: &Context,
     method: Method,
     checker: &CollisionChecker,
+    solver: &SolverParams,
 ) -> Reproduction {
     let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
     let limits = chain.limits();
@@ -223,33 +313,37 @@ pub fn reproduce(
     for k in 1..n {
         let prev = theta[k - 1];
         let bounds = step_bounds(&prev, limits, &max_step);
-        let (step, fixed) = match method {
+        let next = match method {
             Method::Joints => {
                 let want = desired.theta[k] - prev;
-                let step = Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]));
-                (step, std::array::from_fn(|i| step[i] != want[i]))
+                prev + Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]))
             }
             Method::Metric | Method::Hand => {
-                let (p, j3) = chain.position_jacobian(prev.as_slice());
-                let j = nalgebra::Matrix3x4::from_iterator(j3.iter().copied());
-                let x_prev = (base * Point3::from(p)).coords - ctx.goal;
-                let c1 = desired.theta[k] - prev;
-                let c2 = desired.x[k] - x_prev;
                 let (wt, wx) = if method == Method::Metric {
                     (desired.w_theta[k], desired.w_x[k])
                 } else {
                     (wt_hand, wx_hand)
                 };
-                lagrange_step(&j, &wt, &wx, &c1, &c2, &bounds)
+                let problem = StepProblem {
+                    chain,
+                    base: &base,
+                    goal: &ctx.goal,
+                    theta_d: desired.theta[k],
+                    x_d: desired.x[k],
+                    wt,
+                    wx,
+                    box_: std::array::from_fn(|i| [prev[i] + bounds[i][0], prev[i] + bounds[i][1]]),
+                };
+                problem.solve(prev, solver)
             }
         };
-        let next = prev + step;
-        for i in (0..4).filter(|&i| fixed[i]) {
+        for i in 0..4 {
             let at_limit =
                 (next[i] - limits[i][0]).abs() < 1e-12 || (next[i] - limits[i][1]).abs() < 1e-12;
+            let at_speed = (next[i] - prev[i]).abs() >= max_step[i] * (1.0 - 1e-12);
             if at_limit {
                 saturations += 1;
-            } else {
+            } else if at_speed {
                 velocity_saturations += 1;
             }
         }
@@ -402,5 +496,75 @@ mod tests {
             assert!((q[i] - (a * c1[i] + b * c2[i]) / (a + b)).abs() < 1e-12);
         }
         assert!((q[3] - 4.0).abs() < 1e-12);
+    }
+
+    fn hoap2_arm() -> (Robot, Chain) {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf");
+        let robot = Robot::from_file(std::path::Path::new(path)).unwrap();
+        let chain = Chain::right_arm(&robot).unwrap();
+        (robot, chain)
+    }
+
+    #[test]
+    fn gauss_newton_reaches_the_constrained_minimum_of_h() {
+        // A far target: the single step of eq. 5 is a poor linearisation there. At the
+        // Gauss-Newton answer the finite-difference gradient of the true H(t) vanishes along
+        // every free joint and points out of the box along every held one (the KKT conditions),
+        // and H is below the single step's and below theta_d's.
+        let (_, chain) = hoap2_arm();
+        let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
+        let goal = Vector3::new(0.17, -0.10, 0.30);
+        let prev = Vector4::new(0.9, -0.4, 0.1, -1.2);
+        let wt = random_spd4(3) * 2.0;
+        let wx = Matrix3::from_diagonal(&Vector3::new(4000.0, 2500.0, 6000.0));
+        for max_step in [0.35f64, 0.05] {
+            let problem = StepProblem {
+                chain: &chain,
+                base: &base,
+                goal: &goal,
+                theta_d: Vector4::new(0.7, -0.3, 0.0, -1.0),
+                x_d: Vector3::new(-0.02, 0.03, 0.04),
+                wt,
+                wx,
+                box_: std::array::from_fn(|i| {
+                    let [lo, hi] = chain.limits()[i];
+                    [(prev[i] - max_step).max(lo), (prev[i] + max_step).min(hi)]
+                }),
+            };
+            let gn = problem.solve(prev, &SolverParams::default());
+            let single = problem.solve(
+                prev,
+                &SolverParams {
+                    solver: StepSolver::SingleStep,
+                    max_iterations: 1,
+                },
+            );
+            // With the tight speed limit the answer is a corner of the box for both.
+            assert!(problem.cost(&gn) <= problem.cost(&single));
+            if max_step > 0.1 {
+                assert!(problem.cost(&gn) < problem.cost(&single) - 1e-9);
+            }
+            let at_theta_d = Vector4::from_fn(|i, _| {
+                problem.theta_d[i].clamp(problem.box_[i][0], problem.box_[i][1])
+            });
+            assert!(problem.cost(&gn) <= problem.cost(&at_theta_d));
+            let h = 1e-6;
+            for i in 0..4 {
+                let mut e = Vector4::zeros();
+                e[i] = h;
+                let g = (problem.cost(&(gn + e)) - problem.cost(&(gn - e))) / (2.0 * h);
+                let [lo, hi] = problem.box_[i];
+                if (gn[i] - lo).abs() < 1e-12 {
+                    assert!(g >= -1e-5, "joint {i} held low, gradient {g}");
+                } else if (gn[i] - hi).abs() < 1e-12 {
+                    assert!(g <= 1e-5, "joint {i} held high, gradient {g}");
+                } else {
+                    assert!(
+                        g.abs() < 1e-4 * (1.0 + problem.cost(&gn)),
+                        "joint {i}: gradient {g}"
+                    );
+                }
+            }
+        }
     }
 }

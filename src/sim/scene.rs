@@ -162,6 +162,14 @@ impl SceneLayout {
         )
     }
 
+    /// The object the task moves: the queen (chess) or the sugar.
+    pub fn task_object(&self) -> ObjectKind {
+        match self.task {
+            Task::Chess => ObjectKind::Queen,
+            Task::Sugar => ObjectKind::Sugar,
+        }
+    }
+
     /// The objects present in this task's scene.
     pub fn objects(&self) -> &'static [ObjectKind] {
         match self.task {

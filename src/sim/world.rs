@@ -245,6 +245,7 @@ impl World {
         };
         world.place_robot_at_targets();
         world.build_scene(layout);
+        world.open_fingers_around(layout.task_object());
         Ok(world)
     }
 
@@ -325,6 +326,26 @@ impl World {
                 Some(k) => self.objects.push((k, handle, collider)),
                 None => self.scenery.push((collider, name)),
             }
+        }
+    }
+
+    /// The hard-coded gripper's fingers are open around the object the task takes, so the hand
+    /// does not knock it over on the way in: the hand link's colliders and `kind`'s never touch
+    /// (a solid box stands in for the hand, whose open fingers would surround the piece). Once
+    /// closed, the grasp holds the object to the hand; every other contact stays.
+    fn open_fingers_around(&mut self, kind: ObjectKind) {
+        const HAND: Group = Group::GROUP_2;
+        for (c, link) in &self.arm_colliders {
+            if link == "rarm_hand"
+                && let Some(col) = self.physics.colliders.get_mut(*c)
+            {
+                col.set_collision_groups(col.collision_groups().with_memberships(HAND));
+            }
+        }
+        if let Some(&(_, _, c)) = self.objects.iter().find(|o| o.0 == kind)
+            && let Some(col) = self.physics.colliders.get_mut(c)
+        {
+            col.set_collision_groups(col.collision_groups().with_filter(Group::ALL ^ HAND));
         }
     }
 

@@ -1,5 +1,5 @@
 use crate::robot::Chain;
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{Matrix3x4, Matrix4, Vector3, Vector4};
 
 /// Settings of [`dls_step`].
 #[derive(Debug, Clone)]
@@ -22,9 +22,16 @@ impl Default for IkParams {
     }
 }
 
-/// One damped least-squares step towards `target` (chain base frame, m):
-/// `dq = J^T (J J^T + lambda^2 I)^-1 e + (I - J^+ J) k (q_rest - q)`, then clamped inside the
-/// limits (less the margin). Returns the new joint positions.
+/// One damped least-squares step towards `target` (chain base frame, m) inside the joint limits
+/// (less the margin): the step minimises `|J dq - e|^2 + lambda^2 |dq - p|^2` with
+/// `e = target - x(q)` and the posture pull `p = k (q_rest - q)`, each joint kept in its limits
+/// ([`crate::qp::box_qp`]). Away from the limits this is exactly the classical
+/// `dq = J^T (J J^T + lambda^2 I)^-1 e + (I - J^+ J) p` (the pull in the damped null space);
+/// when a joint reaches its limit it is held there and the other joints take over its share of
+/// the task, instead of the hand stopping short. Returns the new joint positions.
+///
+/// # Panics
+/// When the chain does not have 4 joints (the paper's arm).
 pub fn dls_step(
     chain: &Chain,
     q: &[f64],
@@ -32,18 +39,115 @@ pub fn dls_step(
     rest: &[f64],
     p: &IkParams,
 ) -> Vec<f64> {
+    assert_eq!(q.len(), 4, "the teacher's IK drives a 4-joint arm");
     let (x, j) = chain.position_jacobian(q);
+    let j = Matrix3x4::from_iterator(j.iter().copied());
     let e = target - x;
-    let jjt = &j * j.transpose() + Matrix3::identity() * (p.damping * p.damping);
-    let inv = jjt.try_inverse().unwrap_or_else(Matrix3::zeros);
-    let pinv = j.transpose() * inv; // n x 3
-    let mut dq: DVector<f64> = &pinv * e;
-    let n = q.len();
-    let pull = DVector::from_fn(n, |i, _| p.posture_gain * (rest[i] - q[i]));
-    dq += &pull - &pinv * (&j * &pull);
-    q.iter()
-        .zip(dq.iter())
-        .zip(chain.limits())
-        .map(|((qi, d), [lo, hi])| (qi + d).clamp(lo + p.limit_margin_rad, hi - p.limit_margin_rad))
-        .collect()
+    let lambda2 = p.damping * p.damping;
+    let pull = Vector4::from_fn(|i, _| p.posture_gain * (rest[i] - q[i]));
+    let a = j.transpose() * j + Matrix4::identity() * lambda2;
+    let b = j.transpose() * e + pull * lambda2;
+    let limits = chain.limits();
+    let (lo, hi) = (
+        |i: usize| limits[i][0] + p.limit_margin_rad,
+        |i: usize| limits[i][1] - p.limit_margin_rad,
+    );
+    let bounds = std::array::from_fn(|i| [(lo(i) - q[i]).min(0.0), (hi(i) - q[i]).max(0.0)]);
+    let (dq, _) = crate::qp::box_qp(&a, &b, &bounds);
+    (0..4).map(|i| (q[i] + dq[i]).clamp(lo(i), hi(i))).collect()
+}
+
+/// A posture that puts the chain's tip at `target` (base frame, m): [`dls_step`] iterated from
+/// `start` until the tip is within 1e-6 m or `iterations` are spent. Returns the posture and
+/// the distance left.
+pub fn solve_position(
+    chain: &Chain,
+    start: &[f64],
+    target: &Vector3<f64>,
+    rest: &[f64],
+    p: &IkParams,
+    iterations: usize,
+) -> (Vec<f64>, f64) {
+    let mut q = start.to_vec();
+    let mut left = (chain.position(&q) - target).norm();
+    for _ in 0..iterations {
+        if left < 1e-6 {
+            break;
+        }
+        q = dls_step(chain, &q, target, rest, p);
+        left = (chain.position(&q) - target).norm();
+    }
+    (q, left)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::Robot;
+    use nalgebra::{DVector, Matrix3};
+
+    fn arm() -> Chain {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf");
+        Chain::right_arm(&Robot::from_file(std::path::Path::new(path)).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn away_from_the_limits_it_is_the_classical_damped_step() {
+        let chain = arm();
+        let q = [0.8, -0.5, 0.2, -1.2];
+        let rest = [0.7, -0.4, 0.0, -1.3];
+        let (x, j) = chain.position_jacobian(&q);
+        let target = x + Vector3::new(0.004, -0.003, 0.002);
+        let p = IkParams::default();
+        let got = dls_step(&chain, &q, &target, &rest, &p);
+        let jjt = &j * j.transpose() + Matrix3::identity() * (p.damping * p.damping);
+        let pinv = j.transpose() * jjt.try_inverse().unwrap();
+        let pull = DVector::from_fn(4, |i, _| p.posture_gain * (rest[i] - q[i]));
+        let dq = &pinv * (target - x) + &pull - &pinv * (&j * &pull);
+        for i in 0..4 {
+            assert!((got[i] - (q[i] + dq[i])).abs() < 1e-12, "joint {i}");
+        }
+    }
+
+    #[test]
+    fn a_joint_at_its_limit_leaves_the_task_to_the_others() {
+        // Joint 2 (shoulder, upper limit 0.0175) held at its limit less the margin; a target
+        // that the classical step would reach by pushing it further is still approached by the
+        // other joints, and the hand gets closer than when the step is merely clamped (where the
+        // null-space pull towards the rest posture holds it back).
+        let chain = arm();
+        let p = IkParams::default();
+        let top = chain.limits()[1][1] - p.limit_margin_rad;
+        let q0 = [0.4, top, -0.3, -0.9];
+        // The teacher's rest posture (40, -25, -10, -80 degrees), which the null space pulls to.
+        let rest = [40f64, -25.0, -10.0, -80.0].map(f64::to_radians);
+        let (x0, j) = chain.position_jacobian(&q0);
+        // Along the direction joint 2 would move the hand, pushing it past its limit.
+        let push: Vector3<f64> = j.column(1).into_owned().normalize() * 0.01;
+        let target = x0 + push;
+        let mut q = q0.to_vec();
+        for _ in 0..200 {
+            q = dls_step(&chain, &q, &target, &rest, &p);
+        }
+        assert!(q[1] <= top + 1e-12);
+        let bounded = (chain.position(&q) - target).norm();
+        // The merely clamped classical step.
+        let mut c = q0.to_vec();
+        for _ in 0..200 {
+            let (x, j) = chain.position_jacobian(&c);
+            let jjt = &j * j.transpose() + Matrix3::identity() * (p.damping * p.damping);
+            let pinv = j.transpose() * jjt.try_inverse().unwrap();
+            let pull = DVector::from_fn(4, |i, _| p.posture_gain * (rest[i] - c[i]));
+            let dq = &pinv * (target - x) + &pull - &pinv * (&j * &pull);
+            for i in 0..4 {
+                let [lo, hi] = chain.limits()[i];
+                c[i] = (c[i] + dq[i]).clamp(lo + p.limit_margin_rad, hi - p.limit_margin_rad);
+            }
+        }
+        let clamped = (chain.position(&c) - target).norm();
+        assert!(
+            bounded < 5e-4 && clamped > 5.0 * bounded,
+            "bounded {bounded} vs clamped {clamped}"
+        );
+    }
 }

@@ -9,7 +9,7 @@ mod motion;
 mod sensors;
 mod teacher;
 
-pub use ik::{IkParams, dls_step};
+pub use ik::{IkParams, dls_step, solve_position};
 pub use motion::{MinimumJerk, Tremor};
 pub use sensors::{quantize_encoder, vision_sample};
 pub use teacher::{

@@ -20,11 +20,17 @@ pub struct MinimumJerk {
 }
 
 impl MinimumJerk {
+    /// The minimum-jerk profile `10 s^3 - 15 s^4 + 6 s^5` at normalised time `s` (clamped to
+    /// [0, 1]): 0 to 1 with zero velocity and acceleration at both ends.
+    pub fn shape(s: f64) -> f64 {
+        let s = s.clamp(0.0, 1.0);
+        s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+    }
+
     /// Position at time `t` (s) after the start, held at the ends outside [0, T].
     pub fn position(&self, t: f64) -> Vector3<f64> {
         let s = (t / self.duration_s).clamp(0.0, 1.0);
-        let shape = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
-        self.from + (self.to - self.from) * shape + self.bump * (PI * s).sin().powi(2)
+        self.from + (self.to - self.from) * Self::shape(s) + self.bump * (PI * s).sin().powi(2)
     }
 }
 

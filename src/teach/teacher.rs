@@ -1,4 +1,6 @@
-use super::{IkParams, MinimumJerk, Tremor, dls_step, quantize_encoder, vision_sample};
+use super::{
+    IkParams, MinimumJerk, Tremor, dls_step, quantize_encoder, solve_position, vision_sample,
+};
 use crate::data::Sequence;
 use crate::robot::{Chain, Robot, RobotError};
 use crate::scenario::{Scenario, Task};
@@ -44,6 +46,19 @@ const REST_DEG: [f64; 4] = [40.0, -25.0, -10.0, -80.0];
 /// Posture near which the mouth marker is reached (deg; the HOAP-2 figures (robots/hoap2.urdf)): the null-space
 /// pull steers the arm to this branch while it brings the sugar up.
 const MOUTH_DEG: [f64; 4] = [-38.0, -17.0, -87.0, -113.0];
+
+/// How high the sugar is lifted off the table before it is brought to the mouth.
+const LIFT_M: Vector3<f64> = Vector3::new(0.0, 0.0, 0.05);
+
+/// How the demonstrator takes hold of the task's object.
+struct Grip {
+    /// The object.
+    object: ObjectKind,
+    /// Hand point relative to the object's centre when holding it (m, world axes).
+    grasp_offset: Vector3<f64>,
+    /// Where the hand comes from before it closes, relative to the grasp point (m).
+    pre_offset: Vector3<f64>,
+}
 
 /// The world state at one vision sample, for recordings.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -121,6 +136,9 @@ pub struct DemoSummary {
     pub grasp_s: f64,
     /// Where the object's centre was in the hand link's frame when the gripper closed (m).
     pub grasp_offset_m: [f64; 3],
+    /// How many times the teacher redid this demonstration because an attempt did not meet the
+    /// task (`[demonstrations] success_error_m`, obstacles untouched); 0 for most.
+    pub redone: usize,
 }
 
 /// One demonstration: the two recorded modalities at the sensor rate, in seconds, and the frames.
@@ -319,6 +337,66 @@ impl Teacher {
         Vector3::new(n.sample(rng), n.sample(rng), n.sample(rng))
     }
 
+    /// How the demonstrator takes hold of the task's object.
+    fn grip(&self) -> Grip {
+        match self.scenario.task {
+            Task::Chess => Grip {
+                object: ObjectKind::Queen,
+                grasp_offset: Vector3::new(-0.011, 0.0, 0.015),
+                pre_offset: Vector3::new(0.0, 0.0, 0.03),
+            },
+            Task::Sugar => Grip {
+                object: ObjectKind::Sugar,
+                grasp_offset: Vector3::new(-0.007, 0.0, 0.012),
+                pre_offset: Vector3::new(0.0, 0.0, 0.03),
+            },
+        }
+    }
+
+    /// The hand positions the script passes through in `layout` (world frame, no jitter), each
+    /// with the posture the IK's null space pulls towards there: above the object, at the
+    /// grasp, and (chess) at the goal or (sugar) lifted and at the mouth.
+    fn waypoints(&self, layout: &SceneLayout) -> Vec<(Vector3<f64>, [f64; 4])> {
+        let g = self.grip();
+        let c = layout.object_center(g.object);
+        let grasp = c + g.grasp_offset;
+        let mut out = vec![(grasp + g.pre_offset, REST_DEG), (grasp, REST_DEG)];
+        match self.scenario.task {
+            Task::Chess => out.push((layout.chess_goal() + g.grasp_offset, REST_DEG)),
+            Task::Sugar => {
+                out.push((grasp + LIFT_M, REST_DEG));
+                out.push((layout.goal_marker(&self.robot) + g.grasp_offset, MOUTH_DEG));
+            }
+        }
+        out
+    }
+
+    /// Whether the arm can put its hand at every waypoint of `layout`, and at every point the
+    /// task's tolerance (`success_error_m`) away from one horizontally, inside its joint limits
+    /// (damped least-squares IK from the ready and from the waypoint's rest posture, to 0.5 mm):
+    /// a demonstrator sets the task up where the robot can do it with the tolerance to spare.
+    pub fn reachable(&self, layout: &SceneLayout) -> bool {
+        let m = self.scenario.demonstrations.success_error_m;
+        let around = [
+            Vector3::zeros(),
+            Vector3::new(m, 0.0, 0.0),
+            Vector3::new(-m, 0.0, 0.0),
+            Vector3::new(0.0, m, 0.0),
+            Vector3::new(0.0, -m, 0.0),
+        ];
+        let inv_base = self.base.inverse();
+        let ik = IkParams::default();
+        self.waypoints(layout).iter().all(|(w, rest_deg)| {
+            let rest = rest_deg.map(f64::to_radians);
+            around.iter().all(|o| {
+                let target = (inv_base * nalgebra::Point3::from(w + o)).coords;
+                [READY_DEG.map(f64::to_radians), rest].iter().any(|start| {
+                    solve_position(&self.chain, start, &target, &rest, &ik, 300).1 < 5e-4
+                })
+            })
+        })
+    }
+
     /// The script: task-space phases from the start hand position.
     fn script(
         &self,
@@ -330,18 +408,11 @@ impl Teacher {
         let mut rng2 = seed::stream(self.scenario.seed, "teach-jitter", rng.random::<u64>());
         let mut dur =
             |base: f64| base * (1.0 + d.duration_spread * (2.0 * rng.random::<f64>() - 1.0));
-        let (object, grasp_offset, pre_offset) = match self.scenario.task {
-            Task::Chess => (
-                ObjectKind::Queen,
-                Vector3::new(-0.011, 0.0, 0.015),
-                Vector3::new(0.0, 0.0, 0.03),
-            ),
-            Task::Sugar => (
-                ObjectKind::Sugar,
-                Vector3::new(-0.007, 0.0, 0.012),
-                Vector3::new(0.0, 0.0, 0.03),
-            ),
-        };
+        let Grip {
+            object,
+            grasp_offset,
+            pre_offset,
+        } = self.grip();
         // The demonstrator pauses while the gripper closes: longer on the sugar, which is picked
         // up, than on the queen, which is pushed on.
         let pause = match self.scenario.task {
@@ -374,7 +445,7 @@ impl Teacher {
                 phases.push(Phase::object(object, goal, goal, z, 0.25).ending_with(Action::Open));
             }
             Task::Sugar => {
-                let lift = c + Vector3::new(0.0, 0.0, 0.05);
+                let lift = c + LIFT_M;
                 let mouth = layout.goal_marker(&self.robot);
                 let near = mouth + Self::jitter(&mut rng2, d.grasp_jitter_m);
                 let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
@@ -390,8 +461,21 @@ impl Teacher {
     }
 
     /// The layout of one demonstration: the demonstrated one with the goal (chess) or the head
-    /// (sugar) placed with the scenario's spread.
+    /// (sugar) placed with the scenario's spread, drawn again (up to 100 times, then the
+    /// demonstrated layout itself) until the robot can reach every waypoint of the task with
+    /// the task's tolerance to spare ([`Self::reachable`]).
     fn demonstration_layout(&self, rng: &mut ChaCha8Rng) -> SceneLayout {
+        for _ in 0..100 {
+            let layout = self.draw_layout(rng);
+            if self.reachable(&layout) {
+                return layout;
+            }
+        }
+        self.layout.clone()
+    }
+
+    /// One draw of the demonstration's goal (chess) or head (sugar) placement.
+    fn draw_layout(&self, rng: &mut ChaCha8Rng) -> SceneLayout {
         let d = &self.scenario.demonstrations;
         match self.scenario.task {
             Task::Chess => {
@@ -422,9 +506,44 @@ impl Teacher {
         self.layout.goal_marker(&self.robot)
     }
 
+    /// Whether a demonstration met its task: the object within `success_error_m` of its goal
+    /// and the knight and bishop neither touched nor moved.
+    pub fn met_task(&self, s: &DemoSummary) -> bool {
+        s.final_error_m <= self.scenario.demonstrations.success_error_m
+            && !s.obstacle_contact
+            && !s.obstacles_moved
+    }
+
     /// Demonstration `index` (1-based): the script run in physics and recorded by the sensors.
+    /// As a human demonstrator would, the teacher redoes a demonstration that did not meet the
+    /// task ([`Self::met_task`], or the hand never reached the object) with a fresh draw of its
+    /// variation, up to `[demonstrations] max_redos` times; the count is kept in
+    /// `summary.redone`. When every attempt fails, the last one is returned (its summary says
+    /// why), or its error if it could not grasp.
     pub fn demonstrate(&self, index: usize) -> Result<Demonstration, TeachError> {
-        let mut rng = seed::stream(self.scenario.seed, "teach", index as u64);
+        let redos = self.scenario.demonstrations.max_redos;
+        let mut last = None;
+        for attempt in 0..=redos {
+            match self.attempt(index, attempt) {
+                Ok(mut d) => {
+                    d.summary.redone = attempt;
+                    if self.met_task(&d.summary) {
+                        return Ok(d);
+                    }
+                    last = Some(Ok(d));
+                }
+                Err(e @ TeachError::GraspFailed { .. }) => last = Some(Err(e)),
+                Err(e) => return Err(e),
+            }
+        }
+        last.expect("at least one attempt")
+    }
+
+    /// One attempt at demonstration `index`: attempt 0 draws from the streams ("teach", index),
+    /// a redo from its own streams; the board (or head) stays where it was for every attempt.
+    fn attempt(&self, index: usize, attempt: usize) -> Result<Demonstration, TeachError> {
+        let stream = index as u64 + ((attempt as u64) << 32);
+        let mut rng = seed::stream(self.scenario.seed, "teach", stream);
         let layout = self.demonstration_layout(&mut seed::stream(
             self.scenario.seed,
             "teach-layout",
@@ -443,7 +562,7 @@ impl Teacher {
         // The habit is the humeral rotation the demonstrator prefers: the arm's redundant
         // degree of freedom (elbow swivel about the shoulder-hand line).
         let habit: [f64; 4] = [0.0, 0.0, habit.sample(&mut rng), 0.0];
-        let mut vision_rng = seed::stream(self.scenario.seed, "vision", index as u64);
+        let mut vision_rng = seed::stream(self.scenario.seed, "vision", stream);
         let sensors = &self.scenario.sensors;
         let marker = layout.goal_marker(&self.robot);
         let total: f64 = phases.iter().map(Phase::duration).sum();
@@ -466,6 +585,7 @@ impl Teacher {
         let mut t_phase_start = 0.0;
         let mut grasp_s = 0.0;
         let mut grasp_offset = Vector3::zeros();
+        let mut rest_prev: Option<Vec<f64>> = None;
         for phase in &phases {
             match phase.at_start {
                 Action::Close(kind) => {
@@ -484,12 +604,16 @@ impl Teacher {
                 Action::None => {}
             }
             let steps = (phase.duration() / dt).round() as u64;
-            let rest: Vec<f64> = phase
+            // The posture the null space pulls towards moves smoothly (minimum-jerk in time) from
+            // the previous phase's to this one's, so that a change of posture (towards the mouth)
+            // is a smooth swing of the elbow, not a jump that throws the hand off its path.
+            let rest_to: Vec<f64> = phase
                 .rest_deg
                 .iter()
                 .zip(&habit)
                 .map(|(d, h)| d.to_radians() + h)
                 .collect();
+            let rest_from = rest_prev.take().unwrap_or_else(|| rest_to.clone());
             for s in 0..steps {
                 if world.steps() == sample_step(next_sample) {
                     log.sample(&world, &marker, sensors, &mut vision_rng);
@@ -509,6 +633,12 @@ impl Teacher {
                     }
                 } + tremor.offset(t_global, total);
                 let target_base = inv_base * nalgebra::Point3::from(target);
+                let blend = MinimumJerk::shape(t_local / phase.duration());
+                let rest: Vec<f64> = rest_from
+                    .iter()
+                    .zip(&rest_to)
+                    .map(|(a, b)| a + (b - a) * blend)
+                    .collect();
                 let mut q_new = q_cmd.clone();
                 for _ in 0..2 {
                     q_new = dls_step(&self.chain, &q_new, &target_base.coords, &rest, &ik);
@@ -529,6 +659,7 @@ impl Teacher {
                 max_tracking = max_tracking.max((world.hand_point() - target).norm());
             }
             t_phase_start += steps as f64 * dt;
+            rest_prev = Some(rest_to);
             if phase.at_end == Action::Open {
                 world.open();
             }
@@ -579,6 +710,7 @@ impl Teacher {
             max_tracking_error_m: max_tracking,
             grasp_s,
             grasp_offset_m: [grasp_offset.x, grasp_offset.y, grasp_offset.z],
+            redone: 0,
         };
         Ok(Demonstration {
             index,

@@ -9,7 +9,14 @@ use std::path::{Path, PathBuf};
 fn run_small(name: &str) -> PathBuf {
     let dir = scratch(&format!("rec-{name}"));
     let out = run_scenario(name, &dir, "2", "5");
-    assert!(out.status.success(), "{}\n{}", stdout(&out), stderr(&out));
+    // 1: a check failed, which a recording shows as well as a pass.
+    let code = out.status.code();
+    assert!(
+        code == Some(0) || code == Some(1),
+        "{}\n{}",
+        stdout(&out),
+        stderr(&out)
+    );
     dir
 }
 

@@ -12,10 +12,16 @@ pub struct DemosArgs {
     /// Output folder (default: results/<name>/demos); replaced whole.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// The seed of every random stream, overriding the scenario's `seed`.
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
 }
 
 pub fn demos(a: DemosArgs, quiet: bool) -> anyhow::Result<ExitCode> {
-    let scenario = Scenario::from_file(&a.scenario)?;
+    let mut scenario = Scenario::from_file(&a.scenario)?;
+    if let Some(seed) = a.seed {
+        scenario.seed = seed;
+    }
     let teacher = Teacher::new(&scenario)?;
     let bar = super::Bar::spinner("demos", quiet);
     let t0 = std::time::Instant::now();
@@ -33,12 +39,18 @@ pub fn demos(a: DemosArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         for d in &demos {
             let s = &d.summary;
             eprintln!(
-                "demo {}: {:.2} s, {} samples, final error {:.1} mm, contacts with knight/bishop: {}",
+                "demo {}: {:.2} s, {} samples, final error {:.1} mm, largest tracking error {:.1} mm, contacts with knight/bishop: {}{}",
                 s.index,
                 s.duration_s,
                 s.samples,
                 s.final_error_m * 1000.0,
-                if s.obstacle_contact { "yes" } else { "no" }
+                s.max_tracking_error_m * 1000.0,
+                if s.obstacle_contact { "yes" } else { "no" },
+                if s.redone > 0 {
+                    format!(", redone {} times", s.redone)
+                } else {
+                    String::new()
+                }
             );
         }
         eprintln!("wrote {}", out.display());

@@ -5,6 +5,7 @@ mod learn;
 mod progress;
 mod run;
 mod stages;
+mod sweep;
 
 use clap::Subcommand;
 use std::process::ExitCode;
@@ -18,6 +19,11 @@ pub enum Command {
     /// recognition, reproductions at the named contexts, the cost map, results/<name>/ and the
     /// checks (exit code 1 when one fails).
     Run(run::RunArgs),
+    /// The whole pipeline once per seed (in parallel) and every check as a pass rate over the
+    /// seeds, with the distributions of its values: results/<name>-sweep/ (runs.csv, checks.csv,
+    /// summary.json, fig_sweep.png); exit code 1 when a check's rate is below the rate the
+    /// scenario requires (`[checks] min_pass_rate`, `min_pass_rates`).
+    Sweep(sweep::SweepArgs),
     /// Run the scripted kinesthetic teacher of a scenario in physics and write the demonstrations
     /// (`theta_<i>.csv`, `x_<i>.csv`, time-normalised; `raw/` at the sensor rate; `summary.json`).
     Demos(demos::DemosArgs),
@@ -51,6 +57,7 @@ pub fn emit(text: &str) -> anyhow::Result<()> {
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<ExitCode> {
     match command {
         Command::Run(a) => run::run(a, quiet),
+        Command::Sweep(a) => sweep::sweep(a, quiet),
         Command::Demos(a) => demos::demos(a, quiet),
         Command::Reproduce(a) => stages::reproduce_cmd(a),
         Command::Costmap(a) => stages::costmap_cmd(a, quiet),

@@ -44,6 +44,11 @@ impl Bar {
         Self(bar)
     }
 
+    /// Sets the message shown after the bar.
+    pub fn message(&self, message: &str) {
+        self.0.set_message(message.to_string());
+    }
+
     /// Finishes the bar, leaving a line with `message`.
     pub fn finish(&self, message: &str) {
         self.0.finish_with_message(message.to_string());

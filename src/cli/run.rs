@@ -17,6 +17,10 @@ pub struct RunArgs {
     /// Cost map cells per axis, overriding the scenario's `costmap.cells`.
     #[arg(long, value_name = "N")]
     cells: Option<usize>,
+    /// The seed of every random stream, overriding the scenario's `seed` (e.g. to look at one
+    /// run of a sweep).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
 }
 
 /// One indicatif bar per stage on stderr.
@@ -60,7 +64,10 @@ impl Stages for StageBars {
 }
 
 pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
-    let scenario = Scenario::from_file(&a.scenario)?;
+    let mut scenario = Scenario::from_file(&a.scenario)?;
+    if let Some(seed) = a.seed {
+        scenario.seed = seed;
+    }
     if let Some(n) = a.cells {
         anyhow::ensure!(
             (2..=201).contains(&n),

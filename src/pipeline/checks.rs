@@ -5,7 +5,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 /// One check: its value, its threshold and the verdict.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Check {
     /// What is checked.
     pub name: String,
@@ -84,7 +84,7 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
             .find(|e| e.name == name && e.method == Method::Metric)
     };
     if let Some(t) = c.mean_cost_demonstrated
-        && let Some(e) = metric("demonstrated")
+        && let Some(e) = metric(crate::reproduce::DEMONSTRATED)
     {
         out.push(at_most("demonstrated.mean_cost", e.mean_cost, t));
     }
@@ -113,7 +113,7 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
         }
     }
     for e in &metrics {
-        let limit = if e.name == "demonstrated" {
+        let limit = if e.name == crate::reproduce::DEMONSTRATED {
             c.physics_error_m
         } else {
             c.context_physics_error_m

@@ -5,4 +5,4 @@ mod checks;
 mod run;
 
 pub use checks::{Check, evaluate};
-pub use run::{PipelineError, Report, RunOptions, Stages, Summary, run};
+pub use run::{PipelineError, Report, RunOptions, Stages, Summary, execute, run, write_results};

@@ -143,6 +143,8 @@ pub struct Summary {
     pub scenario: String,
     /// Task.
     pub task: Task,
+    /// The seed of every random stream.
+    pub seed: u64,
     /// States chosen by BIC.
     pub states: States,
     /// Recognition decisions.
@@ -177,6 +179,14 @@ pub struct Report {
     pub costmap: CostMap,
     /// The replays' timing and grip, from the demonstrations.
     pub grasp: GraspPlan,
+    /// The held-out demonstration of the task (recognition).
+    pub held_out: Demonstration,
+    /// The other task's demonstration (recognition).
+    pub other: Demonstration,
+    /// The robot model.
+    pub robot: crate::robot::Robot,
+    /// The demonstrated scene layout.
+    pub layout: crate::sim::SceneLayout,
 }
 
 impl Report {
@@ -197,6 +207,18 @@ fn dataset(columns: &[&str], seqs: Vec<Sequence>) -> Dataset {
 pub fn run(
     scenario: &Scenario,
     opts: &RunOptions,
+    stages: &dyn Stages,
+) -> Result<Report, PipelineError> {
+    let report = execute(scenario, opts.costmap_cells, stages)?;
+    write_results(&report, scenario, &opts.out, stages)?;
+    Ok(report)
+}
+
+/// Every stage of the pipeline for `scenario` in memory, the checks included; nothing is
+/// written. `costmap_cells` overrides the scenario's grid.
+pub fn execute(
+    scenario: &Scenario,
+    costmap_cells: Option<usize>,
     stages: &dyn Stages,
 ) -> Result<Report, PipelineError> {
     let mut timings = BTreeMap::new();
@@ -359,12 +381,13 @@ pub fn run(
         .flat_map(|c| Method::ALL.iter().map(move |m| (c, *m)))
         .collect();
     let urdf = scenario.robot_path();
+    let solver = scenario.reproduction.solver_params();
     let results: Vec<(Reproduction, Option<PhysicsOutcome>)> = jobs
         .par_iter()
         .map(|&(c, m)| {
             let ctx = &contexts[c];
             let checker = CollisionChecker::new(robot, &ctx.layout);
-            let rep = reproduce(robot, &chain, &desired, ctx, m, &checker);
+            let rep = reproduce(robot, &chain, &desired, ctx, m, &checker, &solver);
             let physics = if m == Method::Metric && scenario.reproduction.physics {
                 Some(replay(&urdf, robot, ctx, &rep, &grasp)?)
             } else {
@@ -403,11 +426,17 @@ pub fn run(
 
     // Cost map.
     let t = Instant::now();
-    let cells = opts.costmap_cells.unwrap_or(scenario.costmap.cells);
+    let cells = costmap_cells.unwrap_or(scenario.costmap.cells);
     stages.begin("costmap", Some((cells * cells) as u64));
-    let map = costmap(robot, &chain, &desired, &base_layout, cells, &|| {
-        stages.advance()
-    });
+    let map = costmap(
+        robot,
+        &chain,
+        &desired,
+        &base_layout,
+        cells,
+        &solver,
+        &|| stages.advance(),
+    );
     let seconds = t.elapsed().as_secs_f64();
     stages.end(&format!("{cells} x {cells} cells in {seconds:.2} s"));
     timings.insert("costmap".into(), seconds);
@@ -431,6 +460,7 @@ pub fn run(
     let mut summary = Summary {
         scenario: scenario.name.clone(),
         task: scenario.task,
+        seed: scenario.seed,
         states: States {
             theta: theta_model.states,
             x: x_model.states,
@@ -452,9 +482,24 @@ pub fn run(
         reproductions,
         costmap: map,
         grasp,
+        held_out,
+        other,
+        robot: robot.clone(),
+        layout: base_layout,
     };
+    Ok(report)
+}
 
-    // Results folder, written whole through a temporary sibling.
+/// Writes `report` as the results folder `out` (ARCHITECTURE.md outputs), whole through a
+/// temporary sibling and renamed, so a failure leaves the previous results as they were.
+pub fn write_results(
+    report: &Report,
+    scenario: &Scenario,
+    out: &std::path::Path,
+    stages: &dyn Stages,
+) -> Result<(), PipelineError> {
+    let samples = scenario.demonstrations.samples;
+    let (held_out, other) = (&report.held_out, &report.other);
     let t = Instant::now();
     stages.begin("write", None);
     let recording_s = std::cell::Cell::new(0.0);
@@ -462,12 +507,12 @@ pub fn run(
         record::write_demos_into(&dir.join("demos"), &report.demos, samples)?;
         record::write_demos_into(
             &dir.join("demos/heldout"),
-            std::slice::from_ref(&held_out),
+            std::slice::from_ref(held_out),
             samples,
         )?;
         record::write_demos_into(
             &dir.join("demos/other"),
-            std::slice::from_ref(&other),
+            std::slice::from_ref(other),
             samples,
         )?;
         std::fs::write(dir.join("model_theta.json"), report.theta_model.to_json())?;
@@ -484,17 +529,22 @@ pub fn run(
             dir.join("costmap.csv"),
             record::costmap_csv(&report.costmap),
         )?;
-        record::write_figures(dir, &report)?;
+        record::write_figures(dir, report)?;
         #[cfg(feature = "rerun")]
         {
             let t = Instant::now();
-            record::write_recording(&dir.join("recording.rrd"), &report, robot, &base_layout)?;
+            record::write_recording(
+                &dir.join("recording.rrd"),
+                report,
+                &report.robot,
+                &report.layout,
+            )?;
             recording_s.set(t.elapsed().as_secs_f64());
         }
         Ok(())
     };
     let mut summary_text = String::new();
-    crate::atomic::write_dir(&opts.out, |dir| -> Result<(), PipelineError> {
+    crate::atomic::write_dir(out, |dir| -> Result<(), PipelineError> {
         write(dir).map_err(|e| PipelineError::Write {
             path: dir.to_path_buf(),
             message: e.to_string(),
@@ -512,14 +562,14 @@ pub fn run(
         // The folder itself (creating, replacing, renaming): name it.
         PipelineError::Write { path, message } if path.as_os_str() == "results" => {
             PipelineError::Write {
-                path: opts.out.clone(),
+                path: out.to_path_buf(),
                 message,
             }
         }
         other => other,
     })?;
-    stages.end(&format!("{}", opts.out.display()));
-    Ok(report)
+    stages.end(&format!("{}", out.display()));
+    Ok(())
 }
 
 /// An I/O error of the results folder itself; [`run`] replaces the placeholder path with the

@@ -39,11 +39,14 @@ fn register_font() {
     });
 }
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
+pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub(super) type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Draws into a temporary PNG beside `path`, then renames it.
-fn figure(path: &Path, draw: impl FnOnce(&Area) -> DrawResult) -> Result<(), FigureError> {
+pub(super) fn figure(
+    path: &Path,
+    draw: impl FnOnce(&Area) -> DrawResult,
+) -> Result<(), FigureError> {
     register_font();
     let err = |message: String| FigureError {
         path: path.into(),

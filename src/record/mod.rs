@@ -7,6 +7,7 @@ mod figures;
 #[cfg(feature = "rerun")]
 mod recording;
 mod results;
+mod sweep_figure;
 
 pub use colors::cost_color_plain;
 pub use demos::{write_demos, write_demos_into};
@@ -14,3 +15,4 @@ pub use figures::{FIGURE_SIZE, FigureError, write_figures};
 #[cfg(feature = "rerun")]
 pub use recording::{RecordingError, write_recording};
 pub use results::{costmap_csv, desired_csv, reproductions_csv};
+pub use sweep_figure::sweep_figure;

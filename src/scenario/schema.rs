@@ -40,6 +40,13 @@ pub struct Demonstrations {
     pub tremor_m: f64,
     /// Relative spread of segment durations (default 0.15).
     pub duration_spread: f64,
+    /// A demonstration meets the task when its object ends within this distance of its goal
+    /// (chess: the queen's centre from the square's, horizontally; sugar: the sugar from the
+    /// mouth marker) and the knight and bishop are untouched (m, default 0.01).
+    pub success_error_m: f64,
+    /// How many times the teacher may redo a demonstration that did not meet the task, with a
+    /// fresh draw of its variation (default 3); `redone` in demos/summary.json counts them.
+    pub max_redos: usize,
 }
 
 impl Default for Demonstrations {
@@ -55,6 +62,8 @@ impl Default for Demonstrations {
             grasp_jitter_m: 0.001,
             tremor_m: 0.0008,
             duration_spread: 0.15,
+            success_error_m: 0.01,
+            max_redos: 3,
         }
     }
 }
@@ -180,6 +189,11 @@ pub struct Reproduction {
     /// within this distance of where the demonstrators held it (in the hand frame); the miss at
     /// the grasp is reported as `physics.grasp_miss_m`.
     pub grasp_tolerance_m: f64,
+    /// How each time step minimises H(t): `gauss-newton` (default: eq. 5 re-linearised until
+    /// H(t) stops falling) or `single-step` (the paper's eq. 5 once, J at the previous posture).
+    pub solver: crate::reproduce::StepSolver,
+    /// Most Gauss-Newton iterations per time step (default 20).
+    pub iterations: usize,
 }
 
 impl Default for Reproduction {
@@ -188,6 +202,18 @@ impl Default for Reproduction {
             steps: 100,
             physics: true,
             grasp_tolerance_m: 0.02,
+            solver: crate::reproduce::StepSolver::GaussNewton,
+            iterations: 20,
+        }
+    }
+}
+
+impl Reproduction {
+    /// The per-step solver these settings ask for.
+    pub fn solver_params(&self) -> crate::reproduce::SolverParams {
+        crate::reproduce::SolverParams {
+            solver: self.solver,
+            max_iterations: self.iterations,
         }
     }
 }
@@ -218,6 +244,45 @@ pub struct Checks {
     pub metric_beats_baselines: Option<bool>,
     /// Require recognition to accept the held-out demonstration and reject the other task's.
     pub recognition: Option<bool>,
+    /// The pass rate every check must reach over a seed sweep (`imitate sweep`; default 1: every
+    /// seed passes).
+    pub min_pass_rate: Option<f64>,
+    /// Pass rates for checks by name over a seed sweep, overriding `min_pass_rate`; `*` in a
+    /// name matches any run of characters (`"demos.*" = 1.0`); the longest matching name wins.
+    pub min_pass_rates: std::collections::BTreeMap<String, f64>,
+    /// Largest fraction of all demonstrations of a seed sweep that the teacher may redo.
+    pub max_redo_rate: Option<f64>,
+}
+
+impl Checks {
+    /// The pass rate check `name` must reach over a seed sweep.
+    pub fn required_rate(&self, name: &str) -> f64 {
+        self.min_pass_rates
+            .iter()
+            .filter(|(pattern, _)| glob_match(pattern, name))
+            .max_by_key(|(pattern, _)| (pattern.len(), !pattern.contains('*')))
+            .map_or(self.min_pass_rate.unwrap_or(1.0), |(_, r)| *r)
+    }
+}
+
+/// Whether `name` matches `pattern`, where `*` matches any run of characters (none included).
+pub fn glob_match(pattern: &str, name: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == name;
+    }
+    let (first, last) = (parts[0], parts[parts.len() - 1]);
+    if !name.starts_with(first) || name.len() < first.len() + last.len() || !name.ends_with(last) {
+        return false;
+    }
+    let mut rest = &name[first.len()..name.len() - last.len()];
+    for part in &parts[1..parts.len() - 1] {
+        match rest.find(part) {
+            Some(i) => rest = &rest[i + part.len()..],
+            None => return false,
+        }
+    }
+    true
 }
 
 /// A whole scenario file.
@@ -372,6 +437,7 @@ impl Scenario {
             ("grasp_jitter_m", d.grasp_jitter_m, 0.01),
             ("tremor_m", d.tremor_m, 0.01),
             ("duration_spread", d.duration_spread, 0.5),
+            ("success_error_m", d.success_error_m, 0.1),
         ];
         for (key, v, max) in nonneg {
             if !(v >= 0.0 && v <= max) {
@@ -382,6 +448,14 @@ impl Scenario {
                     &format!("between 0 and {max}"),
                 ));
             }
+        }
+        if d.max_redos > 20 {
+            return Err(err(
+                "demonstrations",
+                "max_redos",
+                d.max_redos.to_string(),
+                "between 0 and 20",
+            ));
         }
         let s = &self.sensors;
         if !(s.encoder_pulses_per_degree > 0.0 && s.encoder_pulses_per_degree.is_finite()) {
@@ -471,6 +545,14 @@ impl Scenario {
                 "between 2 and 10000",
             ));
         }
+        if !(1..=1000).contains(&self.reproduction.iterations) {
+            return Err(err(
+                "reproduction",
+                "iterations",
+                self.reproduction.iterations.to_string(),
+                "between 1 and 1000",
+            ));
+        }
         let g = self.reproduction.grasp_tolerance_m;
         if !(g > 0.0 && g <= 0.1) {
             return Err(err(
@@ -489,6 +571,46 @@ impl Scenario {
                 format!("[{lo}, {hi}]"),
                 "[min, max] with 1 <= min <= max",
             ));
+        }
+        // (field, table, key as written in the file, rate)
+        let c = &self.checks;
+        let rates = c
+            .min_pass_rate
+            .map(|r| {
+                (
+                    "min_pass_rate".to_string(),
+                    "checks",
+                    "min_pass_rate".to_string(),
+                    r,
+                )
+            })
+            .into_iter()
+            .chain(c.min_pass_rates.iter().map(|(k, r)| {
+                (
+                    format!("min_pass_rates.\"{k}\""),
+                    "checks.min_pass_rates",
+                    format!("\"{k}\""),
+                    *r,
+                )
+            }))
+            .chain(c.max_redo_rate.map(|r| {
+                (
+                    "max_redo_rate".to_string(),
+                    "checks",
+                    "max_redo_rate".to_string(),
+                    r,
+                )
+            }));
+        for (field, table, key, r) in rates {
+            if !(0.0..=1.0).contains(&r) {
+                return Err(ScenarioError::OutOfRange {
+                    path: self.source.clone(),
+                    line: line_of(text, table, &key),
+                    field: format!("checks.{field}"),
+                    value: r.to_string(),
+                    expected: "a rate between 0 and 1".into(),
+                });
+            }
         }
         if !(2..=201).contains(&self.costmap.cells) {
             return Err(err(
@@ -567,6 +689,42 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("juggle") && e.contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn required_rates_by_pattern_longest_first() {
+        let s = parse(
+            "name = \"c\"\ntask = \"chess\"\n[checks]\nmin_pass_rate = 0.95\n[checks.min_pass_rates]\n\"demos.*\" = 1.0\n\"*.final_error_m\" = 0.9\n\"left.final_error_m\" = 0.5\n",
+        )
+        .unwrap();
+        let c = &s.checks;
+        assert_eq!(c.required_rate("demos.worst_final_error_m"), 1.0);
+        assert_eq!(c.required_rate("farther.final_error_m"), 0.9);
+        assert_eq!(c.required_rate("left.final_error_m"), 0.5);
+        assert_eq!(c.required_rate("left.collisions"), 0.95);
+        assert_eq!(Checks::default().required_rate("anything"), 1.0);
+        assert!(glob_match("a*b*c", "aXbYc") && glob_match("*", "") && !glob_match("a*b", "ba"));
+        assert!(!glob_match("ab*ba", "aba"));
+    }
+
+    #[test]
+    fn a_rate_outside_zero_one_names_the_field_and_line() {
+        let e = parse(
+            "name = \"c\"\ntask = \"chess\"\n[checks]\n[checks.min_pass_rates]\n\"demos.*\" = 1.5\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("checks.min_pass_rates.\"demos.*\"") && e.contains("line 5"),
+            "{e}"
+        );
+        let e = parse("name = \"c\"\ntask = \"chess\"\n[checks]\nmin_pass_rate = -0.1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("checks.min_pass_rate") && e.contains("line 4"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -237,3 +237,49 @@ fn a_sweep_that_ends_at_its_largest_k_says_so() {
     let (e, _) = run(&["--max-states", "2", "--quiet"]);
     assert!(!e.contains("note:"), "{e}");
 }
+
+#[test]
+fn a_covariance_floor_bounds_every_state_and_is_stored() {
+    // Synthetic demonstrations with 0.01 noise: with a floor of 0.05 on every signal, every
+    // state's covariance minus 0.05^2 I is positive semi-definite, for both encodings, and the
+    // floor is in the model file; fewer states are needed than without it.
+    let dir = scratch("learn-floor");
+    let demos = write_demos(&dir, 0, 0, 5);
+    let (out, plain) = learn(&dir, &demos, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let k_plain =
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&plain).unwrap())
+            .unwrap()["states"]
+            .as_u64()
+            .unwrap();
+    for encoding in ["hmm", "joint"] {
+        let (out, model) = learn(&dir, &demos, &["--min-std", "0.05", "--encoding", encoding]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+        assert_eq!(v["min_std"], serde_json::json!([0.05, 0.05, 0.05, 0.05]));
+        assert!(v["states"].as_u64().unwrap() <= k_plain, "{encoding}");
+        for c in v["gmm"]["covariances"].as_array().unwrap() {
+            let rows: Vec<Vec<f64>> = serde_json::from_value(c.clone()).unwrap();
+            let d = rows.len();
+            // The signal block (the joint encoding's GMM has t first).
+            let off = d - 4;
+            let m = nalgebra::DMatrix::from_fn(4, 4, |r, k| {
+                rows[off + r][off + k] - if r == k { 0.05f64.powi(2) } else { 0.0 }
+            });
+            let low = nalgebra::SymmetricEigen::new(m).eigenvalues.min();
+            assert!(low > -1e-12, "{encoding}: eigenvalue {low}");
+        }
+    }
+    for (bad, says) in [
+        ("-0.1", "non-negative"),
+        ("0.1,0.2", "one per signal"),
+        ("x", "invalid"),
+    ] {
+        let (out, model) = learn(&dir, &demos, &["--min-std", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        let e = stderr(&out);
+        assert!(e.contains("min") && e.contains(says), "{bad}: {e}");
+        let _ = model;
+    }
+}

@@ -36,6 +36,11 @@ pub struct LearnArgs {
     /// Map each file's t linearly onto [0, 1] before learning.
     #[arg(long)]
     normalize_time: bool,
+    /// Covariance floor: the smallest standard deviation of each signal in every state, in the
+    /// signals' units (e.g. your sensors' accuracy); one value for every signal or one per
+    /// signal, comma-separated. Default: none.
+    #[arg(long, value_name = "SD[,SD...]", value_delimiter = ',')]
+    min_std: Vec<f64>,
 }
 
 pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
@@ -47,6 +52,7 @@ pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         seed: a.seed,
         encoding: a.encoding,
         covariance: a.covariance,
+        min_std: a.min_std,
         ..LearnParams::default()
     };
     let bar = super::Bar::new("learn", quiet);

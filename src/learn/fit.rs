@@ -42,6 +42,10 @@ pub struct LearnParams {
     pub tolerance: f64,
     /// EM iteration cap (default 500).
     pub max_iterations: usize,
+    /// Smallest standard deviation of each signal in every state (the covariance floor of
+    /// [`floor_covariance`](super::floor_covariance)): one value for every signal, one per
+    /// signal, or empty for none (default).
+    pub min_std: Vec<f64>,
 }
 
 impl Default for LearnParams {
@@ -56,6 +60,7 @@ impl Default for LearnParams {
             regularization_factor: 1e-4,
             tolerance: 1e-6,
             max_iterations: 500,
+            min_std: Vec::new(),
         }
     }
 }
@@ -89,6 +94,7 @@ pub fn fit_task(
     progress: &dyn Progress,
 ) -> Result<Learned, LearnError> {
     check_params(params)?;
+    let min_std = signal_floor(&params.min_std, data.dim())?;
     let pooled = pool(data, params.encoding);
     for (column, v) in data.columns.iter().zip(signal_variances(data)) {
         if v.is_nan() || v <= 0.0 {
@@ -105,6 +111,14 @@ pub fn fit_task(
         tolerance: params.tolerance,
         regularization,
         seed: params.seed,
+        // The time column of the joint encoding has no floor.
+        min_std: match (params.encoding, min_std.is_empty()) {
+            (_, true) => Vec::new(),
+            (Encoding::Hmm, false) => min_std.clone(),
+            (Encoding::Joint, false) => std::iter::once(0.0)
+                .chain(min_std.iter().copied())
+                .collect(),
+        },
         ..GmmParams::default()
     };
     let selection_params = SelectionParams {
@@ -155,6 +169,7 @@ pub fn fit_task(
             })
             .collect(),
         regularization,
+        min_std,
         recognition,
     };
     model.validate()?;
@@ -184,6 +199,25 @@ fn check_params(p: &LearnParams) -> Result<(), LearnError> {
         return bad("tolerance", "must be positive");
     }
     Ok(())
+}
+
+/// The floor per signal: `min_std` broadcast from one value, or checked to have one per signal.
+fn signal_floor(min_std: &[f64], d: usize) -> Result<Vec<f64>, LearnError> {
+    let bad = |message: String| LearnError::BadParameter {
+        name: "min_std",
+        message,
+    };
+    if let Some(v) = min_std.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+        return Err(bad(format!("{v} is not a non-negative number")));
+    }
+    match min_std.len() {
+        0 => Ok(Vec::new()),
+        1 => Ok(vec![min_std[0]; d]),
+        n if n == d => Ok(min_std.to_vec()),
+        n => Err(bad(format!(
+            "{n} values for {d} signals; give one value for all or one per signal"
+        ))),
+    }
 }
 
 /// Per-signal variance over all samples of all sequences.

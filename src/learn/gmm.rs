@@ -20,6 +20,10 @@ pub struct GmmParams {
     pub kmeans_restarts: usize,
     /// Seed of the `gmm` random streams (default 0).
     pub seed: u64,
+    /// Smallest standard deviation of each dimension of the points, or empty for none (default):
+    /// every covariance estimate is bounded below by `diag(min_std^2)` (in the Loewner order,
+    /// [`floor_covariance`]); a 0 leaves that dimension unbounded.
+    pub min_std: Vec<f64>,
 }
 
 impl Default for GmmParams {
@@ -32,8 +36,41 @@ impl Default for GmmParams {
             regularization: 0.0,
             kmeans_restarts: 3,
             seed: 0,
+            min_std: Vec::new(),
         }
     }
+}
+
+/// `cov` bounded below by `F = diag(min_std^2)` in the Loewner order (`cov - F` positive
+/// semi-definite on the bounded dimensions), changing it as little as possible: on the
+/// dimensions with a positive floor, whitened by the floor, every eigenvalue below 1 is raised
+/// to 1 (`S_bb <- F^1/2 V max(L, 1) V^T F^1/2` with `V L V^T = F^-1/2 S_bb F^-1/2`); the other
+/// blocks are kept, and raising a diagonal block in the Loewner order keeps the whole matrix
+/// positive definite. Calinon (2009, section 2.9.1) bounds the covariances during EM for the
+/// same reason: a few smooth demonstrations otherwise let states shrink below what the sensors
+/// can resolve. Empty `min_std` returns `cov` unchanged.
+pub fn floor_covariance(mut cov: DMatrix<f64>, min_std: &[f64]) -> DMatrix<f64> {
+    let bounded: Vec<usize> = (0..min_std.len().min(cov.nrows()))
+        .filter(|&i| min_std[i] > 0.0)
+        .collect();
+    if bounded.is_empty() {
+        return cov;
+    }
+    let m = bounded.len();
+    let sd = |r: usize| min_std[bounded[r]];
+    let white = DMatrix::from_fn(m, m, |r, c| cov[(bounded[r], bounded[c])] / (sd(r) * sd(c)));
+    let eig = nalgebra::SymmetricEigen::new(white);
+    if eig.eigenvalues.iter().all(|&l| l >= 1.0) {
+        return cov;
+    }
+    let lifted = DMatrix::from_diagonal(&eig.eigenvalues.map(|l| l.max(1.0)));
+    let white = &eig.eigenvectors * lifted * eig.eigenvectors.transpose();
+    for r in 0..m {
+        for c in 0..m {
+            cov[(bounded[r], bounded[c])] = white[(r, c)] * sd(r) * sd(c);
+        }
+    }
+    cov
 }
 
 /// A Gaussian mixture `p(x) = sum_k pi_k N(x; mu_k, Sigma_k)` (paper section III-A.1).
@@ -126,12 +163,18 @@ impl Gmm {
             },
             &mut rng,
         );
-        let init = Self::from_labels(points, &km.labels, k, params.regularization);
+        let init = Self::from_labels(
+            points,
+            &km.labels,
+            k,
+            params.regularization,
+            &params.min_std,
+        );
         Self::em(points, init, params)
     }
 
     /// Mixture from hard labels: cluster fractions, means and covariances (+ `reg` I).
-    fn from_labels(points: &Points, labels: &[usize], k: usize, reg: f64) -> Self {
+    fn from_labels(points: &Points, labels: &[usize], k: usize, reg: f64, min_std: &[f64]) -> Self {
         let d = points.dim();
         let var = points.variance();
         let mut priors = vec![0.0; k];
@@ -161,6 +204,7 @@ impl Gmm {
                 }
                 c / members.len() as f64
             } + DMatrix::identity(d, d) * reg;
+            let cov = floor_covariance(cov, min_std);
             components.push(Gaussian::repaired(mean, cov, reg.max(1e-12)).0);
         }
         Self::new(priors, components)
@@ -187,7 +231,13 @@ impl Gmm {
                 break;
             }
             trace.push(ll);
-            repairs += gmm.m_step(points, &resp, &sample_ll, params.regularization);
+            repairs += gmm.m_step(
+                points,
+                &resp,
+                &sample_ll,
+                params.regularization,
+                &params.min_std,
+            );
             iterations += 1;
         }
         let log_likelihood = gmm.e_step(points, &mut resp, &mut sample_ll, &mut scratch);
@@ -251,7 +301,14 @@ impl Gmm {
     ///
     /// Two passes over the samples for all components at once: weights and means, then the
     /// centred scatter (numerically safer than raw second moments).
-    fn m_step(&mut self, points: &Points, resp: &[f64], sample_ll: &[f64], reg: f64) -> usize {
+    fn m_step(
+        &mut self,
+        points: &Points,
+        resp: &[f64],
+        sample_ll: &[f64],
+        reg: f64,
+        min_std: &[f64],
+    ) -> usize {
         let (n, d, k) = (points.len(), points.dim(), self.states());
         let mut nk = vec![0.0; k];
         let mut means = vec![0.0; k * d];
@@ -310,6 +367,7 @@ impl Gmm {
                 let mean = DVector::from_column_slice(points.row(worst));
                 let cov = DMatrix::from_diagonal(&DVector::from_column_slice(&points.variance()))
                     + DMatrix::identity(d, d) * reg;
+                let cov = floor_covariance(cov, min_std);
                 self.components[j] = Gaussian::repaired(mean, cov, reg.max(1e-12)).0;
                 self.priors[j] = 1.0 / n as f64;
                 repairs += 1;
@@ -320,6 +378,7 @@ impl Gmm {
                 let v = if b <= a { c[a * d + b] } else { c[b * d + a] } / nk[j];
                 if a == b { v + reg } else { v }
             });
+            let cov = floor_covariance(cov, min_std);
             let mean = DVector::from_column_slice(&means[j * d..(j + 1) * d]);
             let (g, added) = Gaussian::repaired(mean, cov, reg.max(1e-12));
             repairs += usize::from(added > 0.0);
@@ -483,5 +542,35 @@ mod tests {
         );
         assert!(fit.log_likelihood.is_finite());
         assert!(fit.gmm.priors().iter().all(|p| p.is_finite() && *p >= 0.0));
+    }
+
+    #[test]
+    fn covariance_floor_bounds_below_and_keeps_what_is_above() {
+        // Above the floor: unchanged.
+        let wide = DMatrix::from_row_slice(2, 2, &[4.0, 1.0, 1.0, 3.0]);
+        assert_eq!(floor_covariance(wide.clone(), &[1.0, 1.0]), wide);
+        // A thin, tilted ellipse: after the floor, S - F is positive semi-definite, the large
+        // axis is kept, and the small one lifted exactly to the floor (whitened eigenvalue 1).
+        let thin = DMatrix::from_row_slice(2, 2, &[2.0, 1.99, 1.99, 2.0]);
+        let f = [0.5, 0.5];
+        let out = floor_covariance(thin, &f);
+        let diff = &out - DMatrix::from_diagonal(&DVector::from_vec(vec![0.25, 0.25]));
+        let e = nalgebra::SymmetricEigen::new(diff).eigenvalues;
+        assert!(e.iter().all(|&l| l > -1e-12), "{e}");
+        let w = nalgebra::SymmetricEigen::new(&out / 0.25).eigenvalues;
+        let (lo, hi) = (w.min(), w.max());
+        assert!(
+            (lo - 1.0).abs() < 1e-12 && (hi - 3.99 / 0.25).abs() < 1e-9,
+            "{w}"
+        );
+        // A zero floor leaves its dimension (and its cross terms) alone: the time column of
+        // the joint encoding.
+        let tc = DMatrix::from_row_slice(2, 2, &[1e-4, 1e-5, 1e-5, 1e-6]);
+        let out = floor_covariance(tc.clone(), &[0.0, 0.01]);
+        assert_eq!(out[(0, 0)], tc[(0, 0)]);
+        assert_eq!(out[(0, 1)], tc[(0, 1)]);
+        assert!((out[(1, 1)] - 1e-4).abs() < 1e-15);
+        assert!(out.clone().cholesky().is_some());
+        assert_eq!(floor_covariance(tc.clone(), &[]), tc);
     }
 }

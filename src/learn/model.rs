@@ -102,6 +102,10 @@ pub struct TaskModel {
     pub selection: Vec<Candidate>,
     /// Absolute scalar added to every covariance diagonal at every M step.
     pub regularization: f64,
+    /// The covariance floor per signal (smallest standard deviation of each signal in every
+    /// state, bounded in the Loewner order at every M step); empty when there was none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub min_std: Vec<f64>,
     /// The acceptance rule of `recognize`.
     pub recognition: Recognition,
 }
@@ -285,6 +289,14 @@ impl TaskModel {
         }
         if !self.regularization.is_finite() || self.regularization < 0.0 {
             return Err(bad("regularization", "must be a non-negative number"));
+        }
+        if !(self.min_std.is_empty() || self.min_std.len() == self.columns.len() - 1)
+            || self.min_std.iter().any(|v| !(v.is_finite() && *v >= 0.0))
+        {
+            return Err(bad(
+                "min_std",
+                "must be empty or one non-negative number per signal",
+            ));
         }
         if self.recognition.threshold_per_sample.is_nan() {
             return Err(bad("recognition.threshold_per_sample", "must be a number"));

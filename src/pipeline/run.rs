@@ -275,13 +275,21 @@ pub fn execute(
         demos.iter().map(|d| d.hand_normalized(samples)).collect(),
     );
     let progress = LearnProgress(stages);
-    let theta_model = fit_task(&theta_data, &params, &progress)
-        .map_err(|source| PipelineError::Learn {
-            modality: "theta",
-            source,
-        })?
-        .model;
-    let x_model = fit_task(&x_data, &params, &progress)
+    let floor = |v: Option<f64>| LearnParams {
+        min_std: v.into_iter().collect(),
+        ..params.clone()
+    };
+    let theta_model = fit_task(
+        &theta_data,
+        &floor(scenario.learning.min_std_theta),
+        &progress,
+    )
+    .map_err(|source| PipelineError::Learn {
+        modality: "theta",
+        source,
+    })?
+    .model;
+    let x_model = fit_task(&x_data, &floor(scenario.learning.min_std_x), &progress)
         .map_err(|source| PipelineError::Learn {
             modality: "x",
             source,

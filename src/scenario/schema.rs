@@ -164,6 +164,12 @@ pub struct Learning {
     pub encoding: crate::learn::Encoding,
     /// `linear` (default), `squared` or `total`.
     pub covariance: crate::learn::CovarianceRule,
+    /// Covariance floor of the joint-angle model: the smallest standard deviation of each joint
+    /// angle in every state (rad; default none).
+    pub min_std_theta: Option<f64>,
+    /// Covariance floor of the hand-path model: the smallest standard deviation of each hand
+    /// coordinate in every state (m; default none).
+    pub min_std_x: Option<f64>,
 }
 
 impl Default for Learning {
@@ -173,6 +179,8 @@ impl Default for Learning {
             restarts: 5,
             encoding: crate::learn::Encoding::Hmm,
             covariance: crate::learn::CovarianceRule::Linear,
+            min_std_theta: None,
+            min_std_x: None,
         }
     }
 }
@@ -536,6 +544,16 @@ impl Scenario {
                 self.learning.restarts.to_string(),
                 "between 1 and 50",
             ));
+        }
+        for (key, v) in [
+            ("min_std_theta", self.learning.min_std_theta),
+            ("min_std_x", self.learning.min_std_x),
+        ] {
+            if let Some(v) = v
+                && !(v.is_finite() && (0.0..=1.0).contains(&v))
+            {
+                return Err(err("learning", key, v.to_string(), "between 0 and 1"));
+            }
         }
         if !(2..=10_000).contains(&self.reproduction.steps) {
             return Err(err(

@@ -371,37 +371,44 @@ impl Teacher {
         out
     }
 
-    /// Whether the arm can put its hand at every waypoint of `layout`, and at every point the
-    /// task's tolerance (`success_error_m`) away from one horizontally, inside its joint limits
-    /// (damped least-squares IK from the ready and from the waypoint's rest posture, to 0.5 mm):
-    /// a demonstrator sets the task up where the robot can do it with the tolerance to spare.
+    /// Whether the arm can take its hand through every waypoint of `layout` in the script's
+    /// order, inside its joint limits ([`Self::reach_postures`]).
     pub fn reachable(&self, layout: &SceneLayout) -> bool {
-        let m = self.scenario.demonstrations.success_error_m;
-        let around = [
-            Vector3::zeros(),
-            Vector3::new(m, 0.0, 0.0),
-            Vector3::new(-m, 0.0, 0.0),
-            Vector3::new(0.0, m, 0.0),
-            Vector3::new(0.0, -m, 0.0),
-        ];
-        let inv_base = self.base.inverse();
-        let ik = IkParams::default();
-        self.waypoints(layout).iter().all(|(w, rest_deg)| {
-            let rest = rest_deg.map(f64::to_radians);
-            around.iter().all(|o| {
-                let target = (inv_base * nalgebra::Point3::from(w + o)).coords;
-                [READY_DEG.map(f64::to_radians), rest].iter().any(|start| {
-                    solve_position(&self.chain, start, &target, &rest, &ik, 300).1 < 5e-4
-                })
-            })
-        })
+        self.reach_postures(layout).is_some()
     }
 
-    /// The script: task-space phases from the start hand position.
+    /// The postures (rad) that take the hand through every waypoint of `layout` in the
+    /// script's order, inside the joint limits, or `None` if one is out of reach: damped
+    /// least-squares IK from the ready posture to the first waypoint, then from each solution
+    /// to the next (as the arm moves it stays in the branch it came from), each within 0.5 mm,
+    /// with the waypoint's rest posture. A demonstrator sets the task up where the robot can do
+    /// it, and knows how the arm gets there.
+    pub fn reach_postures(&self, layout: &SceneLayout) -> Option<Vec<[f64; 4]>> {
+        let inv_base = self.base.inverse();
+        let ik = IkParams::default();
+        let mut q = READY_DEG.map(f64::to_radians).to_vec();
+        let mut out = Vec::new();
+        for (w, rest_deg) in self.waypoints(layout) {
+            let rest = rest_deg.map(f64::to_radians);
+            let target = (inv_base * nalgebra::Point3::from(w)).coords;
+            let (solved, left) = solve_position(&self.chain, &q, &target, &rest, &ik, 3000);
+            if left >= 5e-4 {
+                return None;
+            }
+            q = solved;
+            out.push([q[0], q[1], q[2], q[3]]);
+        }
+        Some(out)
+    }
+
+    /// The script: task-space phases from the start hand position. Near the mouth the null
+    /// space pulls towards the posture that reaches it (`reach`, from [`Self::reach_postures`];
+    /// without one, the HOAP-2 figures' mouth posture).
     fn script(
         &self,
         layout: &SceneLayout,
         start: Vector3<f64>,
+        reach: Option<&[[f64; 4]]>,
         rng: &mut ChaCha8Rng,
     ) -> Vec<Phase> {
         let d = &self.scenario.demonstrations;
@@ -451,10 +458,13 @@ impl Teacher {
                 let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
                 bring_bump.z = bring_bump.z.abs();
                 phases.push(Phase::object(object, c, lift, z, dur(0.6)));
+                let at_mouth = reach
+                    .and_then(|p| p.last())
+                    .map_or(MOUTH_DEG, |q| q.map(f64::to_degrees));
                 phases.push(
-                    Phase::object(object, lift, near, bring_bump, dur(1.3)).resting_near(MOUTH_DEG),
+                    Phase::object(object, lift, near, bring_bump, dur(1.3)).resting_near(at_mouth),
                 );
-                phases.push(Phase::object(object, near, near, z, 0.5).resting_near(MOUTH_DEG));
+                phases.push(Phase::object(object, near, near, z, 0.5).resting_near(at_mouth));
             }
         }
         phases
@@ -462,16 +472,17 @@ impl Teacher {
 
     /// The layout of one demonstration: the demonstrated one with the goal (chess) or the head
     /// (sugar) placed with the scenario's spread, drawn again (up to 100 times, then the
-    /// demonstrated layout itself) until the robot can reach every waypoint of the task with
-    /// the task's tolerance to spare ([`Self::reachable`]).
-    fn demonstration_layout(&self, rng: &mut ChaCha8Rng) -> SceneLayout {
+    /// demonstrated layout itself) until the robot can reach every waypoint of the task
+    /// ([`Self::reachable`]).
+    fn demonstration_layout(&self, rng: &mut ChaCha8Rng) -> (SceneLayout, Option<Vec<[f64; 4]>>) {
         for _ in 0..100 {
             let layout = self.draw_layout(rng);
-            if self.reachable(&layout) {
-                return layout;
+            if let Some(p) = self.reach_postures(&layout) {
+                return (layout, Some(p));
             }
         }
-        self.layout.clone()
+        let p = self.reach_postures(&self.layout);
+        (self.layout.clone(), p)
     }
 
     /// One draw of the demonstration's goal (chess) or head (sugar) placement.
@@ -544,7 +555,7 @@ impl Teacher {
     fn attempt(&self, index: usize, attempt: usize) -> Result<Demonstration, TeachError> {
         let stream = index as u64 + ((attempt as u64) << 32);
         let mut rng = seed::stream(self.scenario.seed, "teach", stream);
-        let layout = self.demonstration_layout(&mut seed::stream(
+        let (layout, reach) = self.demonstration_layout(&mut seed::stream(
             self.scenario.seed,
             "teach-layout",
             index as u64,
@@ -552,7 +563,7 @@ impl Teacher {
         let q0 = self.start_posture(&mut rng);
         let mut world = World::new(&self.urdf, &self.robot, &layout, q0, WorldParams::default())?;
         let start = world.hand_point();
-        let phases = self.script(&layout, start, &mut rng);
+        let phases = self.script(&layout, start, reach.as_deref(), &mut rng);
         let tremor = Tremor::new(self.scenario.demonstrations.tremor_m, &mut rng);
         let habit = Normal::new(
             0.0,

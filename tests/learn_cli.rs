@@ -276,7 +276,7 @@ fn a_covariance_floor_bounds_every_state_and_is_stored() {
         ("0.1,0.2", "one per signal"),
         ("x", "invalid"),
     ] {
-        let (out, model) = learn(&dir, &demos, &["--min-std", bad]);
+        let (out, model) = learn(&dir, &demos, &[&format!("--min-std={bad}")]);
         assert_eq!(out.status.code(), Some(2), "{bad}");
         let e = stderr(&out);
         assert!(e.contains("min") && e.contains(says), "{bad}: {e}");

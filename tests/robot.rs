@@ -94,6 +94,29 @@ fn jacobian_matches_central_differences() {
 }
 
 #[test]
+fn a_point_held_by_the_tip_moves_with_it() {
+    // The chain extended to a point fixed in the tip frame (a grasped object's centre) puts it
+    // where the tip pose does, and its Jacobian matches central differences too.
+    let r = hoap2();
+    let c = arm(&r);
+    let local = nalgebra::Vector3::new(0.004, -0.002, -0.014);
+    let held = c.with_tip_offset(&local);
+    for q in [[0.3, -0.2, 0.1, -0.9], [1.2, -0.6, -1.1, -1.7]] {
+        let want = c.tip_point(&q, &nalgebra::Point3::from(local)).coords;
+        assert!((held.position(&q) - want).norm() < 1e-15);
+        let (_, j) = held.position_jacobian(&q);
+        let h = 1e-6;
+        for i in 0..4 {
+            let (mut a, mut b) = (q, q);
+            a[i] += h;
+            b[i] -= h;
+            let fd = (held.position(&a) - held.position(&b)) / (2.0 * h);
+            assert!((fd - j.column(i)).norm() < 1e-6, "joint {i}");
+        }
+    }
+}
+
+#[test]
 #[allow(clippy::approx_constant)] // 1.0472 is the value written in the URDF
 fn limits_come_from_the_file() {
     let text =

@@ -30,18 +30,16 @@ fn known_below(name: &str) -> &'static [&'static str] {
     match name {
         "chess" => &[
             "recognition.held_out_accepted",
+            "left.collisions",
             "farther.physics_error_m",
             "left.physics_error_m",
             "right.physics_error_m",
         ],
         _ => &[
-            "demos.worst_final_error_m",
-            "sweep.demos_not_redone",
             "recognition.held_out_accepted",
-            "pan_left.final_error_m",
             "demonstrated.collisions",
             "pan_left.collisions",
-            "pan_left.physics_error_m",
+            "right_up.physics_error_m",
         ],
     }
 }

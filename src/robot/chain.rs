@@ -128,6 +128,16 @@ impl Chain {
         })
     }
 
+    /// The same chain with its tip moved by `local` in the tip frame: the point of a body held
+    /// rigidly by the tip (e.g. the centre of a grasped object).
+    pub fn with_tip_offset(&self, local: &Vector3<f64>) -> Self {
+        let mut c = self.clone();
+        if let Some(last) = c.steps.last_mut() {
+            last.origin *= nalgebra::Translation3::from(*local);
+        }
+        c
+    }
+
     /// Number of controlled joints n.
     pub fn dofs(&self) -> usize {
         self.limits.len()

@@ -50,6 +50,24 @@ const MOUTH_DEG: [f64; 4] = [-38.0, -17.0, -87.0, -113.0];
 /// How high the sugar is lifted off the table before it is brought to the mouth.
 const LIFT_M: Vector3<f64> = Vector3::new(0.0, 0.0, 0.05);
 
+/// A point the script takes the arm through, with the rest posture (deg) there.
+enum Waypoint {
+    /// The hand point at a place (world frame).
+    Hand(Vector3<f64>, [f64; 4]),
+    /// The hand point where it grasps, and the object's centre then.
+    Grasp(Vector3<f64>, Vector3<f64>, [f64; 4]),
+    /// The held object's centre at a place.
+    Object(Vector3<f64>, [f64; 4]),
+}
+
+impl Waypoint {
+    fn point_and_rest(&self) -> (Vector3<f64>, [f64; 4]) {
+        match self {
+            Self::Hand(p, r) | Self::Grasp(p, _, r) | Self::Object(p, r) => (*p, *r),
+        }
+    }
+}
+
 /// How the demonstrator takes hold of the task's object.
 struct Grip {
     /// The object.
@@ -353,19 +371,23 @@ impl Teacher {
         }
     }
 
-    /// The hand positions the script passes through in `layout` (world frame, no jitter), each
-    /// with the posture the IK's null space pulls towards there: above the object, at the
-    /// grasp, and (chess) at the goal or (sugar) lifted and at the mouth.
-    fn waypoints(&self, layout: &SceneLayout) -> Vec<(Vector3<f64>, [f64; 4])> {
+    /// The points the script takes the arm through in `layout` (world frame, no jitter), each
+    /// with the posture the IK's null space pulls towards there: the hand above the object and
+    /// at the grasp, then the held object's centre at the goal (chess), or lifted and at the
+    /// mouth (sugar).
+    fn waypoints(&self, layout: &SceneLayout) -> Vec<Waypoint> {
         let g = self.grip();
         let c = layout.object_center(g.object);
         let grasp = c + g.grasp_offset;
-        let mut out = vec![(grasp + g.pre_offset, REST_DEG), (grasp, REST_DEG)];
+        let mut out = vec![
+            Waypoint::Hand(grasp + g.pre_offset, REST_DEG),
+            Waypoint::Grasp(grasp, c, REST_DEG),
+        ];
         match self.scenario.task {
-            Task::Chess => out.push((layout.chess_goal() + g.grasp_offset, REST_DEG)),
+            Task::Chess => out.push(Waypoint::Object(layout.chess_goal(), REST_DEG)),
             Task::Sugar => {
-                out.push((grasp + LIFT_M, REST_DEG));
-                out.push((layout.goal_marker(&self.robot) + g.grasp_offset, MOUTH_DEG));
+                out.push(Waypoint::Object(c + LIFT_M, REST_DEG));
+                out.push(Waypoint::Object(layout.goal_marker(&self.robot), MOUTH_DEG));
             }
         }
         out
@@ -377,25 +399,41 @@ impl Teacher {
         self.reach_postures(layout).is_some()
     }
 
-    /// The postures (rad) that take the hand through every waypoint of `layout` in the
-    /// script's order, inside the joint limits, or `None` if one is out of reach: damped
-    /// least-squares IK from the ready posture to the first waypoint, then from each solution
-    /// to the next (as the arm moves it stays in the branch it came from), each within 0.5 mm,
-    /// with the waypoint's rest posture. A demonstrator sets the task up where the robot can do
-    /// it, and knows how the arm gets there.
+    /// The postures (rad) that take the arm through every waypoint of `layout` in the script's
+    /// order, inside the joint limits, or `None` if one is out of reach: damped least-squares IK
+    /// from the ready posture to the first waypoint, then from each solution to the next (as the
+    /// arm moves it stays in the branch it came from), each within 0.5 mm, with the waypoint's
+    /// rest posture. Once grasped, the point brought to the goal is the object's centre, held
+    /// where the grasp put it in the hand: it turns with the hand, which a 4-joint arm cannot
+    /// keep level. A demonstrator sets the task up where the robot can do it, and knows how the
+    /// arm gets there.
     pub fn reach_postures(&self, layout: &SceneLayout) -> Option<Vec<[f64; 4]>> {
         let inv_base = self.base.inverse();
         let ik = IkParams::default();
         let mut q = READY_DEG.map(f64::to_radians).to_vec();
+        let mut holding: Option<Chain> = None;
         let mut out = Vec::new();
-        for (w, rest_deg) in self.waypoints(layout) {
+        for w in self.waypoints(layout) {
+            let (point, rest_deg) = w.point_and_rest();
+            let chain = match (&w, &holding) {
+                (Waypoint::Object(..), Some(held)) => held,
+                _ => &self.chain,
+            };
             let rest = rest_deg.map(f64::to_radians);
-            let target = (inv_base * nalgebra::Point3::from(w)).coords;
-            let (solved, left) = solve_position(&self.chain, &q, &target, &rest, &ik, 3000);
+            let target = (inv_base * nalgebra::Point3::from(point)).coords;
+            let (solved, left) = solve_position(chain, &q, &target, &rest, &ik, 3000);
             if left >= 5e-4 {
                 return None;
             }
             q = solved;
+            if let Waypoint::Grasp(hand, object, _) = w {
+                // The object's centre in the tip frame at the grasp (the base only translates).
+                let tip = self.chain.tip_pose(&q);
+                holding = Some(
+                    self.chain
+                        .with_tip_offset(&(tip.rotation.inverse() * (object - hand))),
+                );
+            }
             out.push([q[0], q[1], q[2], q[3]]);
         }
         Some(out)

@@ -117,9 +117,17 @@ pub struct Reproduction {
 /// The metric of imitation H at one time (paper eq. 2):
 /// `(theta - theta_d)^T W_theta (theta - theta_d) + (x - x_d)^T W_x (x - x_d)`.
 pub fn cost(theta: &Vector4<f64>, x: &Vector3<f64>, d: &Desired, k: usize) -> f64 {
-    let dt = theta - d.theta[k];
-    let dx = x - d.x[k];
-    (dt.transpose() * d.w_theta[k] * dt)[0] + (dx.transpose() * d.w_x[k] * dx)[0]
+    metric(
+        &(theta - d.theta[k]),
+        &(x - d.x[k]),
+        &d.w_theta[k],
+        &d.w_x[k],
+    )
+}
+
+/// Eq. 2 from the deviations: `dt^T W_theta dt + dx^T W_x dx`.
+fn metric(dt: &Vector4<f64>, dx: &Vector3<f64>, wt: &Matrix4<f64>, wx: &Matrix3<f64>) -> f64 {
+    (dt.transpose() * wt * dt)[0] + (dx.transpose() * wx * dx)[0]
 }
 
 /// Minimises the quadratic of eq. 4 over the step q,
@@ -152,16 +160,6 @@ pub enum StepSolver {
     /// the constrained minimum of H(t) near the previous posture.
     #[default]
     GaussNewton,
-}
-
-impl StepSolver {
-    /// The name in scenario and results files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::SingleStep => "single-step",
-            Self::GaussNewton => "gauss-newton",
-        }
-    }
 }
 
 /// Settings of the per-step minimisation of a reproduction.
@@ -204,10 +202,11 @@ impl StepProblem<'_> {
         ((self.base * Point3::from(p)).coords - self.goal, j)
     }
 
+    /// H at `theta` (the line search's hot path: the position alone, no Jacobian).
     fn cost(&self, theta: &Vector4<f64>) -> f64 {
-        let (x, _) = self.hand(theta);
-        let (dt, dx) = (theta - self.theta_d, x - self.x_d);
-        (dt.transpose() * self.wt * dt)[0] + (dx.transpose() * self.wx * dx)[0]
+        let p = self.chain.position(theta.as_slice());
+        let x = (self.base * Point3::from(p)).coords - self.goal;
+        metric(&(theta - self.theta_d), &(x - self.x_d), &self.wt, &self.wx)
     }
 
     /// One linearised step from `theta` (eq. 5 with J at `theta`, inside the box): the step and

@@ -206,12 +206,13 @@ pub struct Reproduction {
 
 impl Default for Reproduction {
     fn default() -> Self {
+        let solver = crate::reproduce::SolverParams::default();
         Self {
             steps: 100,
             physics: true,
             grasp_tolerance_m: 0.02,
-            solver: crate::reproduce::StepSolver::GaussNewton,
-            iterations: 20,
+            solver: solver.solver,
+            iterations: solver.max_iterations,
         }
     }
 }

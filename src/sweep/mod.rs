@@ -249,14 +249,7 @@ pub fn summarise(
         .filter_map(|r| r.outcome.as_ref().ok())
         .collect();
     // Check names in the order the runs give them.
-    let mut names: Vec<String> = Vec::new();
-    for r in &completed {
-        for ch in &r.checks {
-            if !names.contains(&ch.name) {
-                names.push(ch.name.clone());
-            }
-        }
-    }
+    let names = first_appearances(completed.iter().flat_map(|r| &r.checks).map(|c| &c.name));
     let failed_seeds = |fails: &dyn Fn(&RunRow) -> bool| -> Vec<u64> {
         rows.iter().filter(|r| fails(r)).map(|r| r.seed).collect()
     };
@@ -318,15 +311,7 @@ pub fn summarise(
             failed_seeds: failed_seeds(&|r| r.outcome.as_ref().is_ok_and(|rec| rec.redone > 0)),
         });
     }
-    let mut context_names: Vec<String> = Vec::new();
-    for r in &completed {
-        for e in &r.contexts {
-            if !context_names.contains(&e.name) {
-                context_names.push(e.name.clone());
-            }
-        }
-    }
-    let contexts = context_names
+    let contexts = first_appearances(completed.iter().flat_map(|r| &r.contexts).map(|e| &e.name))
         .into_iter()
         .map(|name| {
             let found: Vec<&ContextErrors> = completed
@@ -358,6 +343,17 @@ pub fn summarise(
             context_physics_error_m: c.context_physics_error_m,
         },
     }
+}
+
+/// The distinct names, in the order they first appear.
+fn first_appearances<'a>(names: impl Iterator<Item = &'a String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in names {
+        if !out.contains(n) {
+            out.push(n.clone());
+        }
+    }
+    out
 }
 
 fn rate(passed: usize, runs: usize) -> f64 {

@@ -44,11 +44,14 @@ fn map(c: &mut Criterion) {
         let cols = |c: &[&str]| c.iter().map(|s| s.to_string()).collect();
         let theta = Dataset {
             columns: cols(&JOINT_COLUMNS),
-            sequences: demos.iter().map(|d| d.joints_normalized(100)).collect(),
+            sequences: demos
+                .iter()
+                .map(|d| d.joints_normalized(Some(100)))
+                .collect(),
         };
         let x = Dataset {
             columns: cols(&HAND_COLUMNS),
-            sequences: demos.iter().map(|d| d.hand_normalized(100)).collect(),
+            sequences: demos.iter().map(|d| d.hand_normalized(Some(100))).collect(),
         };
         let params = LearnParams {
             max_states: s.learning.max_states,

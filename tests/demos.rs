@@ -51,14 +51,22 @@ fn chess_demonstrations_push_the_queen_to_its_square_without_touching_the_others
         assert_eq!(d["obstacle_contact"], false, "{d}");
         assert_eq!(d["obstacles_moved"], false, "{d}");
     }
-    // Time-normalised files have T = 100 rows over [0, 1], the learn command's format.
+    // The time-normalised files, the learn command's format, keep the sensors' own samples
+    // (no `samples` in the scenario): the raw rows with t mapped onto [0, 1].
     let x = std::fs::read_to_string(dir.join("x_1.csv")).unwrap();
     assert!(x.starts_with("t,x1,x2,x3\n"));
-    assert_eq!(x.lines().count(), 101);
     let th = std::fs::read_to_string(dir.join("theta_3.csv")).unwrap();
     assert!(th.starts_with("t,theta1,theta2,theta3,theta4\n"));
-    // The raw recordings are at 15 Hz.
     let raw = read_rows(&dir.join("raw/x_1.csv"));
+    let normalized = read_rows(&dir.join("x_1.csv"));
+    assert_eq!(normalized.len(), raw.len());
+    let span = raw.last().unwrap()[0] - raw[0][0];
+    for (n, r) in normalized.iter().zip(&raw) {
+        assert!((n[0] - (r[0] - raw[0][0]) / span).abs() < 1e-12);
+        assert_eq!(n[1..], r[1..]);
+    }
+    assert_eq!(normalized.last().unwrap()[0], 1.0);
+    // The raw recordings are at 15 Hz.
     for w in raw.windows(2) {
         assert!(
             (w[1][0] - w[0][0] - 1.0 / 15.0).abs() < 0.0011,
@@ -99,12 +107,24 @@ fn joint_angles_never_leave_the_urdf_limits() {
         let dir = scratch(&format!("demos-limits-{name}"));
         run_demos(name, &dir, "2");
         for i in 1..=5 {
-            for row in read_rows(&dir.join(format!("raw/theta_{i}.csv"))) {
+            let rows = read_rows(&dir.join(format!("raw/theta_{i}.csv")));
+            for row in &rows {
                 assert!(
                     chain.within_limits(&row[1..], 1e-9),
                     "{name} demo {i}: {row:?} outside {:?}",
                     chain.limits()
                 );
+            }
+            // Nor their speed limits: the mean speed between two samples is at most the peak.
+            for w in rows.windows(2) {
+                for (j, v_max) in chain.max_velocity().iter().enumerate() {
+                    let v = (w[1][j + 1] - w[0][j + 1]).abs() / (w[1][0] - w[0][0]);
+                    assert!(
+                        v <= *v_max,
+                        "{name} demo {i} joint {j}: {v} rad/s at t = {}",
+                        w[0][0]
+                    );
+                }
             }
         }
     }
@@ -130,17 +150,26 @@ fn same_seed_gives_byte_identical_files_whatever_the_thread_count() {
     );
 }
 
-/// Mean over the samples in `range` of the across-demonstration standard deviation (norm over
-/// the signals).
+/// The rows (`t` first, on [0, 1]) linearly interpolated at `u`.
+fn at(rows: &[Vec<f64>], u: f64) -> Vec<f64> {
+    let k = rows.partition_point(|r| r[0] < u).clamp(1, rows.len() - 1);
+    let (a, b) = (&rows[k - 1], &rows[k]);
+    let w = ((u - a[0]) / (b[0] - a[0])).clamp(0.0, 1.0);
+    a.iter().zip(b).map(|(a, b)| a + w * (b - a)).collect()
+}
+
+/// Mean over the times `u = k / 99` for k in `range` of the across-demonstration standard
+/// deviation (norm over the signals); each demonstration has its own sample count.
 fn spread(demos: &[Vec<Vec<f64>>], range: std::ops::Range<usize>) -> f64 {
     let n = demos.len() as f64;
     let mut total = 0.0;
     for k in range.clone() {
-        let dims = demos[0][k].len();
+        let rows: Vec<Vec<f64>> = demos.iter().map(|d| at(d, k as f64 / 99.0)).collect();
+        let dims = rows[0].len();
         let mut var = 0.0;
         for j in 1..dims {
-            let mean = demos.iter().map(|d| d[k][j]).sum::<f64>() / n;
-            var += demos.iter().map(|d| (d[k][j] - mean).powi(2)).sum::<f64>() / n;
+            let mean = rows.iter().map(|r| r[j]).sum::<f64>() / n;
+            var += rows.iter().map(|r| (r[j] - mean).powi(2)).sum::<f64>() / n;
         }
         total += var.sqrt();
     }

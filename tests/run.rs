@@ -61,15 +61,32 @@ fn check_run(name: &str) {
     };
     assert_eq!(
         costmap.lines().next().unwrap(),
-        format!("{first}mean_cost,final_error,collisions,saturations")
+        format!("{first}mean_cost,final_error,collisions,saturations,reachable,reach_error")
     );
     assert_eq!(costmap.lines().count(), 1 + 49);
+    // The reachability reference: 0/1, and a reachable cell's miss is within the 5 mm it allows.
+    let mut reachable = 0;
+    for line in costmap.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        let miss: f64 = v[7].parse().unwrap();
+        match v[6] {
+            "1" => {
+                reachable += 1;
+                assert!(miss <= 0.005, "{line}");
+            }
+            "0" => assert!(miss > 0.005, "{line}"),
+            other => panic!("reachable = {other}: {line}"),
+        }
+    }
+    assert!(reachable > 0, "some of the map is in reach\n{costmap}");
+    assert_eq!(s_reachable(&dir), reachable);
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["scenario"], name);
     assert!(s["states"]["theta"].as_u64().unwrap() >= 1 && s["states"]["x"].as_u64().unwrap() >= 1);
     assert_eq!(s["recognition"].as_array().unwrap().len(), 4);
     assert_eq!(s["costmap"]["cells"], 49);
+    assert!(s["states"]["x_spread_ratio"].as_f64().unwrap() > 0.0);
     assert!(s["costmap"]["seconds"].as_f64().unwrap() > 0.0);
     let contexts = s["contexts"].as_array().unwrap();
     assert_eq!(contexts.len(), 4 * 3, "4 contexts x 3 methods");
@@ -268,4 +285,11 @@ fn a_failed_check_exits_with_1() {
         e.contains("demos/summary.json") && e.contains("imitate run") && e.lines().count() == 1,
         "{e}"
     );
+}
+
+/// `summary.json`'s count of reachable cost-map cells.
+fn s_reachable(dir: &std::path::Path) -> usize {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    s["costmap"]["reachable_cells"].as_u64().unwrap() as usize
 }

@@ -30,12 +30,14 @@ fn known_below(name: &str) -> &'static [&'static str] {
     match name {
         "chess" => &[
             "recognition.held_out_accepted",
-            "left.collisions",
+            "farther.final_error_m",
             "farther.physics_error_m",
             "left.physics_error_m",
             "right.physics_error_m",
         ],
         _ => &[
+            // 0.96 over the 200 seeds, 18 of these 20.
+            "states.x_spread_ratio",
             "recognition.held_out_accepted",
             "demonstrated.collisions",
             "pan_left.collisions",
@@ -92,6 +94,7 @@ fn sweep_of_20_seeds(name: &str) {
         "demonstrated.physics_error_m",
         "demonstrated.collisions",
         "demonstrated.baselines_not_worse",
+        "states.x_spread_ratio",
     ] {
         assert!(names.iter().any(|n| n == want), "{want} missing: {names:?}");
     }

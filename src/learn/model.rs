@@ -372,10 +372,91 @@ impl TaskModel {
         let gmr = self.gmr();
         times.iter().map(|&t| gmr.condition(t)).collect()
     }
+
+    /// How much looser the task is at its start than at its end: the mean of trace Sigma(t)
+    /// from GMR over the first third of the time range divided by its mean over the last third
+    /// (at 300 evenly spaced times). Above 1 when the states read as the paper's phases, a
+    /// loose approach and a tight grasp and placing (paper Fig. 2 and 7).
+    pub fn spread_ratio(&self) -> f64 {
+        let [t0, t1] = self.time_range;
+        let n = 300;
+        let times: Vec<f64> = (0..n)
+            .map(|i| t0 + (t1 - t0) * (i as f64 + 0.5) / n as f64)
+            .collect();
+        let traces: Vec<f64> = self
+            .regress(&times)
+            .iter()
+            .map(|r| r.covariance.trace())
+            .collect();
+        let third = n / 3;
+        let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
+        mean(&traces[..third]) / mean(&traces[n - third..])
+    }
 }
 
 /// `ln p(X | HMM)` of a sequence with the GMM's states as emissions.
 pub(crate) fn sequence_log_likelihood(gmm: &Gmm, hmm: &Hmm, seq: &Sequence) -> f64 {
     let pts = Points::new(seq.values.clone(), seq.dim);
     hmm.log_likelihood(&super::hmm::emission_table(gmm, &pts))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::{Dataset, Sequence};
+    use crate::learn::{Encoding, LearnParams, fit_task};
+
+    /// Five demonstrations of one signal on [0, 1]: the mean path `t` plus an offset per
+    /// demonstration of `loose` before t = 1/2 and of `tight` after.
+    fn two_phases(loose: f64, tight: f64) -> Dataset {
+        let offsets = [-2.0, -1.0, 0.0, 1.0, 2.0];
+        let sequences = offsets
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let times: Vec<f64> = (0..60).map(|n| n as f64 / 59.0).collect();
+                let values = times
+                    .iter()
+                    .map(|t| t + o * if *t < 0.5 { loose } else { tight })
+                    .collect();
+                Sequence::new(format!("d{i}"), times, values, 1)
+            })
+            .collect();
+        Dataset {
+            columns: vec!["x1".into()],
+            sequences,
+        }
+    }
+
+    fn fitted(data: &Dataset, states: usize) -> TaskModel {
+        let params = LearnParams {
+            states: Some(states),
+            encoding: Encoding::Joint,
+            ..LearnParams::default()
+        };
+        fit_task(data, &params, &()).unwrap().model
+    }
+
+    #[test]
+    fn one_state_has_the_same_spread_everywhere() {
+        // A single Gaussian on [t, x] conditions to one covariance at every t: ratio 1.
+        let m = fitted(&two_phases(0.05, 0.005), 1);
+        assert!(
+            (m.spread_ratio() - 1.0).abs() < 1e-12,
+            "{}",
+            m.spread_ratio()
+        );
+    }
+
+    #[test]
+    fn a_loose_start_and_a_tight_end_read_as_phases() {
+        // Across demonstrations the sd is 0.071 before the middle and a tenth of it after: the
+        // variances differ 100-fold, and two states show most of it; with the same spread in
+        // both halves they show none.
+        let m = fitted(&two_phases(0.05, 0.005), 2);
+        let r = m.spread_ratio();
+        assert!(r > 10.0, "{r}");
+        let flat = fitted(&two_phases(0.02, 0.02), 2).spread_ratio();
+        assert!((0.5..2.0).contains(&flat), "{flat}");
+    }
 }

@@ -39,6 +39,14 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
             });
         }
     }
+    if let Some(t) = c.min_x_spread_ratio {
+        out.push(Check {
+            name: "states.x_spread_ratio".into(),
+            value: json!(s.states.x_spread_ratio),
+            threshold: json!({ "at_least": t }),
+            passed: s.states.x_spread_ratio >= t,
+        });
+    }
     if let Some(t) = c.demo_final_error_m {
         let worst = s.demos.iter().map(|d| d.final_error_m).fold(0.0, f64::max);
         out.push(at_most("demos.worst_final_error_m", worst, t));

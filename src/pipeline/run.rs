@@ -125,15 +125,22 @@ pub struct CostMapSummary {
     pub mean_cost_range: [f64; 2],
     /// Cells with a collision.
     pub cells_with_collisions: usize,
+    /// Cells the reachability reference reaches (a collision-free posture at the task's end).
+    pub reachable_cells: usize,
+    /// Reachable cells whose reproduction ends within 10 mm of x_d(T) with no collision.
+    pub reachable_cells_solved: usize,
 }
 
-/// BIC-selected state counts.
+/// BIC-selected state counts, and how the states read as phases.
 #[derive(Debug, Clone, Serialize)]
 pub struct States {
     /// Joint-angle model.
     pub theta: usize,
     /// Hand-path model.
     pub x: usize,
+    /// The hand path's GMR covariance over the first third of the task against the last
+    /// third ([`TaskModel::spread_ratio`]).
+    pub x_spread_ratio: f64,
 }
 
 /// `summary.json`: every figure of a run and every check.
@@ -463,6 +470,12 @@ pub fn execute(
                 .fold(f64::NEG_INFINITY, f64::max),
         ],
         cells_with_collisions: map.cells.iter().filter(|c| c.collisions > 0).count(),
+        reachable_cells: map.cells.iter().filter(|c| c.reachable).count(),
+        reachable_cells_solved: map
+            .cells
+            .iter()
+            .filter(|c| c.reachable && c.final_error <= 0.01 && c.collisions == 0)
+            .count(),
     };
 
     let mut summary = Summary {
@@ -472,6 +485,7 @@ pub fn execute(
         states: States {
             theta: theta_model.states,
             x: x_model.states,
+            x_spread_ratio: x_model.spread_ratio(),
         },
         recognition,
         contexts: context_entries,

@@ -117,19 +117,15 @@ fn demos_figure(root: &Area, report: &Report, model: &TaskModel, modality: &str)
         })
         .collect();
     let regression = model.regress(&times);
-    let samples = report
-        .demos
-        .first()
-        .map_or(100, |d| d.joints_normalized(100).len());
     for (j, (panel, name)) in panels.iter().zip(names).enumerate() {
         let series: Vec<Vec<(f64, f64)>> = report
             .demos
             .iter()
             .map(|d| {
                 let s = if modality == "theta" {
-                    d.joints_normalized(samples)
+                    d.joints_normalized(None)
                 } else {
-                    d.hand_normalized(samples)
+                    d.hand_normalized(None)
                 };
                 (0..s.len()).map(|n| (s.times[n], s.row(n)[j])).collect()
             })
@@ -289,6 +285,9 @@ fn bic_figure(root: &Area, report: &Report) -> DrawResult {
     Ok(())
 }
 
+/// A cost-map cell whose reproduction ends farther than this from x_d(T) misses (m).
+const MISS_M: f64 = 0.01;
+
 fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
     let map = &report.costmap;
     let (top, body) = root.split_vertically(50);
@@ -331,16 +330,41 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
         .y_desc(yd)
         .label_style(("sans-serif", 14))
         .draw()?;
+    let cell = |c: &crate::reproduce::CostMapCell| {
+        [
+            (c.coords[0] - s1, c.coords[1] - s2),
+            (c.coords[0] + s1, c.coords[1] + s2),
+        ]
+    };
     chart.draw_series(map.cells.iter().map(|c| {
         let [r, g, b] = cost_color(c.mean_cost, lo, hi);
-        Rectangle::new(
-            [
-                (c.coords[0] - s1, c.coords[1] - s2),
-                (c.coords[0] + s1, c.coords[1] + s2),
-            ],
-            RGBColor(r, g, b).filled(),
-        )
+        Rectangle::new(cell(c), RGBColor(r, g, b).filled())
     }))?;
+    // Cells the reachability reference finds out of reach: veiled, whatever the method does.
+    chart
+        .draw_series(
+            map.cells
+                .iter()
+                .filter(|c| !c.reachable)
+                .map(|c| Rectangle::new(cell(c), WHITE.mix(0.65).filled())),
+        )?
+        .label("out of reach (no collision-free posture)")
+        .legend(|(x, y)| {
+            Rectangle::new(
+                [(x + 4, y - 5), (x + 16, y + 5)],
+                RGBColor(200, 200, 200).filled(),
+            )
+        });
+    // Reachable cells where the reproduction ends more than 10 mm off.
+    chart
+        .draw_series(
+            map.cells
+                .iter()
+                .filter(|c| c.reachable && c.final_error > MISS_M)
+                .map(|c| Circle::new((c.coords[0], c.coords[1]), 3, BLACK.filled())),
+        )?
+        .label("reachable, ends > 10 mm off")
+        .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
     // Cells where the arm collides in the kinematic reproduction.
     chart
         .draw_series(

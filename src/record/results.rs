@@ -67,18 +67,26 @@ pub fn reproductions_csv(reps: &[Reproduction]) -> String {
 }
 
 /// `costmap.csv`: `goal1,goal2` (chess, world m) or `pan,tilt` (sugar, rad), then
-/// `mean_cost,final_error,collisions,saturations`; one row per cell.
+/// `mean_cost,final_error,collisions,saturations,reachable,reach_error` (`reachable` 0/1, the
+/// reference's miss in m, `inf` when every posture tried collides); one row per cell.
 pub fn costmap_csv(map: &CostMap) -> String {
     let mut out = String::from(match map.task {
         Task::Chess => "goal1,goal2",
         Task::Sugar => "pan,tilt",
     });
-    out.push_str(",mean_cost,final_error,collisions,saturations\n");
+    out.push_str(",mean_cost,final_error,collisions,saturations,reachable,reach_error\n");
     for c in &map.cells {
         writeln!(
             out,
-            "{},{},{},{},{},{}",
-            c.coords[0], c.coords[1], c.mean_cost, c.final_error, c.collisions, c.saturations
+            "{},{},{},{},{},{},{},{}",
+            c.coords[0],
+            c.coords[1],
+            c.mean_cost,
+            c.final_error,
+            c.collisions,
+            c.saturations,
+            u8::from(c.reachable),
+            c.reach_error
         )
         .expect("string write");
     }

@@ -1,4 +1,6 @@
-use super::{CollisionChecker, Context, Desired, Method, SolverParams, reproduce};
+use super::{
+    CollisionChecker, Context, Desired, Method, ReachParams, SolverParams, reach, reproduce,
+};
 use crate::robot::{Chain, Robot};
 use crate::scenario::Task;
 use crate::sim::SceneLayout;
@@ -17,6 +19,11 @@ pub struct CostMapCell {
     pub collisions: usize,
     /// Joint-steps at a limit.
     pub saturations: usize,
+    /// The reachability reference ([`reach`]): some collision-free posture inside the joint
+    /// limits puts the hand point at the task's end, x_d(T) placed at the cell's goal.
+    pub reachable: bool,
+    /// How far the closest collision-free posture found misses that point (m).
+    pub reach_error: f64,
 }
 
 /// A cost map over contexts (paper Fig. 8 and 9).
@@ -49,7 +56,9 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 ///
 /// Chess: goal squares over the board, kept where the queen's start (two squares nearer the
 /// robot) and the knight and bishop (one square to either side) stay on the board. Sugar: head
-/// pan x tilt over the head's limits. `on_cell` is called as each cell finishes.
+/// pan x tilt over the head's limits. Each cell also gets its reachability reference
+/// ([`reach`], started from the reproduction's last posture and theta_d(T)). `on_cell` is
+/// called as each cell finishes.
 pub fn costmap(
     robot: &Robot,
     chain: &Chain,
@@ -104,6 +113,17 @@ pub fn costmap(
                 &checker,
                 solver,
             );
+            let end = desired.len() - 1;
+            let target = ctx.goal + desired.x[end];
+            let reference = reach(
+                robot,
+                chain,
+                &checker,
+                &ctx.layout,
+                &target,
+                &[*r.theta.last().expect("steps"), desired.theta[end]],
+                &ReachParams::default(),
+            );
             on_cell();
             CostMapCell {
                 coords: c,
@@ -111,6 +131,8 @@ pub fn costmap(
                 final_error: r.final_error,
                 collisions: r.collision_steps,
                 saturations: r.saturations,
+                reachable: reference.reachable,
+                reach_error: reference.error,
             }
         })
         .collect();

@@ -5,12 +5,14 @@
 mod collision;
 mod costmap;
 mod desired;
+mod reach;
 mod replay;
 mod solver;
 
 pub use collision::{Collision, CollisionChecker};
 pub use costmap::{CostMap, CostMapCell, costmap};
 pub use desired::{Desired, ReproduceError};
+pub use reach::{Reach, ReachParams, reach};
 pub use replay::{GraspPlan, PhysicsOutcome, replay};
 pub use solver::{
     Context, DEMONSTRATED, Method, Reproduction, SolverParams, StepSolver, cost, reproduce,

@@ -3,10 +3,12 @@
 
 mod chain;
 mod error;
+mod ik;
 mod model;
 
 pub use chain::Chain;
 pub use error::RobotError;
+pub use ik::{IkParams, dls_step, solve_position};
 pub use model::{Geometry, Joint, JointKind, Link, Robot, Shape};
 
 /// The four controlled joints of the right arm (paper section IV-A).

@@ -18,8 +18,11 @@ pub enum Task {
 pub struct Demonstrations {
     /// How many (default 5, as in the paper).
     pub count: usize,
-    /// Samples per demonstration after time normalisation, T (default 100).
-    pub samples: usize,
+    /// Samples per demonstration after time normalisation, T. Absent (the default): each
+    /// demonstration keeps the samples its sensors took (15 Hz, about 55 for a chess
+    /// demonstration) with time normalised to [0, 1]; with `samples = T` every demonstration is
+    /// interpolated to T evenly spaced points, as in the authors' 2007 journal paper.
+    pub samples: Option<usize>,
     /// Standard deviation of the start posture around the nominal one, per joint (rad, default 0.25).
     pub start_spread_rad: f64,
     /// Spread of the demonstrator's habitual humeral rotation (rad, default 0.2): the redundant
@@ -53,7 +56,7 @@ impl Default for Demonstrations {
     fn default() -> Self {
         Self {
             count: 5,
-            samples: 100,
+            samples: None,
             start_spread_rad: 0.25,
             posture_spread_rad: 0.2,
             goal_spread_m: 0.025,
@@ -233,6 +236,10 @@ impl Reproduction {
 pub struct Checks {
     /// Allowed range of BIC state counts [min, max] for both models.
     pub states: Option<[usize; 2]>,
+    /// Smallest allowed ratio of the hand path's GMR covariance (mean trace of Sigma_x(t))
+    /// over the first third of the task to the last third: the states read as phases, a loose
+    /// approach and a tight end (paper Fig. 2 and 7).
+    pub min_x_spread_ratio: Option<f64>,
     /// Largest allowed final object-to-goal distance of a demonstration (m).
     pub demo_final_error_m: Option<f64>,
     /// Largest allowed mean H of the metric reproduction at the demonstrated context.
@@ -429,11 +436,11 @@ impl Scenario {
                 "between 2 and 100",
             ));
         }
-        if !(10..=10_000).contains(&d.samples) {
+        if let Some(samples) = d.samples.filter(|t| !(10..=10_000).contains(t)) {
             return Err(err(
                 "demonstrations",
                 "samples",
-                d.samples.to_string(),
+                samples.to_string(),
                 "between 10 and 10000",
             ));
         }
@@ -591,6 +598,18 @@ impl Scenario {
                 "[min, max] with 1 <= min <= max",
             ));
         }
+        if let Some(r) = self
+            .checks
+            .min_x_spread_ratio
+            .filter(|r| !(r.is_finite() && *r > 0.0))
+        {
+            return Err(err(
+                "checks",
+                "min_x_spread_ratio",
+                r.to_string(),
+                "a positive number",
+            ));
+        }
         // (field, table, key as written in the file, rate)
         let c = &self.checks;
         let rates = c
@@ -677,8 +696,22 @@ mod tests {
     fn minimal_scenario_takes_defaults() {
         let s = parse("name = \"c\"\ntask = \"chess\"\n").unwrap();
         assert_eq!(s.demonstrations.count, 5);
-        assert_eq!(s.demonstrations.samples, 100);
+        assert_eq!(s.demonstrations.samples, None);
         assert_eq!(s.robot_path(), PathBuf::from("../robots/hoap2.urdf"));
+    }
+
+    #[test]
+    fn samples_is_the_sensors_own_unless_given_and_then_checked() {
+        let base = "name = \"c\"\ntask = \"chess\"\n[demonstrations]\n";
+        let s = parse(&format!("{base}samples = 100\n")).unwrap();
+        assert_eq!(s.demonstrations.samples, Some(100));
+        let e = parse(&format!("{base}samples = 5\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("demonstrations.samples") && e.contains("between 10 and 10000"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -40,8 +40,9 @@ impl Spread {
 }
 
 /// The value of a sample farthest on the failing side of `threshold`: the largest for an upper
-/// bound (a number), the one farthest outside (or nearest the edge of) a range `[lo, hi]`, and
-/// for a required boolean a value that differs from it if any does.
+/// bound (a number), the smallest for a lower bound (`{"at_least": t}`), the one farthest
+/// outside (or nearest the edge of) a range `[lo, hi]`, and for a required boolean a value that
+/// differs from it if any does.
 pub fn worst(
     values: &[serde_json::Value],
     threshold: &serde_json::Value,
@@ -64,6 +65,11 @@ pub fn worst(
                 .reduce(|a, b| if badness(b) > badness(a) { b } else { a })
                 .map(|v| worst_number(values, v))
         }
+        Value::Object(o) if o.contains_key("at_least") => numbers
+            .iter()
+            .copied()
+            .reduce(f64::min)
+            .map(|v| worst_number(values, v)),
         Value::Bool(want) => values
             .iter()
             .find(|v| v.as_bool() != Some(*want))
@@ -116,5 +122,13 @@ mod tests {
         assert_eq!(worst(&flags, &json!(true)), Some(json!(false)));
         assert_eq!(worst(&flags[..1], &json!(true)), Some(json!(true)));
         assert_eq!(worst(&[], &json!(1.0)), None);
+        // A lower bound: the smallest.
+        assert_eq!(
+            worst(
+                &[json!(3.5), json!(2.5), json!(9.0)],
+                &json!({"at_least": 2.0})
+            ),
+            Some(json!(2.5))
+        );
     }
 }

@@ -4,12 +4,10 @@
 //! downsampled to the 15 Hz of the vision system, which tracks the hand relative to the goal
 //! marker with about 10 mm accuracy.
 
-mod ik;
 mod motion;
 mod sensors;
 mod teacher;
 
-pub use ik::{IkParams, dls_step, solve_position};
 pub use motion::{MinimumJerk, Tremor};
 pub use sensors::{quantize_encoder, vision_sample};
 pub use teacher::{

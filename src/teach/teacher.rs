@@ -1,8 +1,6 @@
-use super::{
-    IkParams, MinimumJerk, Tremor, dls_step, quantize_encoder, solve_position, vision_sample,
-};
+use super::{MinimumJerk, Tremor, quantize_encoder, vision_sample};
 use crate::data::Sequence;
-use crate::robot::{Chain, Robot, RobotError};
+use crate::robot::{Chain, IkParams, Robot, RobotError, dls_step, solve_position};
 use crate::scenario::{Scenario, Task};
 use crate::seed;
 use crate::sim::{Contact, ObjectKind, SceneLayout, SimError, World, WorldParams};
@@ -48,6 +46,14 @@ const REST_DEG: [f64; 4] = [40.0, -25.0, -10.0, -80.0];
 const MOUTH_DEG: [f64; 4] = [-38.0, -17.0, -87.0, -113.0];
 
 /// How high the sugar is lifted off the table before it is brought to the mouth.
+/// How quickly the demonstrator settles the arm's redundant posture (the elbow's swivel) on the
+/// one they prefer (s): the time constant of the null-space pull, about a human arm's corrective
+/// movement time. A faster pull snaps the elbow across whenever the preferred posture's branch
+/// changes (measured before: 8.5 rad/s swings, over the robot's 6 rad/s), which no one moving
+/// a robot's arm by hand does.
+const POSTURE_TIME_S: f64 = 0.2;
+/// IK steps per millisecond of the teacher's loop.
+const IK_CALLS_PER_STEP: usize = 2;
 const LIFT_M: Vector3<f64> = Vector3::new(0.0, 0.0, 0.05);
 
 /// A point the script takes the arm through, with the rest posture (deg) there.
@@ -182,14 +188,22 @@ pub const JOINT_COLUMNS: [&str; 4] = ["theta1", "theta2", "theta3", "theta4"];
 pub const HAND_COLUMNS: [&str; 3] = ["x1", "x2", "x3"];
 
 impl Demonstration {
-    /// The joint modality time-normalised to `samples` on [0, 1].
-    pub fn joints_normalized(&self, samples: usize) -> Sequence {
-        self.joints.resampled(samples)
+    /// The joint modality with time normalised to [0, 1]: at the sensors' own samples when
+    /// `samples` is `None`, else interpolated to `samples` evenly spaced points.
+    pub fn joints_normalized(&self, samples: Option<usize>) -> Sequence {
+        normalized(&self.joints, samples)
     }
 
-    /// The hand modality time-normalised to `samples` on [0, 1].
-    pub fn hand_normalized(&self, samples: usize) -> Sequence {
-        self.hand.resampled(samples)
+    /// The hand modality with time normalised to [0, 1] (see [`Self::joints_normalized`]).
+    pub fn hand_normalized(&self, samples: Option<usize>) -> Sequence {
+        normalized(&self.hand, samples)
+    }
+}
+
+fn normalized(seq: &Sequence, samples: Option<usize>) -> Sequence {
+    match samples {
+        None => seq.normalized_time(),
+        Some(t) => seq.resampled(t),
     }
 }
 
@@ -616,7 +630,13 @@ impl Teacher {
         let marker = layout.goal_marker(&self.robot);
         let total: f64 = phases.iter().map(Phase::duration).sum();
         let dt = 0.001;
-        let ik = IkParams::default();
+        // Each call moves the posture by dt / (calls tau) of the way to the rest posture, and
+        // no joint faster than its velocity limit.
+        let ik = IkParams {
+            posture_gain: dt / (IK_CALLS_PER_STEP as f64 * POSTURE_TIME_S),
+            step_s: dt / IK_CALLS_PER_STEP as f64,
+            ..IkParams::default()
+        };
         let inv_base = self.base.inverse();
 
         let mut q_cmd = q0.to_vec();
@@ -634,7 +654,8 @@ impl Teacher {
         let mut t_phase_start = 0.0;
         let mut grasp_s = 0.0;
         let mut grasp_offset = Vector3::zeros();
-        let mut rest_prev: Option<Vec<f64>> = None;
+        // The first phase's posture starts where the arm is.
+        let mut rest_prev: Option<Vec<f64>> = Some(q0.to_vec());
         for phase in &phases {
             match phase.at_start {
                 Action::Close(kind) => {
@@ -689,7 +710,7 @@ impl Teacher {
                     .map(|(a, b)| a + (b - a) * blend)
                     .collect();
                 let mut q_new = q_cmd.clone();
-                for _ in 0..2 {
+                for _ in 0..IK_CALLS_PER_STEP {
                     q_new = dls_step(&self.chain, &q_new, &target_base.coords, &rest, &ik);
                 }
                 let qd: Vec<f64> = q_new

@@ -1,4 +1,7 @@
-use crate::robot::Chain;
+//! Damped least-squares inverse kinematics of the hand point inside the joint limits: the
+//! teacher's arm control and the cost map's reachability search.
+
+use super::Chain;
 use nalgebra::{Matrix3x4, Matrix4, Vector3, Vector4};
 
 /// Settings of [`dls_step`].
@@ -10,6 +13,9 @@ pub struct IkParams {
     pub posture_gain: f64,
     /// Distance kept from each joint limit (rad, default 0.015).
     pub limit_margin_rad: f64,
+    /// The time one step stands for (s): each joint moves at most its URDF velocity limit times
+    /// this per step (default infinite: no speed bound, for posture searches).
+    pub step_s: f64,
 }
 
 impl Default for IkParams {
@@ -18,6 +24,7 @@ impl Default for IkParams {
             damping: 0.01,
             posture_gain: 0.2,
             limit_margin_rad: 0.015,
+            step_s: f64::INFINITY,
         }
     }
 }
@@ -28,7 +35,8 @@ impl Default for IkParams {
 /// ([`crate::qp::box_qp`]). Away from the limits this is exactly the classical
 /// `dq = J^T (J J^T + lambda^2 I)^-1 e + (I - J^+ J) p` (the pull in the damped null space);
 /// when a joint reaches its limit it is held there and the other joints take over its share of
-/// the task, instead of the hand stopping short. Returns the new joint positions.
+/// the task, instead of the hand stopping short. With a finite `p.step_s` each joint's step is
+/// also bounded by its velocity limit times `step_s`. Returns the new joint positions.
 ///
 /// # Panics
 /// When the chain does not have 4 joints (the paper's arm).
@@ -52,7 +60,14 @@ pub fn dls_step(
         |i: usize| limits[i][0] + p.limit_margin_rad,
         |i: usize| limits[i][1] - p.limit_margin_rad,
     );
-    let bounds = std::array::from_fn(|i| [(lo(i) - q[i]).min(0.0), (hi(i) - q[i]).max(0.0)]);
+    let speed = chain.max_velocity();
+    let bounds = std::array::from_fn(|i| {
+        let reach = speed[i] * p.step_s;
+        [
+            (lo(i) - q[i]).min(0.0).max(-reach),
+            (hi(i) - q[i]).max(0.0).min(reach),
+        ]
+    });
     let (dq, _) = crate::qp::box_qp(&a, &b, &bounds);
     (0..4).map(|i| (q[i] + dq[i]).clamp(lo(i), hi(i))).collect()
 }
@@ -107,6 +122,30 @@ mod tests {
         for i in 0..4 {
             assert!((got[i] - (q[i] + dq[i])).abs() < 1e-12, "joint {i}");
         }
+    }
+
+    #[test]
+    fn a_finite_step_time_bounds_every_joint_by_its_velocity_limit() {
+        // A target 5 cm away asks for far more than 6 rad/s x 0.5 ms of any joint; the bounded
+        // step moves each joint by at most that, and still towards the target.
+        let chain = arm();
+        let q = [0.8, -0.5, 0.2, -1.2];
+        let rest = [0.7, -0.4, 0.0, -1.3];
+        let target = chain.position(&q) + Vector3::new(0.05, 0.0, -0.03);
+        let p = IkParams {
+            step_s: 0.0005,
+            ..IkParams::default()
+        };
+        let got = dls_step(&chain, &q, &target, &rest, &p);
+        let mut moved = 0.0f64;
+        for i in 0..4 {
+            let reach = chain.max_velocity()[i] * p.step_s;
+            assert!((got[i] - q[i]).abs() <= reach + 1e-15, "joint {i}");
+            moved = moved.max((got[i] - q[i]).abs());
+        }
+        assert!(moved > 0.5 * chain.max_velocity()[0] * p.step_s);
+        let before = (chain.position(&q) - target).norm();
+        assert!((chain.position(&got) - target).norm() < before);
     }
 
     #[test]

@@ -1,0 +1,222 @@
+//! The reachability reference of a context, independent of the learned model: whether some
+//! collision-free posture inside the joint limits puts the hand point where the task needs it
+//! at the end, and how far the best such posture misses.
+
+use super::CollisionChecker;
+use crate::robot::{Chain, IkParams, Robot, dls_step};
+use crate::sim::SceneLayout;
+use nalgebra::{Isometry3, Point3, Vector3, Vector4};
+
+/// Settings of [`reach`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachParams {
+    /// A target counts as reached within this distance (m, default 0.005): half the 10 mm
+    /// that reproductions over the map are judged by, so that a reachable cell leaves a
+    /// reproduction room, and below the vision system's 5.8 mm per axis that located the
+    /// demonstrations' own ends. At the sugar task's end the hand is a few millimetres from the
+    /// face: a tolerance of 1 mm declares the demonstrated head pose itself out of reach.
+    pub tolerance_m: f64,
+    /// Starting postures of the search besides the caller's guesses (default 32).
+    pub starts: usize,
+    /// Largest number of IK steps from one start (default 150).
+    pub iterations: usize,
+}
+
+impl Default for ReachParams {
+    fn default() -> Self {
+        Self {
+            tolerance_m: 0.005,
+            starts: 32,
+            iterations: 150,
+        }
+    }
+}
+
+/// What the search found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reach {
+    /// A collision-free posture inside the joint limits puts the hand within
+    /// `tolerance_m` of the target.
+    pub reachable: bool,
+    /// The distance from the target of the closest collision-free posture found (m); infinite
+    /// when every posture tried collides.
+    pub error: f64,
+    /// That posture (rad).
+    pub posture: Vector4<f64>,
+    /// IK steps taken over all starts.
+    pub steps: usize,
+}
+
+/// The `i`-th point of the Halton sequence in bases 2, 3, 5, 7: low-discrepancy points of the
+/// unit 4-cube, the same on every run.
+fn halton4(i: usize) -> [f64; 4] {
+    let radical = |mut n: usize, base: usize| {
+        let (mut f, mut r) = (1.0, 0.0);
+        while n > 0 {
+            f /= base as f64;
+            r += f * (n % base) as f64;
+            n /= base;
+        }
+        r
+    };
+    [2, 3, 5, 7].map(|b| radical(i + 1, b))
+}
+
+/// Multi-start damped least-squares IK ([`dls_step`], the joint limits as a box) towards
+/// `target` (world frame, m), each final posture tested with the collision checker against the
+/// layout's scene and the robot's body. The starts are `guesses` (clamped into the limits),
+/// then `p.starts` Halton points over the joint box; each pulls its null space towards itself,
+/// so that the starts explore different branches. The search stops at the first
+/// collision-free posture within `p.tolerance_m`.
+pub fn reach(
+    robot: &Robot,
+    chain: &Chain,
+    checker: &CollisionChecker,
+    layout: &SceneLayout,
+    target: &Vector3<f64>,
+    guesses: &[Vector4<f64>],
+    p: &ReachParams,
+) -> Reach {
+    let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
+    let target_base = (base.inverse() * Point3::from(*target)).coords;
+    let ik = IkParams::default();
+    let limits = chain.limits();
+    let inner = |i: usize| {
+        let m = ik.limit_margin_rad;
+        [limits[i][0] + m, limits[i][1] - m]
+    };
+    let starts = guesses
+        .iter()
+        .map(|g| Vector4::from_fn(|i, _| g[i].clamp(inner(i)[0], inner(i)[1])))
+        .chain((0..p.starts).map(|s| {
+            let u = halton4(s);
+            Vector4::from_fn(|i, _| {
+                let [lo, hi] = inner(i);
+                lo + (hi - lo) * u[i]
+            })
+        }));
+    let collides = |q: &Vector4<f64>| {
+        let poses = robot.link_poses(&base, &layout.posture(robot, q.as_slice()));
+        !checker.check(0, &poses).is_empty()
+    };
+    let miss = |q: &Vector4<f64>| (chain.position(q.as_slice()) - target_base).norm();
+    let mut best = Reach {
+        reachable: false,
+        error: f64::INFINITY,
+        posture: Vector4::zeros(),
+        steps: 0,
+    };
+    for start in starts {
+        let rest: Vec<f64> = start.iter().copied().collect();
+        let mut q = rest.clone();
+        let mut left = miss(&start);
+        let mut stalled = 0;
+        let mut checked_inside = false;
+        for _ in 0..p.iterations {
+            if left < p.tolerance_m * 1e-3 || stalled >= 10 {
+                break;
+            }
+            q = dls_step(chain, &q, &target_base, &rest, &ik);
+            best.steps += 1;
+            let now = (chain.position(&q) - target_base).norm();
+            // Progress below a micrometre per step for 10 steps: a limit or a singularity holds it.
+            stalled = if left - now < 1e-6 { stalled + 1 } else { 0 };
+            left = now;
+            // The first posture inside the tolerance is tested at once: going on towards the
+            // exact point may press the hand into the face or the table.
+            if left <= p.tolerance_m && !checked_inside {
+                checked_inside = true;
+                let v = Vector4::from_column_slice(&q);
+                if !collides(&v) {
+                    best.error = left;
+                    best.posture = v;
+                    best.reachable = true;
+                    return best;
+                }
+            }
+        }
+        let q = Vector4::from_column_slice(&q);
+        if left < best.error && !collides(&q) {
+            best.error = left;
+            best.posture = q;
+            if left <= p.tolerance_m {
+                best.reachable = true;
+                break;
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn setup() -> (Robot, Chain, SceneLayout) {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
+        let s = Scenario::from_file(std::path::Path::new(dir)).unwrap();
+        let robot = Robot::from_file(&s.robot_path()).unwrap();
+        let chain = Chain::right_arm(&robot).unwrap();
+        let layout = SceneLayout::demonstrated(s.task, &s.scene);
+        (robot, chain, layout)
+    }
+
+    #[test]
+    fn halton_points_fill_the_cube_evenly() {
+        // Every eighth of [0, 1] along each axis gets 16 +- 2 of the first 128 points.
+        for axis in 0..4 {
+            let mut bins = [0; 8];
+            for i in 0..128 {
+                bins[(halton4(i)[axis] * 8.0) as usize] += 1;
+            }
+            assert!(
+                bins.iter().all(|b| (14..=18).contains(b)),
+                "{axis}: {bins:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_point_the_arm_was_at_is_reachable_and_one_beyond_its_length_is_not() {
+        let (robot, chain, layout) = setup();
+        let checker = CollisionChecker::new(&robot, &layout);
+        let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
+        // A collision-free posture in front of the robot, above the board.
+        let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
+        let poses = robot.link_poses(&base, &layout.posture(&robot, q.as_slice()));
+        assert!(checker.check(0, &poses).is_empty());
+        let at = (base * Point3::from(chain.position(q.as_slice()))).coords;
+        // From far-off starts only (no guess), the search finds a posture that puts the hand there.
+        let r = reach(
+            &robot,
+            &chain,
+            &checker,
+            &layout,
+            &at,
+            &[],
+            &ReachParams::default(),
+        );
+        assert!(r.reachable && r.error <= 0.005, "{r:?}");
+        let hand = (base * Point3::from(chain.position(r.posture.as_slice()))).coords;
+        assert!((hand - at).norm() <= 0.005);
+        // 0.5 m beyond the upper arm's frame is far beyond the arm (0.201 m from the shoulder
+        // joint to the hand point, the joint a few centimetres from that frame): the best miss
+        // is at least the difference, less that offset.
+        let shoulder = robot.link_poses(&base, &layout.posture(&robot, q.as_slice()))
+            [robot.link_index("rarm_upper_arm").unwrap()]
+        .translation
+        .vector;
+        let far = shoulder + Vector3::new(0.5, 0.0, 0.0);
+        let r = reach(
+            &robot,
+            &chain,
+            &checker,
+            &layout,
+            &far,
+            &[],
+            &ReachParams::default(),
+        );
+        assert!(!r.reachable && r.error >= 0.5 - 0.25, "{r:?}");
+    }
+}

@@ -20,7 +20,22 @@ pub struct Cli {
     command: cli::Command,
 }
 
+/// Writing to a closed pipe (`imitate run ... | head -1`) ends the process quietly, as it does
+/// for other command-line tools, instead of a panic in `println!`: Rust ignores SIGPIPE by
+/// default, which turns the write into an error.
+#[cfg(unix)]
+fn quiet_on_closed_pipe() {
+    // SAFETY: called first in main, before any thread exists; SIG_DFL is a valid handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn quiet_on_closed_pipe() {}
+
 fn main() -> ExitCode {
+    quiet_on_closed_pipe();
     let cli = Cli::parse();
     if let Some(n) = cli.threads {
         if n == 0 {

@@ -226,3 +226,31 @@ fn recognize_file_with_other_columns() {
         &["cols.csv", "columns"],
     );
 }
+
+#[test]
+fn a_closed_stdout_ends_the_run_without_a_panic() {
+    // `imitate run ... | head -0`: the reader is gone before the summary is printed. The
+    // results are written first, whole.
+    let dir = scratch("closed-pipe");
+    let out = dir.join("out");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_imitate"))
+        .args([
+            "--quiet",
+            "run",
+            scenario("chess").to_str().unwrap(),
+            "--cells",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_ne!(o.status.code(), Some(101), "{err}");
+    assert!(out.join("summary.json").exists());
+}

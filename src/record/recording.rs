@@ -17,7 +17,8 @@
 //! - `reproductions/<context>/physics/arm/<link>`, `.../physics/objects/<name>` and
 //!   `.../physics/hand`: the metric reproduction replayed in rapier3d (the arm as its motors
 //!   moved it, the objects, the hand's path), on `sim_time` at 15 Hz;
-//! - `costmap/grid` (cells in the board plane, or the pan-tilt plane in front of the face),
+//! - `costmap/grid` (cells in the board plane, or the pan-tilt plane in front of the face;
+//!   cells out of the arm's reach veiled towards white),
 //!   `costmap/image` (the map as an image), `costmap/contexts` (the named contexts).
 
 use super::cost_color_plain as cost_color;
@@ -630,10 +631,18 @@ fn log_costmap(
         .iter()
         .map(|c| place(c.coords[0], c.coords[1]))
         .collect();
+    // Cells the reachability reference finds out of reach are veiled, as in fig_costmap.png.
     let colors: Vec<[u8; 3]> = map
         .cells
         .iter()
-        .map(|c| cost_color(c.mean_cost, lo, hi))
+        .map(|c| {
+            let rgb = cost_color(c.mean_cost, lo, hi);
+            if c.reachable {
+                rgb
+            } else {
+                rgb.map(|v| (0.35 * f64::from(v) + 0.65 * 255.0).round() as u8)
+            }
+        })
         .collect();
     rec.log_static(
         "costmap/grid",

@@ -1,10 +1,11 @@
-//! The simulation-side stages: the ten demonstrations in physics (5 chess + 5 sugar) and the
-//! 21 x 21 cost map of the metric reproduction.
+//! The simulation-side stages: the ten demonstrations in physics (5 chess + 5 sugar), the
+//! 21 x 21 cost map of the metric reproduction with its reachability reference, and the hot
+//! paths inside it: one posture's collision query and one cell's reachability search.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use imitate::data::Dataset;
 use imitate::learn::{LearnParams, fit_task};
-use imitate::reproduce::{Desired, costmap};
+use imitate::reproduce::{CollisionChecker, Context, Desired, ReachParams, costmap, reach};
 use imitate::robot::Chain;
 use imitate::scenario::Scenario;
 use imitate::teach::{HAND_COLUMNS, JOINT_COLUMNS, Teacher};
@@ -46,12 +47,15 @@ fn map(c: &mut Criterion) {
             columns: cols(&JOINT_COLUMNS),
             sequences: demos
                 .iter()
-                .map(|d| d.joints_normalized(Some(100)))
+                .map(|d| d.joints_normalized(s.demonstrations.samples))
                 .collect(),
         };
         let x = Dataset {
             columns: cols(&HAND_COLUMNS),
-            sequences: demos.iter().map(|d| d.hand_normalized(Some(100))).collect(),
+            sequences: demos
+                .iter()
+                .map(|d| d.hand_normalized(s.demonstrations.samples))
+                .collect(),
         };
         let params = LearnParams {
             max_states: s.learning.max_states,
@@ -61,8 +65,17 @@ fn map(c: &mut Criterion) {
             covariance: s.learning.covariance,
             ..LearnParams::default()
         };
-        let mt = fit_task(&theta, &params, &()).expect("fits").model;
-        let mx = fit_task(&x, &params, &()).expect("fits").model;
+        // The covariance floors, as the pipeline fits them.
+        let floor = |v: Option<f64>| LearnParams {
+            min_std: v.into_iter().collect(),
+            ..params.clone()
+        };
+        let mt = fit_task(&theta, &floor(s.learning.min_std_theta), &())
+            .expect("fits")
+            .model;
+        let mx = fit_task(&x, &floor(s.learning.min_std_x), &())
+            .expect("fits")
+            .model;
         let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
         let desired = Desired::from_models(&mt, &mx, 100)
             .expect("matching models")
@@ -83,6 +96,51 @@ fn map(c: &mut Criterion) {
                 ))
                 .cells
                 .len()
+            })
+        });
+        group.finish();
+
+        // The hot paths of one cell, at the demonstrated context.
+        let robot = teacher.robot();
+        let ctx = Context::new("demonstrated", teacher.layout().clone(), robot);
+        let checker = CollisionChecker::new(robot, &ctx.layout);
+        let base = nalgebra::Isometry3::translation(0.0, 0.0, imitate::sim::WAIST_HEIGHT_M);
+        let end = desired.len() - 1;
+        let q = desired.theta[end];
+        let poses = robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));
+        let mut group = c.benchmark_group("hot");
+        group.bench_function(format!("{name}_collision_check"), |b| {
+            b.iter(|| black_box(checker.check(0, &poses)).len())
+        });
+        let target = ctx.goal + desired.x[end];
+        group.bench_function(format!("{name}_reach_demonstrated"), |b| {
+            b.iter(|| {
+                black_box(reach(
+                    robot,
+                    &chain,
+                    &checker,
+                    &ctx.layout,
+                    &target,
+                    &[q],
+                    &ReachParams::default(),
+                ))
+                .error
+            })
+        });
+        // Out of reach: every start is tried, the search's worst case.
+        let far = target + nalgebra::Vector3::new(0.3, 0.0, 0.0);
+        group.bench_function(format!("{name}_reach_out_of_reach"), |b| {
+            b.iter(|| {
+                black_box(reach(
+                    robot,
+                    &chain,
+                    &checker,
+                    &ctx.layout,
+                    &far,
+                    &[q],
+                    &ReachParams::default(),
+                ))
+                .error
             })
         });
         group.finish();

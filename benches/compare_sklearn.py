@@ -1,20 +1,40 @@
-"""The same work as `imitate learn` (benches/learn.rs), done with scikit-learn + hmmlearn + gmr,
+"""`imitate learn` against scikit-learn + hmmlearn + gmr doing the same work on the same data,
 for the speed comparison in BENCHES.md.
 
-    python3 -m venv /tmp/skl && /tmp/skl/bin/pip install scikit-learn hmmlearn gmr
-    /tmp/skl/bin/python benches/compare_sklearn.py
+    python3 -m venv /tmp/skl && /tmp/skl/bin/pip install scikit-learn hmmlearn gmr threadpoolctl
+    cargo build --release
+    /tmp/skl/bin/python benches/compare_sklearn.py --threads 1
+    /tmp/skl/bin/python benches/compare_sklearn.py --threads 2
 
-Data: like benches/learn.rs, `demos` sequences of `rows` samples of `dim` smooth signals with
-noise. Work: GMM by EM (full covariances, k-means init, 5 restarts, tol 1e-6 per sample, at most
-500 iterations, the same regularisation) for K = 1..15 with BIC, an HMM over the chosen GMM's
-states (only start and transition probabilities learned), GMR on time, and the leave-one-out
-recognition threshold (5 more GMM + HMM fits).
+Data: `demos` sequences of `rows` samples of `dim` smooth signals with noise, written to CSV
+files that `imitate learn` reads, so both sides fit the very same numbers.
+Work, the same on both sides: GMM by EM (full covariances, k-means initialisation, `--restarts`
+restarts, EM stopped when the mean log-likelihood gain per sample falls below 1e-6 (scikit-
+learn's `tol` is that quantity), at most 500 iterations, the same regularisation: 1e-4 times the
+mean per-signal variance on the diagonal) for K = 1..15 with BIC; an HMM over the chosen GMM's
+states (only start and transition probabilities learned, Baum-Welch to the same tolerance); GMR
+on time; and the leave-one-out recognition threshold (one GMM + HMM refit per demonstration),
+which `imitate learn` always does: the Python side is timed with it and without it.
+Threads: `--threads N` limits numpy's BLAS and OpenMP pools (threadpoolctl) and runs
+`imitate --threads N`. Each side is timed as what a user runs: the Python function in-process
+after imports, `imitate` as a whole process (start-up and file reading included).
 """
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
 import time
+
 import numpy as np
+from threadpoolctl import threadpool_limits
 from sklearn.mixture import GaussianMixture
 from hmmlearn.hmm import GaussianHMM
 from gmr import GMM as GmrGMM
+
+TOL = 1e-6
+HERE = os.path.dirname(os.path.abspath(__file__))
+IMITATE = os.path.join(HERE, "..", "target", "release", "imitate")
 
 
 def dataset(demos, rows, dim, seed=42):
@@ -28,13 +48,24 @@ def dataset(demos, rows, dim, seed=42):
     return seqs
 
 
-def fit_gmm(X, k, reg, seed=0):
-    return GaussianMixture(k, covariance_type="full", n_init=5, tol=1e-6, max_iter=500,
+def write_csv(seqs, folder):
+    paths = []
+    for i, (t, x) in enumerate(seqs):
+        p = os.path.join(folder, f"demo_{i + 1}.csv")
+        header = "t," + ",".join(f"x{j + 1}" for j in range(x.shape[1]))
+        np.savetxt(p, np.column_stack([t, x]), delimiter=",", header=header, comments="", fmt="%.17g")
+        paths.append(p)
+    return paths
+
+
+def fit_gmm(X, k, reg, restarts, seed=0):
+    return GaussianMixture(k, covariance_type="full", n_init=restarts, tol=TOL, max_iter=500,
                            reg_covar=reg, init_params="kmeans", random_state=seed).fit(X)
 
 
 def hmm_over(g, seqs):
-    h = GaussianHMM(g.n_components, covariance_type="full", init_params="", params="st", n_iter=200, tol=1e-6)
+    h = GaussianHMM(g.n_components, covariance_type="full", init_params="", params="st",
+                    n_iter=500, tol=TOL)
     h.startprob_ = np.full(g.n_components, 1.0 / g.n_components)
     h.transmat_ = np.full((g.n_components, g.n_components), 1.0 / g.n_components)
     h.means_ = g.means_
@@ -44,7 +75,7 @@ def hmm_over(g, seqs):
     return h
 
 
-def learn(seqs):
+def learn(seqs, restarts, loo):
     X = np.concatenate([x for _, x in seqs])
     reg = 1e-4 * X.var(axis=0).mean()
     n, d = X.shape
@@ -53,7 +84,7 @@ def learn(seqs):
         p = (k - 1) + k * (d + d * (d + 1) // 2)
         if p >= n:
             continue
-        g = fit_gmm(X, k, reg)
+        g = fit_gmm(X, k, reg, restarts)
         fits.append((-g.score(X) * n + p / 2 * np.log(n), k, g))
     _, k, g = min(fits, key=lambda f: f[0])
     h = hmm_over(g, seqs)
@@ -68,30 +99,58 @@ def learn(seqs):
     for j in range(k):
         dt = T - mu_t[j]
         dx = X - g.means_[j]
-        s_tt = (w[:, j] * dt * dt).sum() + reg
-        s_tx = (w[:, j, None] * dt[:, None] * dx).sum(axis=0)
         c = np.zeros((d + 1, d + 1))
-        c[0, 0] = s_tt
-        c[0, 1:] = c[1:, 0] = s_tx
+        c[0, 0] = (w[:, j] * dt * dt).sum() + reg
+        c[0, 1:] = c[1:, 0] = (w[:, j, None] * dt[:, None] * dx).sum(axis=0)
         c[1:, 1:] = g.covariances_[j]
         covs.append(c)
-    gmr = GmrGMM(n_components=k, priors=post.sum(axis=0) / len(T), means=means, covariances=np.array(covs))
+    gmr = GmrGMM(n_components=k, priors=post.sum(axis=0) / len(T), means=means,
+                 covariances=np.array(covs))
     gmr.predict(np.array([0]), np.linspace(0, 1, 100)[:, None])
-    # Leave-one-out recognition threshold.
-    for i in range(len(seqs)):
-        rest = seqs[:i] + seqs[i + 1:]
-        gi = fit_gmm(np.concatenate([x for _, x in rest]), k, reg, seed=i + 1)
-        hi = hmm_over(gi, rest)
-        hi.score(seqs[i][1])
+    if loo:
+        for i in range(len(seqs)):
+            rest = seqs[:i] + seqs[i + 1:]
+            gi = fit_gmm(np.concatenate([x for _, x in rest]), k, reg, restarts, seed=i + 1)
+            hmm_over(gi, rest).score(seqs[i][1])
     return k
 
 
-if __name__ == "__main__":
-    for demos, rows, dim, reps in [(5, 100, 4, 3), (5, 1000, 7, 1)]:
+def best_of(reps, f):
+    times, out = [], None
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        out = f()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def main():
+    a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    a.add_argument("--threads", type=int, default=1)
+    a.add_argument("--restarts", type=int, default=5)
+    a.add_argument("--shapes", default="5x100x4,5x1000x7")
+    args = a.parse_args()
+    print(f"threads {args.threads}, restarts {args.restarts}, tol {TOL}")
+    print("| data | Python, with LOO | Python, without LOO | imitate learn (LOO included) | ratio (with LOO) |")
+    print("|---|---|---|---|---|")
+    for shape in args.shapes.split(","):
+        demos, rows, dim = map(int, shape.split("x"))
         seqs = dataset(demos, rows, dim)
-        times = []
-        for _ in range(reps):
-            t0 = time.perf_counter()
-            k = learn(seqs)
-            times.append(time.perf_counter() - t0)
-        print(f"{demos}x{rows}x{dim}: K={k}, best of {reps}: {min(times):.3f} s")
+        reps = 3 if rows * demos <= 1000 else 1
+        with threadpool_limits(limits=args.threads):
+            py_loo, k_py = best_of(reps, lambda: learn(seqs, args.restarts, True))
+            py_fit, _ = best_of(reps, lambda: learn(seqs, args.restarts, False))
+        with tempfile.TemporaryDirectory() as tmp:
+            files = write_csv(seqs, tmp)
+            model = os.path.join(tmp, "model.json")
+            cmd = [IMITATE, "--quiet", "--threads", str(args.threads), "learn", *files,
+                   "--out", model, "--restarts", str(args.restarts), "--tol", str(TOL)]
+            ours, _ = best_of(reps, lambda: subprocess.run(cmd, check=True))
+            import json
+            k_ours = json.load(open(model))["states"]
+        print(f"| {shape} (K = {k_py} / {k_ours}) | {py_loo:.2f} s | {py_fit:.2f} s | {ours:.3f} s | {py_loo / ours:.1f}x |")
+        sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()

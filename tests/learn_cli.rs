@@ -283,3 +283,31 @@ fn a_covariance_floor_bounds_every_state_and_is_stored() {
         let _ = model;
     }
 }
+
+#[test]
+fn tol_sets_where_em_stops_and_bad_values_are_one_line_errors() {
+    let dir = scratch("learn-tol");
+    let demos = write_demos(&dir, 0, 0, 5);
+    let fitted = |extra: &[&str]| {
+        let (out, model) = learn(&dir, &demos, extra);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+        v["selection"][0]["log_likelihood"].as_f64().unwrap()
+    };
+    // EM climbs the likelihood; stopped at a gain of 0.1 nats per sample it ends lower than at
+    // the default 1e-6, from the same start.
+    let tight = fitted(&["--states", "4", "--restarts", "1"]);
+    let loose = fitted(&["--states", "4", "--restarts", "1", "--tol", "0.1"]);
+    assert!(loose < tight, "--tol 0.1: {loose} against {tight}");
+    for bad in ["0", "-1e-3", "nan", "inf", "x"] {
+        let (out, _) = learn(&dir, &demos, &[&format!("--tol={bad}")]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        let e = stderr(&out);
+        // Ours are one line; clap's own for a non-number adds its "--help" hint.
+        assert!(e.lines().next().unwrap().contains("--tol"), "{bad}: {e}");
+        if bad != "x" {
+            assert_eq!(e.trim_end().lines().count(), 1, "{bad}: {e}");
+        }
+    }
+}

@@ -41,9 +41,19 @@ pub struct LearnArgs {
     /// signal, comma-separated. Default: none.
     #[arg(long, value_name = "SD[,SD...]", value_delimiter = ',')]
     min_std: Vec<f64>,
+    /// EM and Baum-Welch stop when the mean log-likelihood gain per sample falls below this
+    /// (scikit-learn's `tol` is the same quantity; its default is 1e-3).
+    #[arg(long, value_name = "GAIN", default_value_t = LearnParams::default().tolerance)]
+    tol: f64,
 }
 
 pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
+    if !(a.tol.is_finite() && a.tol > 0.0) {
+        anyhow::bail!(
+            "--tol {}: expected a positive number, the mean log-likelihood gain per sample at which EM stops",
+            a.tol
+        );
+    }
     let data = read_dataset(&a.demos, a.normalize_time)?;
     let params = LearnParams {
         max_states: a.max_states,
@@ -53,6 +63,7 @@ pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         encoding: a.encoding,
         covariance: a.covariance,
         min_std: a.min_std,
+        tolerance: a.tol,
         ..LearnParams::default()
     };
     let bar = super::Bar::new("learn", quiet);

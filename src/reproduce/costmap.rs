@@ -22,7 +22,8 @@ pub struct CostMapCell {
     /// The reachability reference ([`reach`]): some collision-free posture inside the joint
     /// limits puts the hand point at the task's end, x_d(T) placed at the cell's goal.
     pub reachable: bool,
-    /// How far the closest collision-free posture found misses that point (m).
+    /// How far the reference's posture misses that point (m): at most 5 mm when reachable,
+    /// else the closest collision-free miss found ([`super::Reach::error`]).
     pub reach_error: f64,
 }
 

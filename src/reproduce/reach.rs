@@ -38,8 +38,10 @@ pub struct Reach {
     /// A collision-free posture inside the joint limits puts the hand within
     /// `tolerance_m` of the target.
     pub reachable: bool,
-    /// The distance from the target of the closest collision-free posture found (m); infinite
-    /// when every posture tried collides.
+    /// The distance from the target of the posture the search settled on (m): when reachable,
+    /// the first collision-free one within `tolerance_m` (not the least miss possible);
+    /// otherwise the closest collision-free one found, infinite when every posture tried
+    /// collides.
     pub error: f64,
     /// That posture (rad).
     pub posture: Vector4<f64>,

@@ -113,36 +113,24 @@ fn map(c: &mut Criterion) {
             b.iter(|| black_box(checker.check(0, &poses)).len())
         });
         let target = ctx.goal + desired.x[end];
-        group.bench_function(format!("{name}_reach_demonstrated"), |b| {
-            b.iter(|| {
-                black_box(reach(
-                    robot,
-                    &chain,
-                    &checker,
-                    &ctx.layout,
-                    &target,
-                    &[q],
-                    &ReachParams::default(),
-                ))
-                .error
-            })
-        });
-        // Out of reach: every start is tried, the search's worst case.
+        // Out of reach (0.3 m beyond): every start is tried, the search's worst case.
         let far = target + nalgebra::Vector3::new(0.3, 0.0, 0.0);
-        group.bench_function(format!("{name}_reach_out_of_reach"), |b| {
-            b.iter(|| {
-                black_box(reach(
-                    robot,
-                    &chain,
-                    &checker,
-                    &ctx.layout,
-                    &far,
-                    &[q],
-                    &ReachParams::default(),
-                ))
-                .error
-            })
-        });
+        for (case, at) in [("demonstrated", target), ("out_of_reach", far)] {
+            group.bench_function(format!("{name}_reach_{case}"), |b| {
+                b.iter(|| {
+                    black_box(reach(
+                        robot,
+                        &chain,
+                        &checker,
+                        &ctx.layout,
+                        &at,
+                        &[q],
+                        &ReachParams::default(),
+                    ))
+                    .error
+                })
+            });
+        }
         group.finish();
     }
 }

@@ -45,8 +45,6 @@ pub struct Reach {
     pub error: f64,
     /// That posture (rad).
     pub posture: Vector4<f64>,
-    /// IK steps taken over all starts.
-    pub steps: usize,
 }
 
 /// The `i`-th point of the Halton sequence in bases 2, 3, 5, 7: low-discrepancy points of the
@@ -101,17 +99,29 @@ pub fn reach(
         let poses = robot.link_poses(&base, &layout.posture(robot, q.as_slice()));
         !checker.check(0, &poses).is_empty()
     };
-    let miss = |q: &Vector4<f64>| (chain.position(q.as_slice()) - target_base).norm();
+    // Keeps `q` as the best posture if it is collision-free; true when it also reaches.
+    let accept = |best: &mut Reach, q: &[f64], left: f64| {
+        let v = Vector4::from_column_slice(q);
+        if collides(&v) {
+            return false;
+        }
+        *best = Reach {
+            reachable: left <= p.tolerance_m,
+            error: left,
+            posture: v,
+        };
+        best.reachable
+    };
+    let miss = |q: &[f64]| (chain.position(q) - target_base).norm();
     let mut best = Reach {
         reachable: false,
         error: f64::INFINITY,
         posture: Vector4::zeros(),
-        steps: 0,
     };
     for start in starts {
         let rest: Vec<f64> = start.iter().copied().collect();
         let mut q = rest.clone();
-        let mut left = miss(&start);
+        let mut left = miss(&q);
         let mut stalled = 0;
         let mut checked_inside = false;
         for _ in 0..p.iterations {
@@ -119,8 +129,7 @@ pub fn reach(
                 break;
             }
             q = dls_step(chain, &q, &target_base, &rest, &ik);
-            best.steps += 1;
-            let now = (chain.position(&q) - target_base).norm();
+            let now = miss(&q);
             // Progress below a micrometre per step for 10 steps: a limit or a singularity holds it.
             stalled = if left - now < 1e-6 { stalled + 1 } else { 0 };
             left = now;
@@ -128,23 +137,13 @@ pub fn reach(
             // exact point may press the hand into the face or the table.
             if left <= p.tolerance_m && !checked_inside {
                 checked_inside = true;
-                let v = Vector4::from_column_slice(&q);
-                if !collides(&v) {
-                    best.error = left;
-                    best.posture = v;
-                    best.reachable = true;
+                if accept(&mut best, &q, left) {
                     return best;
                 }
             }
         }
-        let q = Vector4::from_column_slice(&q);
-        if left < best.error && !collides(&q) {
-            best.error = left;
-            best.posture = q;
-            if left <= p.tolerance_m {
-                best.reachable = true;
-                break;
-            }
+        if left < best.error && accept(&mut best, &q, left) {
+            return best;
         }
     }
     best

@@ -655,7 +655,7 @@ impl Teacher {
         let mut grasp_s = 0.0;
         let mut grasp_offset = Vector3::zeros();
         // The first phase's posture starts where the arm is.
-        let mut rest_prev: Option<Vec<f64>> = Some(q0.to_vec());
+        let mut rest_prev: Vec<f64> = q0.to_vec();
         for phase in &phases {
             match phase.at_start {
                 Action::Close(kind) => {
@@ -683,7 +683,7 @@ impl Teacher {
                 .zip(&habit)
                 .map(|(d, h)| d.to_radians() + h)
                 .collect();
-            let rest_from = rest_prev.take().unwrap_or_else(|| rest_to.clone());
+            let rest_from = std::mem::take(&mut rest_prev);
             for s in 0..steps {
                 if world.steps() == sample_step(next_sample) {
                     log.sample(&world, &marker, sensors, &mut vision_rng);
@@ -729,7 +729,7 @@ impl Teacher {
                 max_tracking = max_tracking.max((world.hand_point() - target).norm());
             }
             t_phase_start += steps as f64 * dt;
-            rest_prev = Some(rest_to);
+            rest_prev = rest_to;
             if phase.at_end == Action::Open {
                 world.open();
             }

@@ -127,7 +127,8 @@ pub struct CostMapSummary {
     pub cells_with_collisions: usize,
     /// Cells the reachability reference reaches (a collision-free posture at the task's end).
     pub reachable_cells: usize,
-    /// Reachable cells whose reproduction ends within 10 mm of x_d(T) with no collision.
+    /// Reachable cells whose reproduction ends within 10 mm of x_d(T) with no collision
+    /// ([`crate::reproduce::CostMapCell::solved`]).
     pub reachable_cells_solved: usize,
 }
 
@@ -471,11 +472,7 @@ pub fn execute(
         ],
         cells_with_collisions: map.cells.iter().filter(|c| c.collisions > 0).count(),
         reachable_cells: map.cells.iter().filter(|c| c.reachable).count(),
-        reachable_cells_solved: map
-            .cells
-            .iter()
-            .filter(|c| c.reachable && c.final_error <= 0.01 && c.collisions == 0)
-            .count(),
+        reachable_cells_solved: map.cells.iter().filter(|c| c.solved()).count(),
     };
 
     let mut summary = Summary {

@@ -1,3 +1,7 @@
+/// How far a cost-map cell out of the arm's reach is blended towards white, in the PNG and the
+/// recording alike.
+pub const OUT_OF_REACH_VEIL: f64 = 0.65;
+
 /// A colour for a cost on a log scale between `lo` and `hi`: a short viridis-like ramp from
 /// dark blue (cheap) to yellow (dear), shared by the recording and the figures.
 pub fn cost_color_plain(v: f64, lo: f64, hi: f64) -> [u8; 3] {

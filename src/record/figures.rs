@@ -285,9 +285,6 @@ fn bic_figure(root: &Area, report: &Report) -> DrawResult {
     Ok(())
 }
 
-/// A cost-map cell whose reproduction ends farther than this from x_d(T) misses (m).
-const MISS_M: f64 = 0.01;
-
 fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
     let map = &report.costmap;
     let (top, body) = root.split_vertically(50);
@@ -346,7 +343,7 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
             map.cells
                 .iter()
                 .filter(|c| !c.reachable)
-                .map(|c| Rectangle::new(cell(c), WHITE.mix(0.65).filled())),
+                .map(|c| Rectangle::new(cell(c), WHITE.mix(super::OUT_OF_REACH_VEIL).filled())),
         )?
         .label("out of reach (no collision-free posture)")
         .legend(|(x, y)| {
@@ -360,7 +357,7 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
         .draw_series(
             map.cells
                 .iter()
-                .filter(|c| c.reachable && c.final_error > MISS_M)
+                .filter(|c| c.reachable && c.final_error > crate::reproduce::SOLVED_M)
                 .map(|c| Circle::new((c.coords[0], c.coords[1]), 3, BLACK.filled())),
         )?
         .label("reachable, ends > 10 mm off")

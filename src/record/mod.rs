@@ -9,7 +9,7 @@ mod recording;
 mod results;
 mod sweep_figure;
 
-pub use colors::cost_color_plain;
+pub use colors::{OUT_OF_REACH_VEIL, cost_color_plain};
 pub use demos::{write_demos, write_demos_into};
 pub use figures::{FIGURE_SIZE, FigureError, write_figures};
 #[cfg(feature = "rerun")]

@@ -640,7 +640,8 @@ fn log_costmap(
             if c.reachable {
                 rgb
             } else {
-                rgb.map(|v| (0.35 * f64::from(v) + 0.65 * 255.0).round() as u8)
+                let w = super::OUT_OF_REACH_VEIL;
+                rgb.map(|v| ((1.0 - w) * f64::from(v) + w * 255.0).round() as u8)
             }
         })
         .collect();

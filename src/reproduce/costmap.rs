@@ -27,6 +27,17 @@ pub struct CostMapCell {
     pub reach_error: f64,
 }
 
+/// A cost-map cell's reproduction solves the task when it ends within this of x_d(T) (m).
+pub const SOLVED_M: f64 = 0.01;
+
+impl CostMapCell {
+    /// The reachability reference reaches the cell and the reproduction ends within
+    /// [`SOLVED_M`] of x_d(T) with no collision.
+    pub fn solved(&self) -> bool {
+        self.reachable && self.final_error <= SOLVED_M && self.collisions == 0
+    }
+}
+
 /// A cost map over contexts (paper Fig. 8 and 9).
 #[derive(Debug, Clone)]
 pub struct CostMap {

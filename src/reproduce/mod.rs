@@ -10,7 +10,7 @@ mod replay;
 mod solver;
 
 pub use collision::{Collision, CollisionChecker};
-pub use costmap::{CostMap, CostMapCell, costmap};
+pub use costmap::{CostMap, CostMapCell, SOLVED_M, costmap};
 pub use desired::{Desired, ReproduceError};
 pub use reach::{Reach, ReachParams, reach};
 pub use replay::{GraspPlan, PhysicsOutcome, replay};

@@ -26,7 +26,7 @@ use crate::pipeline::Report;
 use crate::reproduce::Method;
 use crate::robot::{Robot, Shape};
 use crate::scenario::Task;
-use crate::sim::{SceneLayout, WAIST_HEIGHT_M, scene_shapes};
+use crate::sim::{SceneLayout, base_pose, scene_shapes};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::path::Path;
@@ -251,7 +251,7 @@ fn log_run(
             log_shape(rec, &format!("world/{name}"), &p, &shape, color)?;
         }
     }
-    let base = Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M);
+    let base = base_pose();
     let posture = layout.posture(robot, report.desired.theta[0].as_slice());
     let poses = robot.link_poses(&base, &posture);
     let arm: Vec<usize> = ARM

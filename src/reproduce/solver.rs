@@ -294,7 +294,7 @@ pub fn reproduce(
     checker: &CollisionChecker,
     solver: &SolverParams,
 ) -> Reproduction {
-    let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
+    let base = crate::sim::base_pose();
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
     let world = |q: &Vector4<f64>| (base * Point3::from(chain.position(q.as_slice()))).coords;
@@ -511,7 +511,7 @@ mod tests {
         // every free joint and points out of the box along every held one (the KKT conditions),
         // and H is below the single step's and below theta_d's.
         let (_, chain) = hoap2_arm();
-        let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
+        let base = crate::sim::base_pose();
         let goal = Vector3::new(0.17, -0.10, 0.30);
         let prev = Vector4::new(0.9, -0.4, 0.1, -1.2);
         let wt = random_spd4(3) * 2.0;

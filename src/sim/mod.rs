@@ -9,4 +9,6 @@ mod world;
 
 pub use error::SimError;
 pub use scene::{ObjectKind, SceneLayout, scene_shapes};
-pub use world::{Contact, WAIST_HEIGHT_M, World, WorldParams, standing_posture, to_pose};
+pub use world::{
+    Contact, WAIST_HEIGHT_M, World, WorldParams, base_pose, standing_posture, to_pose,
+};

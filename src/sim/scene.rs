@@ -188,7 +188,7 @@ impl SceneLayout {
             Task::Sugar => {
                 // The arm does not move the mouth: the standing posture's will do.
                 let q = self.posture(robot, &[]);
-                let base = Isometry3::translation(0.0, 0.0, super::WAIST_HEIGHT_M);
+                let base = super::base_pose();
                 let poses = robot.link_poses(&base, &q);
                 robot
                     .link_index("mouth_marker")

@@ -8,6 +8,11 @@ use std::path::Path;
 /// Height of the waist (the robot's root) above the floor (m), from the HOAP-2 figures (robots/hoap2.urdf).
 pub const WAIST_HEIGHT_M: f64 = 0.29;
 
+/// The robot's root (the waist) in the world frame: standing on the floor, facing +x.
+pub fn base_pose() -> Isometry3<f64> {
+    Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M)
+}
+
 /// Settings of the simulated world.
 #[derive(Debug, Clone)]
 pub struct WorldParams {
@@ -124,7 +129,7 @@ impl World {
         arm_start: [f64; 4],
         params: WorldParams,
     ) -> Result<Self, SimError> {
-        let base = Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M);
+        let base = base_pose();
         // Bodies must never fall asleep: a sleeping arm ignores new motor targets.
         let options = UrdfLoaderOptions {
             make_roots_fixed: true,

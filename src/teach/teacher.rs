@@ -306,7 +306,7 @@ impl Teacher {
         let robot = Robot::from_file(&urdf)?;
         let chain = Chain::right_arm(&robot)?;
         let layout = SceneLayout::demonstrated(scenario.task, &scenario.scene);
-        let base = Isometry3::translation(0.0, 0.0, crate::sim::WAIST_HEIGHT_M);
+        let base = crate::sim::base_pose();
         Ok(Self {
             scenario: scenario.clone(),
             urdf,

@@ -14,8 +14,218 @@
 //! per call; here each problem has at most a handful of variables and is solved some 10^5 times
 //! per cost map, and the active-set answer is the exact vertex-face optimum (tested against the
 //! enumeration of every face).
+//!
+//! With general half-spaces `g^T q >= h` besides the box (the collision-aware reproduction's
+//! clearance constraints), [`halfspace_qp`] hands the problem to clarabel (Goulart & Chen,
+//! *Clarabel: An interior-point solver for conic programs with quadratic objectives*, 2024),
+//! after trying the box alone: when the box's exact minimum already satisfies every
+//! half-space, it is the answer, and the interior-point solve is skipped. When q = 0 satisfies
+//! every half-space (the usual case: the arm is clear where the step starts), the same primal
+//! active-set method over the box's rows and the half-spaces together answers exactly, some
+//! 30 times faster than an interior-point solve with its setup (measured: about 40 us per
+//! clarabel call on these problems, 2 x 10^5 calls in one sugar cost map); clarabel remains
+//! the solver for every other case.
 
 use nalgebra::{SMatrix, SVector};
+
+/// A half-space `normal^T q >= offset` of a QP's feasible set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfSpace<const N: usize> {
+    /// Its inward normal g.
+    pub normal: SVector<f64, N>,
+    /// Its offset h: q is inside when `g^T q >= h`.
+    pub offset: f64,
+}
+
+/// Why [`halfspace_qp`] has no answer.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum QpError {
+    /// No point of the box satisfies every half-space (clarabel's certificate).
+    #[error("the constraints leave no feasible point")]
+    Infeasible,
+    /// Clarabel stopped short of a solution (its status).
+    #[error("the QP solver stopped: {0}")]
+    Unsolved(String),
+}
+
+/// The minimiser of `q^T A q / 2 - b^T q` over the box `bounds` (as [`box_qp`]; infinite bounds
+/// allowed) intersected with the half-spaces `halfspaces`, and whether a half-space is active
+/// there (the box's own answer when none is needed).
+pub fn halfspace_qp<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    bounds: &[[f64; 2]; N],
+    halfspaces: &[HalfSpace<N>],
+) -> Result<(SVector<f64, N>, bool), QpError> {
+    let (q, _) = box_qp(a, b, bounds);
+    let scale = |h: &HalfSpace<N>| 1e-12 * (1.0 + h.offset.abs() + h.normal.amax() * q.amax());
+    if halfspaces
+        .iter()
+        .all(|h| h.normal.dot(&q) >= h.offset - scale(h))
+    {
+        return Ok((q, false));
+    }
+    // From the feasible point 0 (every half-space holds there: the current posture is clear),
+    // the primal active-set method gives the exact optimum in a few microseconds; clarabel
+    // takes the rest: a start that violates a half-space, or a degenerate working set.
+    if halfspaces.iter().all(|h| h.offset <= 0.0)
+        && let Some(q) = general_active_set(a, b, bounds, halfspaces)
+    {
+        return Ok((q, true));
+    }
+    interior_point(a, b, bounds, halfspaces).map(|q| (q, true))
+}
+
+/// The primal active-set method (Nocedal & Wright, Algorithm 16.3) over general rows
+/// `g^T q >= h`: the box's finite bounds and the half-spaces, from the feasible point q = 0.
+/// Each pass solves the equality-constrained problem on the working set by its KKT system;
+/// `None` when that system is singular (linearly dependent working rows) or the passes run
+/// out, for the caller to hand the problem to a general solver.
+fn general_active_set<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    bounds: &[[f64; 2]; N],
+    halfspaces: &[HalfSpace<N>],
+) -> Option<SVector<f64, N>> {
+    use nalgebra::{DMatrix, DVector};
+    let mut rows: Vec<HalfSpace<N>> = Vec::with_capacity(2 * N + halfspaces.len());
+    for (i, [lo, hi]) in bounds.iter().enumerate() {
+        let e = SVector::<f64, N>::from_fn(|r, _| f64::from(u8::from(r == i)));
+        if lo.is_finite() {
+            rows.push(HalfSpace {
+                normal: e,
+                offset: *lo,
+            });
+        }
+        if hi.is_finite() {
+            rows.push(HalfSpace {
+                normal: -e,
+                offset: -hi,
+            });
+        }
+    }
+    rows.extend_from_slice(halfspaces);
+    let scale = b.amax().max(a.amax()).max(f64::MIN_POSITIVE);
+    let mut q = SVector::<f64, N>::zeros();
+    let mut working: Vec<usize> = Vec::with_capacity(N);
+    for _ in 0..8 * (rows.len() + N) {
+        // KKT of the working set: [A -G^T; G 0] [p; lambda] = [-(A q - b); 0].
+        let w = working.len();
+        let mut kkt = DMatrix::<f64>::zeros(N + w, N + w);
+        kkt.view_mut((0, 0), (N, N)).copy_from(a);
+        for (k, &r) in working.iter().enumerate() {
+            for c in 0..N {
+                kkt[(N + k, c)] = rows[r].normal[c];
+                kkt[(c, N + k)] = -rows[r].normal[c];
+            }
+        }
+        let gradient = a * q - b;
+        let mut rhs = DVector::<f64>::zeros(N + w);
+        for c in 0..N {
+            rhs[c] = -gradient[c];
+        }
+        let solution = kkt.lu().solve(&rhs)?;
+        let p = SVector::<f64, N>::from_fn(|i, _| solution[i]);
+        if p.amax() <= 1e-13 * (1.0 + q.amax()) {
+            // Stationary on the working set: optimal when every multiplier is >= 0, else
+            // drop the most negative one.
+            let worst = (0..w)
+                .map(|k| (k, solution[N + k]))
+                .filter(|(_, l)| *l < -1e-12 * scale)
+                .min_by(|x, y| x.1.total_cmp(&y.1));
+            match worst {
+                None => return Some(q),
+                Some((k, _)) => {
+                    working.remove(k);
+                }
+            }
+            continue;
+        }
+        // Step until the first row outside the working set blocks.
+        let mut alpha = 1.0;
+        let mut blocking = None;
+        for (r, row) in rows.iter().enumerate() {
+            if working.contains(&r) {
+                continue;
+            }
+            let rate = row.normal.dot(&p);
+            if rate < 0.0 {
+                let s = ((row.offset - row.normal.dot(&q)) / rate).max(0.0);
+                if s < alpha {
+                    alpha = s;
+                    blocking = Some(r);
+                }
+            }
+        }
+        q += p * alpha;
+        if let Some(r) = blocking {
+            if working.len() == N {
+                return None;
+            }
+            working.push(r);
+        }
+    }
+    None
+}
+
+/// Clarabel on the problem in its form: minimise `x^T P x / 2 + c^T x` subject to
+/// `A x + s = d`, `s >= 0`, each row of A one bound or half-space written as `a^T x <= d`.
+fn interior_point<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    bounds: &[[f64; 2]; N],
+    halfspaces: &[HalfSpace<N>],
+) -> Result<SVector<f64, N>, QpError> {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{
+        DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+    };
+    // P: the upper triangle of A, column by column.
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for c in 0..N {
+        for r in 0..=c {
+            rowval.push(r);
+            nzval.push(a[(r, c)]);
+        }
+        colptr.push(rowval.len());
+    }
+    let p = CscMatrix::new(N, N, colptr, rowval, nzval);
+    let c: Vec<f64> = (-b).iter().copied().collect();
+    let mut rows: Vec<(SVector<f64, N>, f64)> = Vec::with_capacity(2 * N + halfspaces.len());
+    for (i, [lo, hi]) in bounds.iter().enumerate() {
+        let e = SVector::<f64, N>::from_fn(|r, _| f64::from(u8::from(r == i)));
+        if hi.is_finite() {
+            rows.push((e, *hi));
+        }
+        if lo.is_finite() {
+            rows.push((-e, -lo));
+        }
+    }
+    rows.extend(halfspaces.iter().map(|h| (-h.normal, -h.offset)));
+    let m = rows.len();
+    let dense: Vec<Vec<f64>> = (0..m)
+        .map(|r| rows[r].0.iter().copied().collect())
+        .collect();
+    let constraints = CscMatrix::from(dense.iter().map(|r| r.as_slice()));
+    let d: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .map_err(|e| QpError::Unsolved(e.to_string()))?;
+    let cones = [NonnegativeConeT(m)];
+    let mut solver = DefaultSolver::new(&p, &c, &constraints, &d, &cones, settings)
+        .map_err(|e| QpError::Unsolved(e.to_string()))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            Ok(SVector::from_iterator(solver.solution.x.iter().copied()))
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            Err(QpError::Infeasible)
+        }
+        other => Err(QpError::Unsolved(format!("{other:?}"))),
+    }
+}
 
 /// Which side of its box a component is held at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -177,6 +387,112 @@ mod tests {
             let best = enumerated_minimum(&a, &b, &bounds);
             proptest::prop_assert!(found <= best + 1e-10 * (1.0 + best.abs()), "{found} > {best}");
         }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config::with_cases(300))]
+        #[test]
+        fn the_active_set_and_clarabel_agree_on_half_spaces(
+            m in proptest::collection::vec(-1.0f64..1.0, 16),
+            ridge in 0.01f64..1.0,
+            bv in proptest::collection::vec(-2.0f64..2.0, 4),
+            lo in proptest::collection::vec(0.0f64..0.5, 4),
+            hi in proptest::collection::vec(0.0f64..0.5, 4),
+            normals in proptest::collection::vec(-1.0f64..1.0, 12),
+            offsets in proptest::collection::vec(-0.3f64..0.0, 3),
+        ) {
+            // q = 0 is feasible (every offset <= 0): the active set answers; clarabel, asked
+            // directly, must find the same minimum value, and both must be feasible.
+            let m = Matrix4::from_iterator(m.iter().copied());
+            let a = m * m.transpose() + Matrix4::identity() * ridge;
+            let b = Vector4::from_iterator(bv.iter().copied());
+            let bounds: [[f64; 2]; 4] = std::array::from_fn(|i| [-lo[i], hi[i]]);
+            let hs: Vec<HalfSpace<4>> = (0..3)
+                .map(|k| HalfSpace {
+                    normal: Vector4::from_fn(|i, _| normals[4 * k + i]),
+                    offset: offsets[k],
+                })
+                .collect();
+            let f = |q: &Vector4<f64>| (q.transpose() * a * q)[0] / 2.0 - b.dot(q);
+            let exact = general_active_set(&a, &b, &bounds, &hs);
+            let ipm = interior_point(&a, &b, &bounds, &hs).unwrap();
+            for q in exact.iter().chain([&ipm]) {
+                for i in 0..4 {
+                    proptest::prop_assert!(q[i] >= bounds[i][0] - 1e-7 && q[i] <= bounds[i][1] + 1e-7);
+                }
+                for h in &hs {
+                    proptest::prop_assert!(h.normal.dot(q) >= h.offset - 1e-7);
+                }
+            }
+            // Degenerate working sets are allowed to decline (the caller then uses clarabel).
+            if let Some(q) = exact {
+                proptest::prop_assert!(
+                    (f(&q) - f(&ipm)).abs() <= 1e-6 * (1.0 + f(&ipm).abs()),
+                    "active set {} vs clarabel {}", f(&q), f(&ipm)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn one_half_space_is_the_projection_onto_it() {
+        // A = I, b = c: the minimum of |q - c|^2 / 2 over g^T q >= h is c moved along g by
+        // (h - g^T c) / |g|^2 when c is outside; the box is wide.
+        let c = Vector4::new(0.3, -0.2, 0.1, 0.05);
+        let g = Vector4::new(-1.0, 0.5, 0.0, 2.0);
+        let h = -0.05;
+        let want = c + g * ((h - g.dot(&c)) / g.norm_squared());
+        let wide = [[-5.0, 5.0]; 4];
+        let hs = [HalfSpace {
+            normal: g,
+            offset: h,
+        }];
+        let (q, active) = halfspace_qp(&Matrix4::identity(), &c, &wide, &hs).unwrap();
+        assert!(active);
+        assert!((q - want).norm() < 1e-12, "{q} vs {want}");
+        // The same from a start that violates it (h > 0): clarabel's answer, to its accuracy.
+        let hs = [HalfSpace {
+            normal: g,
+            offset: 0.2,
+        }];
+        let want = c + g * ((0.2 - g.dot(&c)) / g.norm_squared());
+        let (q, _) = halfspace_qp(&Matrix4::identity(), &c, &wide, &hs).unwrap();
+        assert!((q - want).norm() < 1e-6, "{q} vs {want}");
+    }
+
+    #[test]
+    fn an_inactive_half_space_leaves_the_box_answer() {
+        let b = Vector4::new(2.0, -3.0, 0.25, -0.1);
+        let bounds = [[-1.0, 1.0], [-0.5, 0.5], [-1.0, 1.0], [0.0, 1.0]];
+        let hs = [HalfSpace {
+            normal: Vector4::new(1.0, 0.0, 0.0, 0.0),
+            offset: -0.5,
+        }];
+        let (q, active) = halfspace_qp(&Matrix4::identity(), &b, &bounds, &hs).unwrap();
+        assert!(!active);
+        assert_eq!(q, box_qp(&Matrix4::identity(), &b, &bounds).0);
+    }
+
+    #[test]
+    fn contradicting_half_spaces_are_infeasible() {
+        let e = Vector4::new(1.0, 0.0, 0.0, 0.0);
+        let hs = [
+            HalfSpace {
+                normal: e,
+                offset: 0.3,
+            },
+            HalfSpace {
+                normal: -e,
+                offset: 0.1,
+            },
+        ];
+        let r = halfspace_qp(
+            &Matrix4::identity(),
+            &Vector4::zeros(),
+            &[[-1.0, 1.0]; 4],
+            &hs,
+        );
+        assert_eq!(r, Err(QpError::Infeasible));
     }
 
     #[test]

@@ -157,7 +157,7 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
             let worse = s
                 .contexts
                 .iter()
-                .filter(|b| b.name == e.name && b.method != Method::Metric)
+                .filter(|b| b.name == e.name && b.method.is_baseline())
                 .filter(|b| b.mean_cost <= e.mean_cost)
                 .count();
             out.push(Check {

@@ -130,6 +130,10 @@ pub struct CostMapSummary {
     /// Reachable cells whose reproduction ends within 10 mm of x_d(T) with no collision
     /// ([`crate::reproduce::CostMapCell::solved`]).
     pub reachable_cells_solved: usize,
+    /// Cells where the collision-aware reproduction collides.
+    pub avoid_cells_with_collisions: usize,
+    /// Reachable cells the collision-aware reproduction solves (the same test).
+    pub reachable_cells_solved_avoid: usize,
 }
 
 /// BIC-selected state counts, and how the states read as phases.
@@ -404,7 +408,7 @@ pub fn execute(
             let ctx = &contexts[c];
             let checker = CollisionChecker::new(robot, &ctx.layout);
             let rep = reproduce(robot, &chain, &desired, ctx, m, &checker, &solver);
-            let physics = if m == Method::Metric && scenario.reproduction.physics {
+            let physics = if !m.is_baseline() && scenario.reproduction.physics {
                 Some(replay(&urdf, robot, ctx, &rep, &grasp)?)
             } else {
                 None
@@ -413,7 +417,11 @@ pub fn execute(
             Ok((rep, physics))
         })
         .collect::<Result<_, SimError>>()?;
-    stages.end(&format!("{} contexts x 3 methods", contexts.len()));
+    stages.end(&format!(
+        "{} contexts x {} methods",
+        contexts.len(),
+        Method::ALL.len()
+    ));
     timings.insert("reproduce".into(), t.elapsed().as_secs_f64());
     let context_entries: Vec<ContextEntry> = results
         .iter()
@@ -473,6 +481,8 @@ pub fn execute(
         cells_with_collisions: map.cells.iter().filter(|c| c.collisions > 0).count(),
         reachable_cells: map.cells.iter().filter(|c| c.reachable).count(),
         reachable_cells_solved: map.cells.iter().filter(|c| c.solved()).count(),
+        avoid_cells_with_collisions: map.cells.iter().filter(|c| c.avoid.collisions > 0).count(),
+        reachable_cells_solved_avoid: map.cells.iter().filter(|c| c.avoid_solved()).count(),
     };
 
     let mut summary = Summary {

@@ -67,18 +67,21 @@ pub fn reproductions_csv(reps: &[Reproduction]) -> String {
 }
 
 /// `costmap.csv`: `goal1,goal2` (chess, world m) or `pan,tilt` (sugar, rad), then
-/// `mean_cost,final_error,collisions,saturations,reachable,reach_error` (`reachable` 0/1, the
-/// reference's miss in m, `inf` when every posture tried collides); one row per cell.
+/// `mean_cost,final_error,collisions,saturations,reachable,reach_error` (the metric's
+/// reproduction; `reachable` 0/1, the reference's miss in m, `inf` when every posture tried
+/// collides), then `avoid_mean_cost,avoid_final_error,avoid_collisions` (the collision-aware
+/// reproduction); one row per cell.
 pub fn costmap_csv(map: &CostMap) -> String {
     let mut out = String::from(match map.task {
         Task::Chess => "goal1,goal2",
         Task::Sugar => "pan,tilt",
     });
-    out.push_str(",mean_cost,final_error,collisions,saturations,reachable,reach_error\n");
+    out.push_str(",mean_cost,final_error,collisions,saturations,reachable,reach_error");
+    out.push_str(",avoid_mean_cost,avoid_final_error,avoid_collisions\n");
     for c in &map.cells {
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             c.coords[0],
             c.coords[1],
             c.mean_cost,
@@ -86,7 +89,10 @@ pub fn costmap_csv(map: &CostMap) -> String {
             c.collisions,
             c.saturations,
             u8::from(c.reachable),
-            c.reach_error
+            c.reach_error,
+            c.avoid.mean_cost,
+            c.avoid.final_error,
+            c.avoid.collisions
         )
         .expect("string write");
     }

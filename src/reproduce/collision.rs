@@ -1,7 +1,7 @@
 use crate::robot::{Robot, Shape};
 use crate::sim::{ObjectKind, SceneLayout};
 use crate::sim::{scene_shapes, to_pose};
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Unit, Vector3, Vector4};
 use parry3d::math::{Pose, Vector};
 use parry3d::shape::{Ball, Cuboid, Cylinder, SharedShape};
 
@@ -19,12 +19,37 @@ pub struct Collision {
     pub other: String,
 }
 
+/// How near one arm link comes to one obstacle, and how each arm joint changes that: the
+/// linearisation the collision-aware reproduction constrains its step with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clearance {
+    /// The arm link.
+    pub link: String,
+    /// The obstacle: a robot link or a scene element.
+    pub other: String,
+    /// Signed distance between them (m), negative when they overlap.
+    pub distance: f64,
+    /// The distance's gradient over the four arm joints (m/rad): `-n^T J_p`, with p the
+    /// link's closest point, J_p its position Jacobian and n the unit normal from the link
+    /// towards the obstacle (moving p against n opens the gap).
+    pub gradient: Vector4<f64>,
+}
+
+/// An arm joint that moves an arm link: its index among the four arm joints, the link it
+/// turns (the joint's child), and its axis in that link's frame.
+type Mover = (usize, usize, Unit<Vector3<f64>>);
+
 /// parry3d collision queries between the right arm and the scene and the robot's own body.
 ///
 /// The manipulated object (queen, sugar) is not an obstacle. The shoulder link, which sits in
 /// the torso by construction, is not checked against it.
 pub struct CollisionChecker {
     arm: Vec<LinkShapes>,
+    /// For each arm link (as `arm`), the arm joints that move it, the deepest first.
+    movers: Vec<Vec<Mover>>,
+    /// For each arm joint, a bound on how far any arm shape's point lies from its axis in any
+    /// posture (m): a step of `dq` moves no arm point by more than `levers . |dq|`.
+    levers: Vector4<f64>,
     body: Vec<LinkShapes>,
     scene: Vec<(String, Pose, SharedShape)>,
 }
@@ -97,11 +122,102 @@ impl CollisionChecker {
                 (name, to_pose(&(pose * fix)), sh)
             })
             .collect();
+        let arm = links(&ARM);
+        let movers: Vec<Vec<Mover>> = arm
+            .iter()
+            .map(|(link, _, _)| {
+                let mut out = Vec::new();
+                let mut l = *link;
+                while let Some(j) = robot.parent_joint(l) {
+                    let joint = &robot.joints[j];
+                    let c = crate::robot::RIGHT_ARM
+                        .iter()
+                        .position(|n| *n == joint.name);
+                    if let (Some(c), crate::robot::JointKind::Revolute { axis, .. }) =
+                        (c, &joint.kind)
+                    {
+                        out.push((c, joint.child, *axis));
+                    }
+                    l = joint.parent;
+                }
+                out
+            })
+            .collect();
+        let levers = arm_levers(robot, &arm, &movers);
         Self {
-            arm: links(&ARM),
+            arm,
+            movers,
+            levers,
             body: links(&BODY),
             scene,
         }
+    }
+
+    /// Every arm-link / obstacle pair that a step of at most `max_step` (rad, per arm joint)
+    /// from one pose of the robot (`poses`: world pose of every link) could bring closer than
+    /// `margin` (m), to first order: distance `d` and gradient `g` with
+    /// `d - |g| . max_step < margin`. One per pair, at the pair's closest shapes (parry3d's
+    /// `contact`, its prediction distance the margin plus the farthest any arm point can move).
+    pub fn clearances(
+        &self,
+        poses: &[Isometry3<f64>],
+        margin: f64,
+        max_step: &Vector4<f64>,
+    ) -> Vec<Clearance> {
+        let sweep = self
+            .levers
+            .dot(&max_step.map(|s| s.min(std::f64::consts::PI)));
+        let prediction = margin + sweep;
+        let mut out = Vec::new();
+        for ((i, name, shapes), movers) in self.arm.iter().zip(&self.movers) {
+            let placed: Vec<(Pose, &SharedShape)> = shapes
+                .iter()
+                .map(|(o, s)| (to_pose(&(poses[*i] * o)), s))
+                .collect();
+            let nearest = |p2: &Pose, s2: &SharedShape| {
+                placed
+                    .iter()
+                    .filter_map(|(p1, s1)| {
+                        parry3d::query::contact(p1, s1.as_ref(), p2, s2.as_ref(), prediction as f32)
+                            .ok()
+                            .flatten()
+                    })
+                    .min_by(|a, b| a.dist.total_cmp(&b.dist))
+            };
+            let obstacles = self
+                .scene
+                .iter()
+                .map(|(other, p2, s2)| (other, nearest(p2, s2)))
+                .chain(self.body.iter().map(|(j, other, shapes2)| {
+                    let c = shapes2
+                        .iter()
+                        .filter_map(|(o, s2)| nearest(&to_pose(&(poses[*j] * o)), s2))
+                        .min_by(|a, b| a.dist.total_cmp(&b.dist));
+                    (other, c)
+                }));
+            for (other, contact) in obstacles {
+                let Some(c) = contact else { continue };
+                let v = |v: Vector| Vector3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+                let (p, n) = (v(c.point1), v(c.normal1));
+                let mut gradient = Vector4::zeros();
+                for (k, child, axis) in movers {
+                    let frame = &poses[*child];
+                    let a = frame.rotation * axis.into_inner();
+                    gradient[*k] = -n.dot(&a.cross(&(p - frame.translation.vector)));
+                }
+                let distance = f64::from(c.dist);
+                if distance - gradient.abs().dot(max_step) >= margin {
+                    continue;
+                }
+                out.push(Clearance {
+                    link: name.clone(),
+                    other: other.clone(),
+                    distance,
+                    gradient,
+                });
+            }
+        }
+        out
     }
 
     /// Every arm-link contact at one pose of the robot (`poses`: world pose of every link).
@@ -141,5 +257,134 @@ impl CollisionChecker {
             }
         }
         out
+    }
+}
+
+/// For each arm joint, a bound on the distance from its axis to any point of the arm shapes it
+/// moves, in any posture: along the chain from the joint to the shape, the sum of the rigid
+/// segments between consecutive moving joints, plus the shape's centre from the deepest one
+/// and its bounding radius (the triangle inequality).
+fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vector4<f64> {
+    let poses = robot.link_poses(&Isometry3::identity(), &robot.zero_positions());
+    let origin = |child: usize| poses[child].translation.vector;
+    let mut levers = Vector4::zeros();
+    for ((link, _, shapes), movers) in arm.iter().zip(movers) {
+        for (o, s) in shapes {
+            let centre = (poses[*link] * o).translation.vector;
+            let radius = f64::from(s.compute_local_bounding_sphere().radius);
+            let Some(&(_, deepest, _)) = movers.first() else {
+                continue;
+            };
+            let (mut reach, mut prev) = ((centre - origin(deepest)).norm() + radius, deepest);
+            for &(k, child, _) in movers {
+                reach += (origin(prev) - origin(child)).norm();
+                prev = child;
+                levers[k] = f64::max(levers[k], reach);
+            }
+        }
+    }
+    levers
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::Chain;
+    use crate::scenario::Scenario;
+    use nalgebra::Point3;
+
+    fn setup() -> (Robot, Chain, SceneLayout) {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
+        let s = Scenario::from_file(std::path::Path::new(path)).unwrap();
+        let robot = Robot::from_file(&s.robot_path()).unwrap();
+        let chain = Chain::right_arm(&robot).unwrap();
+        let layout = SceneLayout::demonstrated(s.task, &s.scene);
+        (robot, chain, layout)
+    }
+
+    /// The distance of one pair at posture q (m), from a query wide enough to find it.
+    fn distance(
+        robot: &Robot,
+        layout: &SceneLayout,
+        checker: &CollisionChecker,
+        q: &Vector4<f64>,
+        pair: (&str, &str),
+    ) -> Option<Clearance> {
+        let poses = robot.link_poses(
+            &crate::sim::base_pose(),
+            &layout.posture(robot, q.as_slice()),
+        );
+        checker
+            .clearances(&poses, 0.2, &Vector4::zeros())
+            .into_iter()
+            .find(|c| c.link == pair.0 && c.other == pair.1)
+    }
+
+    #[test]
+    fn the_clearance_gradient_is_the_distance_derivative() {
+        // Central differences of parry3d's distance between the hand and the board, and the
+        // forearm and the table, against the analytic n^T J_p, at a posture above the board.
+        let (robot, chain, layout) = setup();
+        let checker = CollisionChecker::new(&robot, &layout);
+        let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
+        let hand = (crate::sim::base_pose() * Point3::from(chain.position(q.as_slice()))).z;
+        assert!(hand > layout.board_top(), "the posture is above the board");
+        for pair in [("rarm_hand", "board"), ("rarm_forearm", "table")] {
+            let c = distance(&robot, &layout, &checker, &q, pair).expect("pair within 0.2 m");
+            assert!(c.distance > 0.0, "{pair:?} separated");
+            let h = 1e-3;
+            for i in 0..4 {
+                let mut e = Vector4::zeros();
+                e[i] = h;
+                let up = distance(&robot, &layout, &checker, &(q + e), pair).unwrap();
+                let down = distance(&robot, &layout, &checker, &(q - e), pair).unwrap();
+                let fd = (up.distance - down.distance) / (2.0 * h);
+                assert!(
+                    (fd - c.gradient[i]).abs() <= 0.02 * c.gradient.amax() + 1e-3,
+                    "{pair:?} joint {i}: finite difference {fd}, gradient {}",
+                    c.gradient[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn pairs_are_reported_when_a_step_could_bring_them_within_the_margin() {
+        let (robot, _, layout) = setup();
+        let checker = CollisionChecker::new(&robot, &layout);
+        let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
+        let poses = robot.link_poses(
+            &crate::sim::base_pose(),
+            &layout.posture(&robot, q.as_slice()),
+        );
+        let all = checker.clearances(&poses, 0.2, &Vector4::zeros());
+        let board = all
+            .iter()
+            .find(|c| c.link == "rarm_hand" && c.other == "board")
+            .unwrap();
+        // A margin below the distance: not reported at rest, reported once a step may close it.
+        let margin = board.distance * 0.5;
+        let at_rest = checker.clearances(&poses, margin, &Vector4::zeros());
+        assert!(
+            !at_rest
+                .iter()
+                .any(|c| c.link == "rarm_hand" && c.other == "board")
+        );
+        let step = Vector4::repeat(board.distance / board.gradient.abs().sum());
+        let moving = checker.clearances(&poses, margin, &step);
+        assert!(
+            moving
+                .iter()
+                .any(|c| c.link == "rarm_hand" && c.other == "board")
+        );
+        // The lever bound holds: no arm point moves faster than levers . |dq| per radian.
+        assert!(
+            checker.levers.iter().all(|l| *l > 0.05 && *l < 0.5),
+            "{}",
+            checker.levers
+        );
+        for c in &all {
+            assert!(c.gradient.abs().dot(&Vector4::repeat(1.0)) <= checker.levers.sum() + 1e-9);
+        }
     }
 }

@@ -25,6 +25,34 @@ pub struct CostMapCell {
     /// How far the reference's posture misses that point (m): at most 5 mm when reachable,
     /// else the closest collision-free miss found ([`super::Reach::error`]).
     pub reach_error: f64,
+    /// The collision-aware reproduction ([`Method::Avoid`]) in the same context.
+    pub avoid: MethodOutcome,
+}
+
+/// How one method's reproduction ends in a cost-map cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MethodOutcome {
+    /// Mean H.
+    pub mean_cost: f64,
+    /// |x'(T) - x_d(T)| (m).
+    pub final_error: f64,
+    /// Steps with a collision.
+    pub collisions: usize,
+}
+
+impl MethodOutcome {
+    fn of(r: &super::Reproduction) -> Self {
+        Self {
+            mean_cost: r.mean_cost,
+            final_error: r.final_error,
+            collisions: r.collision_steps,
+        }
+    }
+
+    /// Ends within [`SOLVED_M`] of x_d(T) with no collision.
+    pub fn solved(&self) -> bool {
+        self.final_error <= SOLVED_M && self.collisions == 0
+    }
 }
 
 /// A cost-map cell's reproduction solves the task when it ends within this of x_d(T) (m).
@@ -35,6 +63,11 @@ impl CostMapCell {
     /// [`SOLVED_M`] of x_d(T) with no collision.
     pub fn solved(&self) -> bool {
         self.reachable && self.final_error <= SOLVED_M && self.collisions == 0
+    }
+
+    /// As [`Self::solved`], for the collision-aware reproduction.
+    pub fn avoid_solved(&self) -> bool {
+        self.reachable && self.avoid.solved()
     }
 }
 
@@ -63,7 +96,7 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The metric reproduction over an `n x n` grid of contexts, in parallel (each cell is
+/// The metric reproduction and the collision-aware one over an `n x n` grid of contexts, in parallel (each cell is
 /// independent, results gathered in order, so the map does not depend on the thread count).
 ///
 /// Chess: goal squares over the board, kept where the queen's start (two squares nearer the
@@ -125,6 +158,7 @@ pub fn costmap(
                 &checker,
                 solver,
             );
+            let avoid = reproduce(robot, chain, desired, &ctx, Method::Avoid, &checker, solver);
             let end = desired.len() - 1;
             let target = ctx.goal + desired.x[end];
             let reference = reach(
@@ -145,6 +179,7 @@ pub fn costmap(
                 saturations: r.saturations,
                 reachable: reference.reachable,
                 reach_error: reference.error,
+                avoid: MethodOutcome::of(&avoid),
             }
         })
         .collect();

@@ -9,11 +9,12 @@ mod reach;
 mod replay;
 mod solver;
 
-pub use collision::{Collision, CollisionChecker};
-pub use costmap::{CostMap, CostMapCell, SOLVED_M, costmap};
+pub use collision::{Clearance, Collision, CollisionChecker};
+pub use costmap::{CostMap, CostMapCell, MethodOutcome, SOLVED_M, costmap};
 pub use desired::{Desired, ReproduceError};
 pub use reach::{Reach, ReachParams, reach};
 pub use replay::{GraspPlan, PhysicsOutcome, replay};
 pub use solver::{
-    Context, DEMONSTRATED, Method, Reproduction, SolverParams, StepSolver, cost, reproduce,
+    ClearanceParams, Context, DEMONSTRATED, Method, Reproduction, SolverParams, StepSolver, cost,
+    reproduce,
 };

@@ -14,6 +14,11 @@ pub enum Method {
     Joints,
     /// Baseline: follow x_d(t) alone by least-norm inverse kinematics.
     Hand,
+    /// The paper's metric under the body's clearance too: each step solves eq. 5 inside the
+    /// joint and speed limits and one linear inequality per arm-link / obstacle pair closer
+    /// than the margin (the velocity damper of Faverjon & Tournassoud, 1987, as in Kanehiro
+    /// et al., 2008), so the arm slides along an obstacle instead of into it.
+    Avoid,
 }
 
 impl Method {
@@ -23,11 +28,17 @@ impl Method {
             Self::Metric => "metric",
             Self::Joints => "joints",
             Self::Hand => "hand",
+            Self::Avoid => "avoid",
         }
     }
 
     /// All methods, the paper's first.
-    pub const ALL: [Method; 3] = [Method::Metric, Method::Joints, Method::Hand];
+    pub const ALL: [Method; 4] = [Method::Metric, Method::Joints, Method::Hand, Method::Avoid];
+
+    /// A baseline the metric of imitation is compared with (one constraint alone).
+    pub fn is_baseline(self) -> bool {
+        matches!(self, Self::Joints | Self::Hand)
+    }
 }
 
 /// The name of the context the demonstrations were given in.
@@ -144,10 +155,47 @@ fn lagrange_step(
     c2: &Vector3<f64>,
     bounds: &[[f64; 2]; 4],
 ) -> (Vector4<f64>, [bool; 4]) {
-    let a = wt + j.transpose() * wx * j;
-    let b = wt * c1 + j.transpose() * wx * c2;
+    let (a, b) = eq4_quadratic(j, wt, wx, c1, c2);
     crate::qp::box_qp(&a, &b, bounds)
 }
+
+/// Eq. 4 as `q^T A q / 2 - b^T q` (up to a constant): `A = Wt + J^T Wx J`,
+/// `b = Wt c1 + J^T Wx c2` (the factor 2 of both terms dropped).
+fn eq4_quadratic(
+    j: &nalgebra::Matrix3x4<f64>,
+    wt: &Matrix4<f64>,
+    wx: &Matrix3<f64>,
+    c1: &Vector4<f64>,
+    c2: &Vector3<f64>,
+) -> (Matrix4<f64>, Vector4<f64>) {
+    (
+        wt + j.transpose() * wx * j,
+        wt * c1 + j.transpose() * wx * c2,
+    )
+}
+
+/// How the collision-aware reproduction keeps the arm clear of obstacles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClearanceParams {
+    /// Pairs closer than this are constrained (the damper's influence distance, m).
+    pub margin_m: f64,
+    /// The gap the damper holds (its safety distance, m): a pair at distance d may close by
+    /// at most `DAMPING * (d - clearance_m)` in one step, and one inside it must open by that.
+    pub clearance_m: f64,
+}
+
+impl Default for ClearanceParams {
+    fn default() -> Self {
+        Self {
+            margin_m: 0.02,
+            clearance_m: 0.005,
+        }
+    }
+}
+
+/// The share of the gap above the safety distance one step may close (the damper's xi per
+/// step): the gap shrinks at most geometrically and, to first order, never below it.
+const DAMPING: f64 = 0.5;
 
 /// How each time step of a reproduction minimises its metric H(t).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
@@ -169,6 +217,8 @@ pub struct SolverParams {
     pub solver: StepSolver,
     /// Most Gauss-Newton iterations per time step (ignored by the single step).
     pub max_iterations: usize,
+    /// The clearance constraints of [`Method::Avoid`] (ignored by the others).
+    pub clearance: ClearanceParams,
 }
 
 impl Default for SolverParams {
@@ -176,6 +226,7 @@ impl Default for SolverParams {
         Self {
             solver: StepSolver::GaussNewton,
             max_iterations: 20,
+            clearance: ClearanceParams::default(),
         }
     }
 }
@@ -192,9 +243,19 @@ struct StepProblem<'a> {
     wt: Matrix4<f64>,
     wx: Matrix3<f64>,
     box_: [[f64; 2]; 4],
+    /// The clearance constraints on absolute joint angles, `g^T theta >= h` (none for the
+    /// collision-unaware methods).
+    halfspaces: Vec<crate::qp::HalfSpace<4>>,
 }
 
 impl StepProblem<'_> {
+    /// Whether `theta` satisfies every clearance constraint (to the QP solver's accuracy).
+    fn clear(&self, theta: &Vector4<f64>) -> bool {
+        self.halfspaces
+            .iter()
+            .all(|h| h.normal.dot(theta) >= h.offset - 1e-7)
+    }
+
     /// The hand relative to the goal at `theta`, and the position Jacobian there.
     fn hand(&self, theta: &Vector4<f64>) -> (Vector3<f64>, nalgebra::Matrix3x4<f64>) {
         let (p, j3) = self.chain.position_jacobian(theta.as_slice());
@@ -219,14 +280,38 @@ impl StepProblem<'_> {
                 (self.box_[i][1] - theta[i]).max(0.0),
             ]
         });
-        lagrange_step(
+        if self.halfspaces.is_empty() {
+            return lagrange_step(
+                &j,
+                &self.wt,
+                &self.wx,
+                &(self.theta_d - theta),
+                &(self.x_d - x),
+                &bounds,
+            );
+        }
+        let (a, b) = eq4_quadratic(
             &j,
             &self.wt,
             &self.wx,
             &(self.theta_d - theta),
             &(self.x_d - x),
-            &bounds,
-        )
+        );
+        // The constraints on the step s from theta: g^T s >= h - g^T theta.
+        let on_step: Vec<_> = self
+            .halfspaces
+            .iter()
+            .map(|h| crate::qp::HalfSpace {
+                normal: h.normal,
+                offset: h.offset - h.normal.dot(theta),
+            })
+            .collect();
+        match crate::qp::halfspace_qp(&a, &b, &bounds, &on_step) {
+            Ok((q, _)) => (q, [false; 4]),
+            // No step inside the speed limits opens the gap as fast as the damper asks: hold
+            // still rather than close it (s = 0 is then feasible when theta is clear).
+            Err(_) => (Vector4::zeros(), [false; 4]),
+        }
     }
 
     /// The minimum from `start` (inside the box) by `params`.
@@ -238,13 +323,16 @@ impl StepProblem<'_> {
         let (mut theta, mut h) = (start, self.cost(&start));
         for _ in 0..params.max_iterations.max(1) {
             // Backtracking: the step minimises a convex model whose gradient at 0 is H's, so it
-            // is a descent direction; halve it until H falls.
+            // is a descent direction; halve it until H falls. The clearance constraints are
+            // linear, so every point between two clear postures is clear; from a posture that
+            // is not (a pair already inside the safety distance), any clear candidate is taken.
+            let restoring = !self.clear(&theta);
             let mut alpha = 1.0;
             let mut accepted = None;
             for _ in 0..30 {
                 let candidate = theta + step * alpha;
                 let hc = self.cost(&candidate);
-                if hc < h {
+                if (hc < h || restoring) && self.clear(&candidate) {
                     accepted = Some((candidate, hc));
                     break;
                 }
@@ -262,6 +350,30 @@ impl StepProblem<'_> {
         }
         theta
     }
+}
+
+/// The collision-aware step's safeguard against its own linearisation: the constraints hold
+/// to first order, but a long step turns a link through a curve the tangent does not see. The
+/// step from `prev` towards `next` is kept whole when the true smallest clearance there
+/// (`nearest`, over the pairs within the margin) stays at least half the safety distance, or
+/// no lower than at `prev` if that was already closer; else it is halved until it does (at
+/// most 6 times), or not taken.
+fn clear_step(
+    prev: Vector4<f64>,
+    next: Vector4<f64>,
+    nearest: &dyn Fn(&Vector4<f64>) -> f64,
+    clearance_m: f64,
+) -> Vector4<f64> {
+    let floor = (0.5 * clearance_m).min(nearest(&prev));
+    let mut alpha = 1.0;
+    for _ in 0..7 {
+        let candidate = prev + (next - prev) * alpha;
+        if nearest(&candidate) >= floor {
+            return candidate;
+        }
+        alpha *= 0.5;
+    }
+    prev
 }
 
 /// The bounds of one step from `theta`: inside the joint limits and no faster than the joints'
@@ -284,7 +396,11 @@ fn step_bounds(
 /// `c1 = theta_d(t) - theta(t-1)` and `c2 = x_d(t) - x(t-1)`, then
 /// `theta(t) = theta(t-1) + theta_dot(t)`. The robot's body bounds every step: the joint limits,
 /// and, when the desired trajectory has a duration, the joints' speed limits (a step of at most
-/// `velocity * step_s`). Every step is checked for collisions.
+/// `velocity * step_s`). [`Method::Avoid`] adds, at each step, one linear inequality per
+/// arm-link / obstacle pair within `solver.clearance.margin_m` of each other at theta(t-1):
+/// `grad d^T theta_dot >= -DAMPING (d - clearance_m)`, d the pair's distance and grad d its
+/// gradient over the joints ([`CollisionChecker::clearances`]). Every step is checked for
+/// collisions.
 pub fn reproduce(
     robot: &Robot,
     chain: &Chain,
@@ -294,6 +410,7 @@ pub fn reproduce(
     checker: &CollisionChecker,
     solver: &SolverParams,
 ) -> Reproduction {
+    let clearance = &solver.clearance;
     let base = crate::sim::base_pose();
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
@@ -317,11 +434,26 @@ pub fn reproduce(
                 let want = desired.theta[k] - prev;
                 prev + Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]))
             }
-            Method::Metric | Method::Hand => {
-                let (wt, wx) = if method == Method::Metric {
-                    (desired.w_theta[k], desired.w_x[k])
-                } else {
+            Method::Metric | Method::Hand | Method::Avoid => {
+                let (wt, wx) = if method == Method::Hand {
                     (wt_hand, wx_hand)
+                } else {
+                    (desired.w_theta[k], desired.w_x[k])
+                };
+                let halfspaces = if method == Method::Avoid {
+                    let poses =
+                        robot.link_poses(&base, &ctx.layout.posture(robot, prev.as_slice()));
+                    checker
+                        .clearances(&poses, clearance.margin_m, &max_step)
+                        .into_iter()
+                        .map(|c| crate::qp::HalfSpace {
+                            normal: c.gradient,
+                            offset: c.gradient.dot(&prev)
+                                - DAMPING * (c.distance - clearance.clearance_m),
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
                 };
                 let problem = StepProblem {
                     chain,
@@ -332,8 +464,27 @@ pub fn reproduce(
                     wt,
                     wx,
                     box_: std::array::from_fn(|i| [prev[i] + bounds[i][0], prev[i] + bounds[i][1]]),
+                    halfspaces,
                 };
-                problem.solve(prev, solver)
+                let next = problem.solve(prev, solver);
+                if method == Method::Avoid {
+                    clear_step(
+                        prev,
+                        next,
+                        &|q| {
+                            let poses =
+                                robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));
+                            checker
+                                .clearances(&poses, clearance.margin_m, &Vector4::zeros())
+                                .iter()
+                                .map(|c| c.distance)
+                                .fold(f64::INFINITY, f64::min)
+                        },
+                        clearance.clearance_m,
+                    )
+                } else {
+                    next
+                }
             }
         };
         for i in 0..4 {
@@ -529,6 +680,7 @@ mod tests {
                     let [lo, hi] = chain.limits()[i];
                     [(prev[i] - max_step).max(lo), (prev[i] + max_step).min(hi)]
                 }),
+                halfspaces: Vec::new(),
             };
             let gn = problem.solve(prev, &SolverParams::default());
             let single = problem.solve(
@@ -536,6 +688,7 @@ mod tests {
                 &SolverParams {
                     solver: StepSolver::SingleStep,
                     max_iterations: 1,
+                    ..SolverParams::default()
                 },
             );
             // With the tight speed limit the answer is a corner of the box for both.
@@ -565,5 +718,74 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn avoid_slides_along_the_board_where_the_metric_goes_through_it() {
+        // x_d(t) takes the hand 60 mm straight down from above the board, through it, with
+        // W_x far above W_theta: the metric follows it into the board; the collision-aware
+        // reproduction stops above it, colliding nowhere, and keeps the damper's clearance.
+        let (robot, chain) = hoap2_arm();
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
+        let s = crate::scenario::Scenario::from_file(std::path::Path::new(path)).unwrap();
+        let layout = SceneLayout::demonstrated(s.task, &s.scene);
+        let ctx = Context::new("test", layout.clone(), &robot);
+        let checker = CollisionChecker::new(&robot, &layout);
+        let base = crate::sim::base_pose();
+        let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
+        let start = (base * Point3::from(chain.position(q0.as_slice()))).coords - ctx.goal;
+        let n = 60;
+        let desired = Desired {
+            times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
+            theta: vec![q0; n],
+            w_theta: vec![Matrix4::identity() * 1e-3; n],
+            x: (0..n)
+                .map(|k| start - Vector3::z() * (0.06 * k as f64 / (n - 1) as f64))
+                .collect(),
+            w_x: vec![Matrix3::identity() * 1e4; n],
+            duration_s: Some(3.0),
+        };
+        let params = SolverParams::default();
+        let metric = reproduce(
+            &robot,
+            &chain,
+            &desired,
+            &ctx,
+            Method::Metric,
+            &checker,
+            &params,
+        );
+        let avoid = reproduce(
+            &robot,
+            &chain,
+            &desired,
+            &ctx,
+            Method::Avoid,
+            &checker,
+            &params,
+        );
+        assert!(
+            metric.collision_steps > 0,
+            "the metric goes through the board"
+        );
+        assert_eq!(avoid.collision_steps, 0, "{:?}", avoid.collisions);
+        let lowest = |r: &Reproduction| r.hand_world.iter().map(|h| h.z).fold(f64::MAX, f64::min);
+        assert!(lowest(&avoid) > lowest(&metric) + 0.01);
+        for q in &avoid.theta {
+            let poses = robot.link_poses(&base, &layout.posture(&robot, q.as_slice()));
+            for c in checker.clearances(&poses, 0.02, &Vector4::zeros()) {
+                // The safeguard's floor: half the damper's safety distance.
+                let floor = 0.5 * params.clearance.clearance_m;
+                assert!(
+                    c.distance >= floor,
+                    "{} / {}: {}",
+                    c.link,
+                    c.other,
+                    c.distance
+                );
+            }
+        }
+        // Where nothing is near, the two are the same reproduction.
+        assert_eq!(avoid.theta[..5], metric.theta[..5]);
     }
 }

@@ -205,6 +205,12 @@ pub struct Reproduction {
     pub solver: crate::reproduce::StepSolver,
     /// Most Gauss-Newton iterations per time step (default 20).
     pub iterations: usize,
+    /// The collision-aware method (`avoid`) constrains every arm-link / obstacle pair closer
+    /// than this (m, default 0.02).
+    pub margin_m: f64,
+    /// ... and keeps each such pair at least this far apart (m, default 0.005; below
+    /// `margin_m`).
+    pub clearance_m: f64,
 }
 
 impl Default for Reproduction {
@@ -216,6 +222,8 @@ impl Default for Reproduction {
             grasp_tolerance_m: 0.02,
             solver: solver.solver,
             iterations: solver.max_iterations,
+            margin_m: solver.clearance.margin_m,
+            clearance_m: solver.clearance.clearance_m,
         }
     }
 }
@@ -226,6 +234,10 @@ impl Reproduction {
         crate::reproduce::SolverParams {
             solver: self.solver,
             max_iterations: self.iterations,
+            clearance: crate::reproduce::ClearanceParams {
+                margin_m: self.margin_m,
+                clearance_m: self.clearance_m,
+            },
         }
     }
 }
@@ -586,6 +598,24 @@ impl Scenario {
                 "grasp_tolerance_m",
                 g.to_string(),
                 "between 0 and 0.1",
+            ));
+        }
+        let m = self.reproduction.margin_m;
+        if !(m.is_finite() && m > 0.0 && m <= 0.2) {
+            return Err(err(
+                "reproduction",
+                "margin_m",
+                m.to_string(),
+                "a distance between 0 and 0.2 m",
+            ));
+        }
+        let c = self.reproduction.clearance_m;
+        if !(c.is_finite() && c >= 0.0 && c < m) {
+            return Err(err(
+                "reproduction",
+                "clearance_m",
+                c.to_string(),
+                "a distance of at least 0, below `margin_m`",
             ));
         }
         if let Some([lo, hi]) = self.checks.states

@@ -43,6 +43,7 @@ fn figures_are_pngs_of_the_stated_size() {
         "fig_demos_theta.png",
         "fig_demos_x.png",
         "fig_costmap.png",
+        "fig_costmap_avoid.png",
         "fig_bic.png",
     ] {
         assert_eq!(png_size(&dir.join(f)), imitate::record::FIGURE_SIZE, "{f}");

@@ -38,6 +38,7 @@ fn check_run(name: &str) {
         "desired.csv",
         "reproductions.csv",
         "costmap.csv",
+        "costmap_physics.csv",
         "summary.json",
     ] {
         assert!(dir.join(f).exists(), "{f} missing");
@@ -61,7 +62,10 @@ fn check_run(name: &str) {
     };
     assert_eq!(
         costmap.lines().next().unwrap(),
-        format!("{first}mean_cost,final_error,collisions,saturations,reachable,reach_error")
+        format!(
+            "{first}mean_cost,final_error,collisions,saturations,reachable,reach_error,\
+             avoid_mean_cost,avoid_final_error,avoid_collisions"
+        )
     );
     assert_eq!(costmap.lines().count(), 1 + 49);
     // The reachability reference: 0/1, and a reachable cell's miss is within the 5 mm it allows.
@@ -80,6 +84,38 @@ fn check_run(name: &str) {
     }
     assert!(reachable > 0, "some of the map is in reach\n{costmap}");
     assert_eq!(s_reachable(&dir), reachable);
+    // The physics subsample: the reachable cells of the 5 x 5 spread over the 7 x 7 grid
+    // (indices 0, 2, 3, 5, 6 per axis), each replayed by the metric and the collision-aware
+    // method, in that order.
+    let cells: Vec<Vec<&str>> = costmap
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let sub: Vec<&Vec<&str>> = [0, 2, 3, 5, 6]
+        .iter()
+        .flat_map(|i| [0, 2, 3, 5, 6].iter().map(move |j| i * 7 + j))
+        .map(|c| &cells[c])
+        .filter(|c| c[6] == "1")
+        .collect();
+    let physics = std::fs::read_to_string(dir.join("costmap_physics.csv")).unwrap();
+    let mut rows = physics.lines();
+    assert_eq!(
+        rows.next().unwrap(),
+        format!("{first}method,grasped,object_error_m,obstacles_moved")
+    );
+    let rows: Vec<Vec<&str>> = rows.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2 * sub.len(), "{physics}");
+    for (pair, cell) in rows.chunks(2).zip(&sub) {
+        for (row, method) in pair.iter().zip(["metric", "avoid"]) {
+            assert_eq!(
+                (row[0], row[1], row[2]),
+                (cell[0], cell[1], method),
+                "{physics}"
+            );
+            assert!(row[4].parse::<f64>().unwrap() >= 0.0);
+        }
+    }
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["scenario"], name);
@@ -89,9 +125,10 @@ fn check_run(name: &str) {
     assert!(s["states"]["x_spread_ratio"].as_f64().unwrap() > 0.0);
     assert!(s["costmap"]["seconds"].as_f64().unwrap() > 0.0);
     let contexts = s["contexts"].as_array().unwrap();
-    assert_eq!(contexts.len(), 4 * 3, "4 contexts x 3 methods");
+    assert_eq!(contexts.len(), 4 * 4, "4 contexts x 4 methods");
     for c in contexts {
-        assert_eq!(c["physics"].is_null(), c["method"] != "metric", "{c}");
+        let replayed = c["method"] == "metric" || c["method"] == "avoid";
+        assert_eq!(c["physics"].is_null(), !replayed, "{c}");
         if !c["physics"].is_null() {
             // Every replay grasped, within the 20 mm capture range of the demonstrated grip.
             assert_eq!(c["physics"]["grasped"], true, "{c}");

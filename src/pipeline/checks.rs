@@ -26,6 +26,15 @@ fn at_most(name: &str, value: f64, threshold: f64) -> Check {
     }
 }
 
+fn at_least(name: &str, value: f64, threshold: f64) -> Check {
+    Check {
+        name: name.into(),
+        value: json!(value),
+        threshold: json!({ "at_least": threshold }),
+        passed: value >= threshold,
+    }
+}
+
 /// Evaluates every configured check against a run's figures.
 pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
     let mut out = Vec::new();
@@ -40,12 +49,11 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
         }
     }
     if let Some(t) = c.min_x_spread_ratio {
-        out.push(Check {
-            name: "states.x_spread_ratio".into(),
-            value: json!(s.states.x_spread_ratio),
-            threshold: json!({ "at_least": t }),
-            passed: s.states.x_spread_ratio >= t,
-        });
+        out.push(at_least(
+            "states.x_spread_ratio",
+            s.states.x_spread_ratio,
+            t,
+        ));
     }
     if let Some(t) = c.demo_final_error_m {
         let worst = s.demos.iter().map(|d| d.final_error_m).fold(0.0, f64::max);
@@ -151,6 +159,29 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
             s.costmap.worst_final_error,
             t,
         ));
+    }
+    if c.map_no_collision == Some(true) {
+        let n = s.costmap.avoid_cells_with_collisions;
+        out.push(Check {
+            name: "costmap.avoid_collisions".into(),
+            value: json!(n),
+            threshold: json!(0),
+            passed: n == 0,
+        });
+    }
+    if let Some(t) = c.map_solved_rate {
+        let m = &s.costmap;
+        let rate = if m.reachable_cells == 0 {
+            1.0
+        } else {
+            m.reachable_cells_solved_avoid as f64 / m.reachable_cells as f64
+        };
+        out.push(at_least("costmap.avoid_solved_rate", rate, t));
+    }
+    if let Some(t) = c.map_physics_rate
+        && let Some(p) = s.costmap.physics.iter().find(|p| p.method == Method::Avoid)
+    {
+        out.push(at_least("costmap.avoid_physics_rate", p.pass_rate, t));
     }
     if c.metric_beats_baselines == Some(true) {
         for e in &metrics {

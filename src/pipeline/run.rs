@@ -2,8 +2,8 @@ use crate::data::{Dataset, Sequence};
 use crate::learn::{LearnError, LearnParams, Progress, TaskModel, fit_task};
 use crate::record;
 use crate::reproduce::{
-    CollisionChecker, Context, CostMap, Desired, GraspPlan, Method, PhysicsOutcome, ReproduceError,
-    Reproduction, costmap, replay, reproduce,
+    CollisionChecker, Context, CostMap, Desired, GraspPlan, Method, PhysicsOutcome, ReplayedCell,
+    ReproduceError, Reproduction, costmap, replay, replay_subsample, reproduce, subsample_cells,
 };
 use crate::robot::Chain;
 use crate::scenario::{Scenario, Task};
@@ -134,7 +134,32 @@ pub struct CostMapSummary {
     pub avoid_cells_with_collisions: usize,
     /// Reachable cells the collision-aware reproduction solves (the same test).
     pub reachable_cells_solved_avoid: usize,
+    /// The physics replays of the subsample's reachable cells, per method (empty without
+    /// physics).
+    pub physics: Vec<MapPhysics>,
 }
+
+/// How one method's reproductions of the cost map's subsample fare in physics.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapPhysics {
+    /// The method.
+    pub method: Method,
+    /// Reachable cells of the subsample replayed.
+    pub replayed: usize,
+    /// Of them, those whose object ends within `threshold_m` of its goal, no obstacle moved.
+    pub passed: usize,
+    /// `passed / replayed` (1 when none was replayed).
+    pub pass_rate: f64,
+    /// The goal distance judged (m): `checks.context_physics_error_m`, else 0.015.
+    pub threshold_m: f64,
+    /// Replays in which the knight or the bishop moved (chess).
+    pub obstacles_moved: usize,
+    /// The largest end distance of the object from its goal (m).
+    pub worst_object_error_m: f64,
+}
+
+/// The goal distance a cost-map replay is judged by when the scenario sets none (m).
+pub const MAP_PHYSICS_DEFAULT_M: f64 = 0.015;
 
 /// BIC-selected state counts, and how the states read as phases.
 #[derive(Debug, Clone, Serialize)]
@@ -189,6 +214,8 @@ pub struct Report {
     pub reproductions: Vec<Reproduction>,
     /// The cost map.
     pub costmap: CostMap,
+    /// The cost map's subsample replayed in physics (cell order, then method).
+    pub costmap_physics: Vec<ReplayedCell>,
     /// The replays' timing and grip, from the demonstrations.
     pub grasp: GraspPlan,
     /// The held-out demonstration of the task (recognition).
@@ -206,6 +233,34 @@ impl Report {
     pub fn passed(&self) -> bool {
         self.summary.checks.iter().all(|c| c.passed)
     }
+}
+
+/// Per method, how the cost map's replays fare against `threshold_m`.
+fn map_physics_summary(replayed: &[ReplayedCell], threshold_m: f64) -> Vec<MapPhysics> {
+    let mut methods: Vec<Method> = replayed.iter().map(|r| r.method).collect();
+    methods.dedup();
+    methods.sort_by_key(|m| Method::ALL.iter().position(|a| a == m));
+    methods.dedup();
+    methods
+        .into_iter()
+        .map(|method| {
+            let of: Vec<&ReplayedCell> = replayed.iter().filter(|r| r.method == method).collect();
+            let passed = of.iter().filter(|r| r.passed(threshold_m)).count();
+            MapPhysics {
+                method,
+                replayed: of.len(),
+                passed,
+                pass_rate: if of.is_empty() {
+                    1.0
+                } else {
+                    passed as f64 / of.len() as f64
+                },
+                threshold_m,
+                obstacles_moved: of.iter().filter(|r| r.obstacles_moved).count(),
+                worst_object_error_m: of.iter().map(|r| r.object_error_m).fold(0.0, f64::max),
+            }
+        })
+        .collect()
 }
 
 fn dataset(columns: &[&str], seqs: Vec<Sequence>) -> Dataset {
@@ -464,6 +519,42 @@ pub fn execute(
     let seconds = t.elapsed().as_secs_f64();
     stages.end(&format!("{cells} x {cells} cells in {seconds:.2} s"));
     timings.insert("costmap".into(), seconds);
+    let t = Instant::now();
+    let per_axis = scenario.costmap.physics_cells;
+    let sub = if scenario.reproduction.physics && per_axis > 0 {
+        subsample_cells(&map, per_axis).len()
+    } else {
+        0
+    };
+    const MAP_METHODS: [Method; 2] = [Method::Metric, Method::Avoid];
+    let replayed = if sub > 0 {
+        stages.begin("costmap physics", Some((sub * MAP_METHODS.len()) as u64));
+        let r = replay_subsample(
+            &urdf,
+            robot,
+            &chain,
+            &desired,
+            &base_layout,
+            &map,
+            per_axis,
+            &MAP_METHODS,
+            &solver,
+            &grasp,
+            &|| stages.advance(),
+        )?;
+        stages.end(&format!(
+            "{sub} reachable cells x {} methods",
+            MAP_METHODS.len()
+        ));
+        r
+    } else {
+        Vec::new()
+    };
+    timings.insert("costmap_physics".into(), t.elapsed().as_secs_f64());
+    let threshold_m = scenario
+        .checks
+        .context_physics_error_m
+        .unwrap_or(MAP_PHYSICS_DEFAULT_M);
     let costmap_summary = CostMapSummary {
         cells: map.cells.len(),
         seconds,
@@ -483,6 +574,7 @@ pub fn execute(
         reachable_cells_solved: map.cells.iter().filter(|c| c.solved()).count(),
         avoid_cells_with_collisions: map.cells.iter().filter(|c| c.avoid.collisions > 0).count(),
         reachable_cells_solved_avoid: map.cells.iter().filter(|c| c.avoid_solved()).count(),
+        physics: map_physics_summary(&replayed, threshold_m),
     };
 
     let mut summary = Summary {
@@ -510,6 +602,7 @@ pub fn execute(
         desired,
         reproductions,
         costmap: map,
+        costmap_physics: replayed,
         grasp,
         held_out,
         other,
@@ -557,6 +650,10 @@ pub fn write_results(
         std::fs::write(
             dir.join("costmap.csv"),
             record::costmap_csv(&report.costmap),
+        )?;
+        std::fs::write(
+            dir.join("costmap_physics.csv"),
+            record::costmap_physics_csv(report.costmap.task, &report.costmap_physics),
         )?;
         record::write_figures(dir, report)?;
         #[cfg(feature = "rerun")]

@@ -5,6 +5,7 @@
 //! - `fig_demos_x.png`: Fig. 7 right, the same for the hand path relative to the goal;
 //! - `fig_costmap.png`: Fig. 8/9, the cost map with its colour scale and the named contexts, and
 //!   three example hand paths (reproduced, desired at the goal, f(theta_d));
+//! - `fig_costmap_avoid.png`: the same for the collision-aware reproduction;
 //! - `fig_bic.png`: the BIC curves with the chosen K.
 
 use super::cost_color_plain as cost_color;
@@ -285,21 +286,26 @@ fn bic_figure(root: &Area, report: &Report) -> DrawResult {
     Ok(())
 }
 
-fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
+fn costmap_figure(root: &Area, report: &Report, method: Method) -> DrawResult {
     let map = &report.costmap;
     let (top, body) = root.split_vertically(50);
     let title = match map.task {
         Task::Chess => "Cost H over goal positions on the board",
         Task::Sugar => "Cost H over head orientations",
     };
-    top.titled(title, ("sans-serif", 28))?;
+    let title = match method {
+        Method::Avoid => format!("{title}, collision-aware"),
+        _ => title.to_string(),
+    };
+    top.titled(&title, ("sans-serif", 28))?;
+    let outcome = |c: &crate::reproduce::CostMapCell| c.outcome(method);
     let (left, right) = body.split_horizontally(620);
     let (map_area, scale_area) = left.split_horizontally(530);
     let (lo, hi) = map
         .cells
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
-            (a.min(c.mean_cost), b.max(c.mean_cost))
+            (a.min(outcome(c).mean_cost), b.max(outcome(c).mean_cost))
         });
     let step = |v: &[f64]| {
         if v.len() > 1 {
@@ -334,7 +340,7 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
         ]
     };
     chart.draw_series(map.cells.iter().map(|c| {
-        let [r, g, b] = cost_color(c.mean_cost, lo, hi);
+        let [r, g, b] = cost_color(outcome(c).mean_cost, lo, hi);
         Rectangle::new(cell(c), RGBColor(r, g, b).filled())
     }))?;
     // Cells the reachability reference finds out of reach: veiled, whatever the method does.
@@ -357,7 +363,7 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
         .draw_series(
             map.cells
                 .iter()
-                .filter(|c| c.reachable && c.final_error > crate::reproduce::SOLVED_M)
+                .filter(|c| c.reachable && outcome(c).final_error > crate::reproduce::SOLVED_M)
                 .map(|c| Circle::new((c.coords[0], c.coords[1]), 3, BLACK.filled())),
         )?
         .label("reachable, ends > 10 mm off")
@@ -367,7 +373,7 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
         .draw_series(
             map.cells
                 .iter()
-                .filter(|c| c.collisions > 0)
+                .filter(|c| outcome(c).collisions > 0)
                 .map(|c| Cross::new((c.coords[0], c.coords[1]), 4, BLACK.mix(0.6))),
         )?
         .label("the arm collides")
@@ -382,7 +388,7 @@ fn costmap_figure(root: &Area, report: &Report) -> DrawResult {
     let metric: Vec<_> = report
         .reproductions
         .iter()
-        .filter(|r| r.method == Method::Metric)
+        .filter(|r| r.method == method)
         .collect();
     let mark = |r: &crate::reproduce::Reproduction| match map.task {
         Task::Chess => (r.goal.x, r.goal.y),
@@ -553,7 +559,12 @@ pub fn write_figures(dir: &Path, report: &Report) -> Result<(), FigureError> {
     figure(&dir.join("fig_demos_x.png"), |a| {
         demos_figure(a, report, &report.x_model, "x")
     })?;
-    figure(&dir.join("fig_costmap.png"), |a| costmap_figure(a, report))?;
+    figure(&dir.join("fig_costmap.png"), |a| {
+        costmap_figure(a, report, Method::Metric)
+    })?;
+    figure(&dir.join("fig_costmap_avoid.png"), |a| {
+        costmap_figure(a, report, Method::Avoid)
+    })?;
     figure(&dir.join("fig_bic.png"), |a| bic_figure(a, report))?;
     Ok(())
 }

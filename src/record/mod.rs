@@ -14,5 +14,5 @@ pub use demos::{write_demos, write_demos_into};
 pub use figures::{FIGURE_SIZE, FigureError, write_figures};
 #[cfg(feature = "rerun")]
 pub use recording::{RecordingError, write_recording};
-pub use results::{costmap_csv, desired_csv, reproductions_csv};
+pub use results::{costmap_csv, costmap_physics_csv, desired_csv, reproductions_csv};
 pub use sweep_figure::sweep_figure;

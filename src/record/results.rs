@@ -66,6 +66,31 @@ pub fn reproductions_csv(reps: &[Reproduction]) -> String {
     out
 }
 
+/// `costmap_physics.csv`: the cost map's subsample replayed in physics, one row per cell and
+/// method: `goal1,goal2` (chess) or `pan,tilt` (sugar), then
+/// `method,grasped,object_error_m,obstacles_moved` (`grasped`, `obstacles_moved` 0/1).
+pub fn costmap_physics_csv(task: Task, cells: &[crate::reproduce::ReplayedCell]) -> String {
+    let mut out = String::from(match task {
+        Task::Chess => "goal1,goal2",
+        Task::Sugar => "pan,tilt",
+    });
+    out.push_str(",method,grasped,object_error_m,obstacles_moved\n");
+    for c in cells {
+        writeln!(
+            out,
+            "{},{},{},{},{},{}",
+            c.coords[0],
+            c.coords[1],
+            c.method.name(),
+            u8::from(c.grasped),
+            c.object_error_m,
+            u8::from(c.obstacles_moved)
+        )
+        .expect("string write");
+    }
+    out
+}
+
 /// `costmap.csv`: `goal1,goal2` (chess, world m) or `pan,tilt` (sugar, rad), then
 /// `mean_cost,final_error,collisions,saturations,reachable,reach_error` (the metric's
 /// reproduction; `reachable` 0/1, the reference's miss in m, `inf` when every posture tried

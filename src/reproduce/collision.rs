@@ -1,9 +1,23 @@
 use crate::robot::{Robot, Shape};
+use crate::sim::scene_shapes;
 use crate::sim::{ObjectKind, SceneLayout};
-use crate::sim::{scene_shapes, to_pose};
 use nalgebra::{Isometry3, Unit, Vector3, Vector4};
-use parry3d::math::{Pose, Vector};
+// The f64 build of parry: the f32 one's GJK puts a 22 mm box and a 16 mm cylinder in contact
+// when they are 3.7 mm apart (and reports 7.5 mm for the same pair), enough to turn a clear
+// posture into a collision and to mislead the clearance constraints.
+use parry3d::math::{Pose, Rotation, Vector};
 use parry3d::shape::{Ball, Cuboid, Cylinder, SharedShape};
+use parry3d_f64 as parry3d;
+
+/// A nalgebra isometry as a parry pose (f64 throughout).
+fn to_pose(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.quaternion();
+    Pose::from_parts(
+        Vector::new(t.x, t.y, t.z),
+        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+    )
+}
 
 /// A link's index, name and collision shapes (placed in the link frame).
 type LinkShapes = (usize, String, Vec<(Isometry3<f64>, SharedShape)>);
@@ -58,7 +72,7 @@ fn shape(s: &Shape) -> (Isometry3<f64>, SharedShape) {
     match s {
         Shape::Box { half_extents: h } => (
             Isometry3::identity(),
-            SharedShape::new(Cuboid::new(Vector::new(h.x as f32, h.y as f32, h.z as f32))),
+            SharedShape::new(Cuboid::new(Vector::new(h.x, h.y, h.z))),
         ),
         // parry's cylinders are along y; URDF's along z.
         Shape::Cylinder {
@@ -66,12 +80,9 @@ fn shape(s: &Shape) -> (Isometry3<f64>, SharedShape) {
             half_length,
         } => (
             Isometry3::rotation(nalgebra::Vector3::x() * std::f64::consts::FRAC_PI_2),
-            SharedShape::new(Cylinder::new(*half_length as f32, *radius as f32)),
+            SharedShape::new(Cylinder::new(*half_length, *radius)),
         ),
-        Shape::Sphere { radius } => (
-            Isometry3::identity(),
-            SharedShape::new(Ball::new(*radius as f32)),
-        ),
+        Shape::Sphere { radius } => (Isometry3::identity(), SharedShape::new(Ball::new(*radius))),
     }
 }
 
@@ -178,7 +189,7 @@ impl CollisionChecker {
                 placed
                     .iter()
                     .filter_map(|(p1, s1)| {
-                        parry3d::query::contact(p1, s1.as_ref(), p2, s2.as_ref(), prediction as f32)
+                        parry3d::query::contact(p1, s1.as_ref(), p2, s2.as_ref(), prediction)
                             .ok()
                             .flatten()
                     })
@@ -197,7 +208,7 @@ impl CollisionChecker {
                 }));
             for (other, contact) in obstacles {
                 let Some(c) = contact else { continue };
-                let v = |v: Vector| Vector3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+                let v = |v: Vector| Vector3::new(v.x, v.y, v.z);
                 let (p, n) = (v(c.point1), v(c.normal1));
                 let mut gradient = Vector4::zeros();
                 for (k, child, axis) in movers {
@@ -205,7 +216,7 @@ impl CollisionChecker {
                     let a = frame.rotation * axis.into_inner();
                     gradient[*k] = -n.dot(&a.cross(&(p - frame.translation.vector)));
                 }
-                let distance = f64::from(c.dist);
+                let distance = c.dist;
                 if distance - gradient.abs().dot(max_step) >= margin {
                     continue;
                 }
@@ -271,7 +282,7 @@ fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vecto
     for ((link, _, shapes), movers) in arm.iter().zip(movers) {
         for (o, s) in shapes {
             let centre = (poses[*link] * o).translation.vector;
-            let radius = f64::from(s.compute_local_bounding_sphere().radius);
+            let radius = s.compute_local_bounding_sphere().radius;
             let Some(&(_, deepest, _)) = movers.first() else {
                 continue;
             };
@@ -386,5 +397,39 @@ mod tests {
         for c in &all {
             assert!(c.gradient.abs().dot(&Vector4::repeat(1.0)) <= checker.levers.sum() + 1e-9);
         }
+    }
+
+    #[test]
+    fn a_box_near_a_cylinder_is_measured_to_a_hundredth_of_a_millimetre() {
+        // The hand's box beside a chess piece's cylinder, as a cost-map cell of chess seed 20
+        // put them. Their distance, 3.704 mm, comes from sampling the box on a 81^3 grid with
+        // the cylinder's exact point distance (numpy, independent of parry). parry3d's f32 GJK
+        // called this pair intersecting (and its `contact` 7.5 mm apart).
+        let hand = Pose::from_parts(
+            Vector::new(0.1479055, -0.14205527, 0.32246405),
+            Rotation::from_xyzw(-0.27595603, -0.010483288, -0.012886971, 0.96102667),
+        );
+        let piece = to_pose(
+            &(Isometry3::translation(0.171, -0.125, 0.301)
+                * shape(&Shape::Cylinder {
+                    radius: 0.008,
+                    half_length: 0.016,
+                })
+                .0),
+        );
+        let (_, cylinder) = shape(&Shape::Cylinder {
+            radius: 0.008,
+            half_length: 0.016,
+        });
+        let (_, cuboid) = shape(&Shape::Box {
+            half_extents: Vector3::new(0.015, 0.01, 0.011),
+        });
+        let c = parry3d::query::contact(&hand, cuboid.as_ref(), &piece, cylinder.as_ref(), 0.02)
+            .unwrap()
+            .unwrap();
+        assert!((c.dist - 0.003704).abs() < 1e-5, "{}", c.dist);
+        let hit =
+            parry3d::query::intersection_test(&hand, cuboid.as_ref(), &piece, cylinder.as_ref());
+        assert!(!hit.unwrap().intersecting);
     }
 }

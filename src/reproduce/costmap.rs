@@ -69,6 +69,19 @@ impl CostMapCell {
     pub fn avoid_solved(&self) -> bool {
         self.reachable && self.avoid.solved()
     }
+
+    /// How `method`'s reproduction ends here (the metric's or the collision-aware one's; the
+    /// map computes no other).
+    pub fn outcome(&self, method: Method) -> MethodOutcome {
+        match method {
+            Method::Avoid => self.avoid,
+            _ => MethodOutcome {
+                mean_cost: self.mean_cost,
+                final_error: self.final_error,
+                collisions: self.collisions,
+            },
+        }
+    }
 }
 
 /// A cost map over contexts (paper Fig. 8 and 9).
@@ -94,6 +107,16 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The context of a cost-map cell at `coords`: the goal moved there (chess) or the head turned
+/// there (sugar).
+pub fn cell_context(robot: &Robot, layout: &SceneLayout, coords: [f64; 2]) -> Context {
+    let l = match layout.task {
+        Task::Chess => layout.with_goal(coords),
+        Task::Sugar => layout.with_head(coords),
+    };
+    Context::new("cell", l, robot)
 }
 
 /// The metric reproduction and the collision-aware one over an `n x n` grid of contexts, in parallel (each cell is
@@ -143,11 +166,7 @@ pub fn costmap(
     let cells = coords
         .par_iter()
         .map(|&c| {
-            let l = match layout.task {
-                Task::Chess => layout.with_goal(c),
-                Task::Sugar => layout.with_head(c),
-            };
-            let ctx = Context::new("cell", l, robot);
+            let ctx = cell_context(robot, layout, c);
             let checker = CollisionChecker::new(robot, &ctx.layout);
             let r = reproduce(
                 robot,

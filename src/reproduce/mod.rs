@@ -8,9 +8,10 @@ mod desired;
 mod reach;
 mod replay;
 mod solver;
+mod subsample;
 
 pub use collision::{Clearance, Collision, CollisionChecker};
-pub use costmap::{CostMap, CostMapCell, MethodOutcome, SOLVED_M, costmap};
+pub use costmap::{CostMap, CostMapCell, MethodOutcome, SOLVED_M, cell_context, costmap};
 pub use desired::{Desired, ReproduceError};
 pub use reach::{Reach, ReachParams, reach};
 pub use replay::{GraspPlan, PhysicsOutcome, replay};
@@ -18,3 +19,4 @@ pub use solver::{
     ClearanceParams, Context, DEMONSTRATED, Method, Reproduction, SolverParams, StepSolver, cost,
     reproduce,
 };
+pub use subsample::{ReplayedCell, replay_subsample, subsample_cells, subsample_indices};

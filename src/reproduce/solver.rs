@@ -188,7 +188,7 @@ impl Default for ClearanceParams {
     fn default() -> Self {
         Self {
             margin_m: 0.02,
-            clearance_m: 0.005,
+            clearance_m: 0.002,
         }
     }
 }

@@ -147,11 +147,18 @@ pub struct NamedContext {
 pub struct CostMapConfig {
     /// Cells along each axis (default 21).
     pub cells: usize,
+    /// Cells along each axis of the subsample replayed in physics (default 5, spread evenly
+    /// with the grid's ends; its reachable cells are replayed; 0: none). Needs
+    /// `reproduction.physics`.
+    pub physics_cells: usize,
 }
 
 impl Default for CostMapConfig {
     fn default() -> Self {
-        Self { cells: 21 }
+        Self {
+            cells: 21,
+            physics_cells: 5,
+        }
     }
 }
 
@@ -208,7 +215,7 @@ pub struct Reproduction {
     /// The collision-aware method (`avoid`) constrains every arm-link / obstacle pair closer
     /// than this (m, default 0.02).
     pub margin_m: f64,
-    /// ... and keeps each such pair at least this far apart (m, default 0.005; below
+    /// ... and keeps each such pair at least this far apart (m, default 0.002; below
     /// `margin_m`).
     pub clearance_m: f64,
 }
@@ -270,6 +277,15 @@ pub struct Checks {
     pub context_physics_error_m: Option<f64>,
     /// Require the metric solution's mean H to be below both baselines' at every named context.
     pub metric_beats_baselines: Option<bool>,
+    /// Require the collision-aware reproduction (`avoid`) to collide in no cell of the cost map.
+    pub map_no_collision: Option<bool>,
+    /// Smallest share of the cost map's reachable cells where the collision-aware reproduction
+    /// ends within 10 mm of x_d(T) with no collision.
+    pub map_solved_rate: Option<f64>,
+    /// Smallest share of the physics subsample's reachable cells (`costmap.physics_cells`)
+    /// where the collision-aware replay puts the object within `context_physics_error_m` of its
+    /// goal (0.015 m when that is absent) with no obstacle moved.
+    pub map_physics_rate: Option<f64>,
     /// Require recognition to accept the held-out demonstration and reject the other task's.
     pub recognition: Option<bool>,
     /// The pass rate every check must reach over a seed sweep (`imitate sweep`; default 1: every
@@ -661,14 +677,15 @@ impl Scenario {
                     *r,
                 )
             }))
-            .chain(c.max_redo_rate.map(|r| {
-                (
-                    "max_redo_rate".to_string(),
-                    "checks",
-                    "max_redo_rate".to_string(),
-                    r,
-                )
-            }));
+            .chain(
+                [
+                    ("max_redo_rate", c.max_redo_rate),
+                    ("map_solved_rate", c.map_solved_rate),
+                    ("map_physics_rate", c.map_physics_rate),
+                ]
+                .into_iter()
+                .filter_map(|(k, r)| r.map(|r| (k.to_string(), "checks", k.to_string(), r))),
+            );
         for (field, table, key, r) in rates {
             if !(0.0..=1.0).contains(&r) {
                 return Err(ScenarioError::OutOfRange {
@@ -679,6 +696,14 @@ impl Scenario {
                     expected: "a rate between 0 and 1".into(),
                 });
             }
+        }
+        if self.costmap.physics_cells == 1 || self.costmap.physics_cells > 201 {
+            return Err(err(
+                "costmap",
+                "physics_cells",
+                self.costmap.physics_cells.to_string(),
+                "0 (none) or between 2 and 201",
+            ));
         }
         if !(2..=201).contains(&self.costmap.cells) {
             return Err(err(

@@ -97,7 +97,7 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
     let metric = |name: &str| {
         s.contexts
             .iter()
-            .find(|e| e.name == name && e.method == Method::Metric)
+            .find(|e| e.name == name && e.method == s.judged_method)
     };
     if let Some(t) = c.mean_cost_demonstrated
         && let Some(e) = metric(crate::reproduce::DEMONSTRATED)
@@ -107,7 +107,7 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
     let metrics: Vec<_> = s
         .contexts
         .iter()
-        .filter(|e| e.method == Method::Metric)
+        .filter(|e| e.method == s.judged_method)
         .collect();
     if let Some(t) = c.final_error_m {
         for e in &metrics {

@@ -196,6 +196,9 @@ pub struct Summary {
     pub demos: Vec<DemoSummary>,
     /// Seconds per stage.
     pub timings: BTreeMap<String, f64>,
+    /// The method whose reproductions the named-context checks judge
+    /// (`[reproduction] method`).
+    pub judged_method: Method,
 }
 
 /// Everything a run produced, in memory.
@@ -592,6 +595,7 @@ pub fn execute(
         checks: Vec::new(),
         demos: demos.iter().map(|d| d.summary.clone()).collect(),
         timings,
+        judged_method: scenario.reproduction.method,
     };
     summary.checks = super::evaluate(&scenario.checks, &summary);
     let report = Report {

@@ -200,7 +200,7 @@ fn blueprint(report: &Report) -> rerun::blueprint::Blueprint {
     let replays: Vec<String> = report
         .reproductions
         .iter()
-        .filter(|r| r.method == Method::Metric)
+        .filter(|r| r.method == report.summary.judged_method)
         .map(|r| format!("/reproductions/{}/physics/**", r.context))
         .collect();
     let mut scene_filter: Vec<String> = [
@@ -494,7 +494,7 @@ fn log_reproductions(
     for r in report
         .reproductions
         .iter()
-        .filter(|r| r.method == Method::Metric)
+        .filter(|r| r.method == report.summary.judged_method)
     {
         let prefix = format!("reproductions/{}", r.context);
         let strip = |v: &[Vector3<f64>]| v.iter().map(point).collect::<Vec<_>>();
@@ -550,7 +550,7 @@ fn log_reproductions(
             .summary
             .contexts
             .iter()
-            .find(|c| c.name == r.context && c.method == Method::Metric)
+            .find(|c| c.name == r.context && c.method == r.method)
             .and_then(|c| c.physics.as_ref());
         if let Some(p) = physics {
             log_replay(rec, &format!("{prefix}/physics"), p, robot, r, base, arm)?;
@@ -669,7 +669,7 @@ fn log_costmap(
     let named: Vec<&crate::reproduce::Reproduction> = report
         .reproductions
         .iter()
-        .filter(|r| r.method == Method::Metric)
+        .filter(|r| r.method == report.summary.judged_method)
         .collect();
     let marks: Vec<[f32; 3]> = named
         .iter()

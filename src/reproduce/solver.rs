@@ -5,7 +5,7 @@ use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Vector3, Vector4};
 use serde::Serialize;
 
 /// How a reproduction chooses its joint trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// The paper's: the Lagrange solution of eq. 5, trading joint and hand constraints by W(t).

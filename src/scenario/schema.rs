@@ -212,6 +212,10 @@ pub struct Reproduction {
     pub solver: crate::reproduce::StepSolver,
     /// Most Gauss-Newton iterations per time step (default 20).
     pub iterations: usize,
+    /// The reproduction the named contexts' checks judge and the recording shows: `avoid`
+    /// (default: the metric under the body's clearance) or `metric` (the paper's eq. 5 alone).
+    /// Every method is run and reported either way.
+    pub method: crate::reproduce::Method,
     /// The collision-aware method (`avoid`) constrains every arm-link / obstacle pair closer
     /// than this (m, default 0.02).
     pub margin_m: f64,
@@ -229,6 +233,7 @@ impl Default for Reproduction {
             grasp_tolerance_m: 0.02,
             solver: solver.solver,
             iterations: solver.max_iterations,
+            method: crate::reproduce::Method::Avoid,
             margin_m: solver.clearance.margin_m,
             clearance_m: solver.clearance.clearance_m,
         }
@@ -614,6 +619,14 @@ impl Scenario {
                 "grasp_tolerance_m",
                 g.to_string(),
                 "between 0 and 0.1",
+            ));
+        }
+        if self.reproduction.method.is_baseline() {
+            return Err(err(
+                "reproduction",
+                "method",
+                format!("\"{}\"", self.reproduction.method.name()),
+                "\"avoid\" or \"metric\" (the baselines are always run beside them)",
             ));
         }
         let m = self.reproduction.margin_m;

@@ -15,7 +15,6 @@ pub use stats::{Spread, quantile, worst};
 pub use tables::{checks_csv, runs_csv, summary_json, write_sweep};
 
 use crate::pipeline::{Check, execute};
-use crate::reproduce::Method;
 use crate::scenario::{Scenario, Task};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -97,7 +96,7 @@ pub fn run_seed(scenario: &Scenario, seed: u64, cells: Option<usize>) -> RunRow 
                 contexts: s
                     .contexts
                     .iter()
-                    .filter(|c| c.method == Method::Metric)
+                    .filter(|c| c.method == s.judged_method)
                     .map(|c| ContextErrors {
                         name: c.name.clone(),
                         final_error_m: c.final_error,

@@ -112,6 +112,15 @@ fn map(c: &mut Criterion) {
         group.bench_function(format!("{name}_collision_check"), |b| {
             b.iter(|| black_box(checker.check(0, &poses)).len())
         });
+        // The collision-aware step's query: every pair a step at the joints' speed limit could
+        // bring within the margin, with its distance and gradient (parry3d-f64 `contact`).
+        let clearance = s.reproduction.solver_params().clearance;
+        let max_step = nalgebra::Vector4::from_fn(|i, _| {
+            chain.max_velocity()[i] * desired.step_s().unwrap_or(0.04)
+        });
+        group.bench_function(format!("{name}_clearances"), |b| {
+            b.iter(|| black_box(checker.clearances(&poses, clearance.margin_m, &max_step)).len())
+        });
         let target = ctx.goal + desired.x[end];
         // Out of reach (0.3 m beyond): every start is tried, the search's worst case.
         let far = target + nalgebra::Vector3::new(0.3, 0.0, 0.0);

@@ -224,3 +224,30 @@ fn a_bad_scenario_is_a_one_line_error_with_the_field() {
     );
     assert!(!dir.join("out").exists());
 }
+
+#[test]
+fn a_bad_margin_stops_the_run_before_anything_runs() {
+    // Through `imitate run`: one line naming the file, line and field, exit 2, no results.
+    let dir = scratch("run-bad-margin");
+    for (text, field) in [
+        (
+            "[reproduction]\nmargin_m = -0.02\n",
+            "reproduction.margin_m",
+        ),
+        ("[reproduction]\nmargin_m = nan\n", "reproduction.margin_m"),
+        ("[costmap]\ncells = 0\n", "costmap.cells"),
+    ] {
+        let s = dir.join("bad.toml");
+        std::fs::write(&s, format!("name = \"b\"\ntask = \"chess\"\n\n{text}")).unwrap();
+        let out = dir.join("out");
+        let o = imitate(["run", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{text}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("bad.toml") && e.contains("line 5") && e.contains(field),
+            "{text}: {e}"
+        );
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        assert!(!out.exists());
+    }
+}

@@ -23,7 +23,6 @@
 
 use super::cost_color_plain as cost_color;
 use crate::pipeline::Report;
-use crate::reproduce::Method;
 use crate::robot::{Robot, Shape};
 use crate::scenario::Task;
 use crate::sim::{SceneLayout, base_pose, scene_shapes};

@@ -354,26 +354,31 @@ impl StepProblem<'_> {
 
 /// The collision-aware step's safeguard against its own linearisation: the constraints hold
 /// to first order, but a long step turns a link through a curve the tangent does not see. The
-/// step from `prev` towards `next` is kept whole when the true smallest clearance there
-/// (`nearest`, over the pairs within the margin) stays at least half the safety distance, or
-/// no lower than at `prev` if that was already closer; else it is halved until it does (at
-/// most 6 times), or not taken.
+/// step from `prev` (its near pairs `at_prev`) towards `next` is kept whole when the true
+/// smallest clearance there (over the near pairs `near` finds, which include every pair within
+/// the margin) stays at least half the safety distance, or no lower than at `prev` if that was
+/// already closer; else it is halved until it does (at most 6 times), or not taken. Returns the
+/// posture and its near pairs.
 fn clear_step(
     prev: Vector4<f64>,
     next: Vector4<f64>,
-    nearest: &dyn Fn(&Vector4<f64>) -> f64,
+    at_prev: Vec<super::Clearance>,
+    near: &dyn Fn(&Vector4<f64>) -> Vec<super::Clearance>,
     clearance_m: f64,
-) -> Vector4<f64> {
-    let floor = (0.5 * clearance_m).min(nearest(&prev));
+) -> (Vector4<f64>, Vec<super::Clearance>) {
+    let nearest =
+        |c: &[super::Clearance]| c.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min);
+    let floor = (0.5 * clearance_m).min(nearest(&at_prev));
     let mut alpha = 1.0;
     for _ in 0..7 {
         let candidate = prev + (next - prev) * alpha;
-        if nearest(&candidate) >= floor {
-            return candidate;
+        let at = near(&candidate);
+        if nearest(&at) >= floor {
+            return (candidate, at);
         }
         alpha *= 0.5;
     }
-    prev
+    (prev, at_prev)
 }
 
 /// The bounds of one step from `theta`: inside the joint limits and no faster than the joints'
@@ -426,6 +431,13 @@ pub fn reproduce(
     saturations += (0..4).filter(|&i| start[i] != desired.theta[0][i]).count();
     theta.push(start);
     let (wt_hand, wx_hand) = (Matrix4::identity() * 1e-6, Matrix3::identity());
+    // The collision-aware method's pairs near the current posture (those a step at the speed
+    // limit could bring within the margin), carried from one step to the next.
+    let clearances_at = |q: &Vector4<f64>| {
+        let poses = robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));
+        checker.clearances(&poses, clearance.margin_m, &max_step)
+    };
+    let mut near: Option<Vec<super::Clearance>> = None;
     for k in 1..n {
         let prev = theta[k - 1];
         let bounds = step_bounds(&prev, limits, &max_step);
@@ -441,11 +453,8 @@ pub fn reproduce(
                     (desired.w_theta[k], desired.w_x[k])
                 };
                 let halfspaces = if method == Method::Avoid {
-                    let poses =
-                        robot.link_poses(&base, &ctx.layout.posture(robot, prev.as_slice()));
-                    checker
-                        .clearances(&poses, clearance.margin_m, &max_step)
-                        .into_iter()
+                    let near = near.get_or_insert_with(|| clearances_at(&prev));
+                    near.iter()
                         .map(|c| crate::qp::HalfSpace {
                             normal: c.gradient,
                             offset: c.gradient.dot(&prev)
@@ -467,23 +476,14 @@ pub fn reproduce(
                     halfspaces,
                 };
                 let next = problem.solve(prev, solver);
-                if method == Method::Avoid {
-                    clear_step(
-                        prev,
-                        next,
-                        &|q| {
-                            let poses =
-                                robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));
-                            checker
-                                .clearances(&poses, clearance.margin_m, &Vector4::zeros())
-                                .iter()
-                                .map(|c| c.distance)
-                                .fold(f64::INFINITY, f64::min)
-                        },
-                        clearance.clearance_m,
-                    )
-                } else {
-                    next
+                match near.take() {
+                    Some(at_prev) => {
+                        let (q, at_q) =
+                            clear_step(prev, next, at_prev, &clearances_at, clearance.clearance_m);
+                        near = Some(at_q);
+                        q
+                    }
+                    None => next,
                 }
             }
         };

@@ -804,6 +804,77 @@ mod tests {
     }
 
     #[test]
+    fn the_collision_aware_settings_are_checked_with_field_and_line() {
+        let base = "name = \"c\"\ntask = \"chess\"\n[reproduction]\n";
+        let s = parse(base).unwrap();
+        assert_eq!(s.reproduction.method, crate::reproduce::Method::Avoid);
+        assert_eq!(
+            s.reproduction.solver_params().clearance,
+            crate::reproduce::ClearanceParams::default()
+        );
+        for (line, field, expected) in [
+            (
+                "margin_m = -0.01",
+                "reproduction.margin_m",
+                "between 0 and 0.2",
+            ),
+            (
+                "margin_m = nan",
+                "reproduction.margin_m",
+                "between 0 and 0.2",
+            ),
+            (
+                "margin_m = inf",
+                "reproduction.margin_m",
+                "between 0 and 0.2",
+            ),
+            (
+                "clearance_m = 0.05",
+                "reproduction.clearance_m",
+                "below `margin_m`",
+            ),
+            (
+                "clearance_m = -1.0",
+                "reproduction.clearance_m",
+                "at least 0",
+            ),
+            (
+                "method = \"hand\"",
+                "reproduction.method",
+                "\"avoid\" or \"metric\"",
+            ),
+        ] {
+            let e = parse(&format!("{base}{line}\n")).unwrap_err().to_string();
+            assert!(
+                e.contains(field) && e.contains("line 4") && e.contains(expected),
+                "{line}: {e}"
+            );
+        }
+        let e = parse(&format!("{base}method = \"fast\"\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("fast") && e.contains("line 4"), "{e}");
+        let e = parse("name = \"c\"\ntask = \"chess\"\n[costmap]\nphysics_cells = 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("costmap.physics_cells") && e.contains("0 (none)"),
+            "{e}"
+        );
+        let e = parse("name = \"c\"\ntask = \"chess\"\n[costmap]\ncells = 0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("costmap.cells") && e.contains("line 4"), "{e}");
+        let e = parse("name = \"c\"\ntask = \"chess\"\n[checks]\nmap_physics_rate = 1.5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("checks.map_physics_rate") && e.contains("line 4"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn unknown_task_is_an_error() {
         let e = parse("name = \"c\"\ntask = \"juggle\"\n")
             .unwrap_err()

@@ -65,19 +65,54 @@ pub fn halfspace_qp<const N: usize>(
     {
         return Ok((q, false));
     }
-    // From the feasible point 0 (every half-space holds there: the current posture is clear),
-    // the primal active-set method gives the exact optimum in a few microseconds; clarabel
-    // takes the rest: a start that violates a half-space, or a degenerate working set.
-    if halfspaces.iter().all(|h| h.offset <= 0.0)
-        && let Some(q) = general_active_set(a, b, bounds, halfspaces)
+    // From a feasible point (0 when every half-space holds there, the current posture clear;
+    // else one found by projecting onto the violated ones) the primal active-set method gives
+    // the exact optimum in a few microseconds; clarabel takes the rest: no feasible point
+    // found that way, or a degenerate working set.
+    if let Some(start) = feasible_start(bounds, halfspaces)
+        && let Some(q) = general_active_set(a, b, bounds, halfspaces, start)
     {
         return Ok((q, true));
     }
     interior_point(a, b, bounds, halfspaces).map(|q| (q, true))
 }
 
+/// A point of the box inside every half-space: 0 if it is one, else cyclic projections onto
+/// the violated half-spaces, clamped into the box after each (von Neumann's alternating
+/// projections; a few sweeps settle the usual case, a posture just inside one pair's safety
+/// distance). `None` when 8 sweeps do not find one.
+fn feasible_start<const N: usize>(
+    bounds: &[[f64; 2]; N],
+    halfspaces: &[HalfSpace<N>],
+) -> Option<SVector<f64, N>> {
+    let mut q = SVector::<f64, N>::zeros();
+    let clamp = |q: &mut SVector<f64, N>| {
+        for i in 0..N {
+            q[i] = q[i].clamp(bounds[i][0], bounds[i][1]);
+        }
+    };
+    for _ in 0..8 {
+        if halfspaces.iter().all(|h| h.normal.dot(&q) >= h.offset) {
+            return Some(q);
+        }
+        for h in halfspaces {
+            let gap = h.offset - h.normal.dot(&q);
+            let norm2 = h.normal.norm_squared();
+            if gap > 0.0 && norm2 > 0.0 {
+                // A hair past the plane, so that rounding leaves the point inside.
+                q += h.normal * (gap * (1.0 + 1e-9) / norm2);
+                clamp(&mut q);
+            }
+        }
+    }
+    halfspaces
+        .iter()
+        .all(|h| h.normal.dot(&q) >= h.offset)
+        .then_some(q)
+}
+
 /// The primal active-set method (Nocedal & Wright, Algorithm 16.3) over general rows
-/// `g^T q >= h`: the box's finite bounds and the half-spaces, from the feasible point q = 0.
+/// `g^T q >= h`: the box's finite bounds and the half-spaces, from the feasible point `start`.
 /// Each pass solves the equality-constrained problem on the working set by its KKT system;
 /// `None` when that system is singular (linearly dependent working rows) or the passes run
 /// out, for the caller to hand the problem to a general solver.
@@ -86,6 +121,7 @@ fn general_active_set<const N: usize>(
     b: &SVector<f64, N>,
     bounds: &[[f64; 2]; N],
     halfspaces: &[HalfSpace<N>],
+    start: SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
     use nalgebra::{DMatrix, DVector};
     let mut rows: Vec<HalfSpace<N>> = Vec::with_capacity(2 * N + halfspaces.len());
@@ -106,7 +142,7 @@ fn general_active_set<const N: usize>(
     }
     rows.extend_from_slice(halfspaces);
     let scale = b.amax().max(a.amax()).max(f64::MIN_POSITIVE);
-    let mut q = SVector::<f64, N>::zeros();
+    let mut q = start;
     let mut working: Vec<usize> = Vec::with_capacity(N);
     for _ in 0..8 * (rows.len() + N) {
         // KKT of the working set: [A -G^T; G 0] [p; lambda] = [-(A q - b); 0].
@@ -399,10 +435,12 @@ mod tests {
             lo in proptest::collection::vec(0.0f64..0.5, 4),
             hi in proptest::collection::vec(0.0f64..0.5, 4),
             normals in proptest::collection::vec(-1.0f64..1.0, 12),
-            offsets in proptest::collection::vec(-0.3f64..0.0, 3),
+            offsets in proptest::collection::vec(-0.3f64..0.15, 3),
         ) {
-            // q = 0 is feasible (every offset <= 0): the active set answers; clarabel, asked
-            // directly, must find the same minimum value, and both must be feasible.
+            // From a feasible start (0 when every offset <= 0, else found by projection) the
+            // active set answers; clarabel, asked directly, must find the same minimum value,
+            // and both must be feasible. When clarabel finds the problem infeasible, no start
+            // is found.
             let m = Matrix4::from_iterator(m.iter().copied());
             let a = m * m.transpose() + Matrix4::identity() * ridge;
             let b = Vector4::from_iterator(bv.iter().copied());
@@ -414,8 +452,21 @@ mod tests {
                 })
                 .collect();
             let f = |q: &Vector4<f64>| (q.transpose() * a * q)[0] / 2.0 - b.dot(q);
-            let exact = general_active_set(&a, &b, &bounds, &hs);
-            let ipm = interior_point(&a, &b, &bounds, &hs).unwrap();
+            let start = feasible_start(&bounds, &hs);
+            let ipm = match interior_point(&a, &b, &bounds, &hs) {
+                Ok(q) => q,
+                Err(QpError::Infeasible) => {
+                    proptest::prop_assert!(start.is_none());
+                    return Ok(());
+                }
+                Err(e) => return Err(proptest::test_runner::TestCaseError::fail(e.to_string())),
+            };
+            if let Some(x0) = start {
+                for h in &hs {
+                    proptest::prop_assert!(h.normal.dot(&x0) >= h.offset);
+                }
+            }
+            let exact = start.and_then(|x0| general_active_set(&a, &b, &bounds, &hs, x0));
             for q in exact.iter().chain([&ipm]) {
                 for i in 0..4 {
                     proptest::prop_assert!(q[i] >= bounds[i][0] - 1e-7 && q[i] <= bounds[i][1] + 1e-7);

@@ -34,14 +34,16 @@ fn known_below(name: &str) -> &'static [&'static str] {
             "farther.physics_error_m",
             "left.physics_error_m",
             "right.physics_error_m",
+            // The metric's trade-off far from the demonstrated goal (README, "The whole map").
+            "costmap.avoid_solved_rate",
+            "costmap.avoid_physics_rate",
         ],
         _ => &[
             // 0.96 over the 200 seeds, 18 of these 20.
             "states.x_spread_ratio",
             "recognition.held_out_accepted",
-            "demonstrated.collisions",
-            "pan_left.collisions",
             "right_up.physics_error_m",
+            "costmap.avoid_solved_rate",
         ],
     }
 }
@@ -95,6 +97,9 @@ fn sweep_of_20_seeds(name: &str) {
         "demonstrated.collisions",
         "demonstrated.baselines_not_worse",
         "states.x_spread_ratio",
+        "costmap.avoid_collisions",
+        "costmap.avoid_solved_rate",
+        "costmap.avoid_physics_rate",
     ] {
         assert!(names.iter().any(|n| n == want), "{want} missing: {names:?}");
     }

@@ -61,9 +61,10 @@ pub struct CollisionChecker {
     arm: Vec<LinkShapes>,
     /// For each arm link (as `arm`), the arm joints that move it, the deepest first.
     movers: Vec<Vec<Mover>>,
-    /// For each arm joint, a bound on how far any arm shape's point lies from its axis in any
-    /// posture (m): a step of `dq` moves no arm point by more than `levers . |dq|`.
-    levers: Vector4<f64>,
+    /// For each arm link (as `arm`) and arm joint, a bound on how far any of the link's points
+    /// lies from the joint's axis in any posture (m): a step of `dq` moves no point of the link
+    /// by more than `levers . |dq|`.
+    levers: Vec<Vector4<f64>>,
     body: Vec<LinkShapes>,
     scene: Vec<(String, Pose, SharedShape)>,
 }
@@ -175,20 +176,30 @@ impl CollisionChecker {
         margin: f64,
         max_step: &Vector4<f64>,
     ) -> Vec<Clearance> {
-        let sweep = self
-            .levers
-            .dot(&max_step.map(|s| s.min(std::f64::consts::PI)));
-        let prediction = margin + sweep;
+        let step = max_step.map(|s| s.min(std::f64::consts::PI));
         let mut out = Vec::new();
-        for ((i, name, shapes), movers) in self.arm.iter().zip(&self.movers) {
-            let placed: Vec<(Pose, &SharedShape)> = shapes
+        for (((i, name, shapes), movers), levers) in
+            self.arm.iter().zip(&self.movers).zip(&self.levers)
+        {
+            // The farthest this link can come in one step, plus the margin.
+            let prediction = margin + levers.dot(&step);
+            let placed: Vec<(Pose, &SharedShape, f64)> = shapes
                 .iter()
-                .map(|(o, s)| (to_pose(&(poses[*i] * o)), s))
+                .map(|(o, s)| {
+                    let r = s.compute_local_bounding_sphere().radius;
+                    (to_pose(&(poses[*i] * o)), s, r)
+                })
                 .collect();
             let nearest = |p2: &Pose, s2: &SharedShape| {
+                let r2 = s2.compute_local_bounding_sphere().radius;
                 placed
                     .iter()
-                    .filter_map(|(p1, s1)| {
+                    // Bounding spheres (every shape is centred on its frame) first: a pair
+                    // farther apart than the prediction cannot be near.
+                    .filter(|(p1, _, r1)| {
+                        (p1.translation - p2.translation).length() - r1 - r2 <= prediction
+                    })
+                    .filter_map(|(p1, s1, _)| {
                         parry3d::query::contact(p1, s1.as_ref(), p2, s2.as_ref(), prediction)
                             .ok()
                             .flatten()
@@ -275,11 +286,12 @@ impl CollisionChecker {
 /// moves, in any posture: along the chain from the joint to the shape, the sum of the rigid
 /// segments between consecutive moving joints, plus the shape's centre from the deepest one
 /// and its bounding radius (the triangle inequality).
-fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vector4<f64> {
+fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vec<Vector4<f64>> {
     let poses = robot.link_poses(&Isometry3::identity(), &robot.zero_positions());
     let origin = |child: usize| poses[child].translation.vector;
-    let mut levers = Vector4::zeros();
+    let mut all = Vec::with_capacity(arm.len());
     for ((link, _, shapes), movers) in arm.iter().zip(movers) {
+        let mut levers = Vector4::zeros();
         for (o, s) in shapes {
             let centre = (poses[*link] * o).translation.vector;
             let radius = s.compute_local_bounding_sphere().radius;
@@ -293,8 +305,9 @@ fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vecto
                 levers[k] = f64::max(levers[k], reach);
             }
         }
+        all.push(levers);
     }
-    levers
+    all
 }
 
 #[cfg(test)]
@@ -388,14 +401,14 @@ mod tests {
                 .iter()
                 .any(|c| c.link == "rarm_hand" && c.other == "board")
         );
-        // The lever bound holds: no arm point moves faster than levers . |dq| per radian.
-        assert!(
-            checker.levers.iter().all(|l| *l > 0.05 && *l < 0.5),
-            "{}",
-            checker.levers
-        );
+        // The lever bound holds: no point of a link moves faster than its levers . |dq| per
+        // radian; the hand, last in the chain, is moved by all four joints.
+        let hand = &checker.levers[2];
+        assert!(hand.iter().all(|l| *l > 0.02 && *l < 0.5), "{hand}");
         for c in &all {
-            assert!(c.gradient.abs().dot(&Vector4::repeat(1.0)) <= checker.levers.sum() + 1e-9);
+            let k = ARM.iter().position(|n| *n == c.link).unwrap();
+            let bound = checker.levers[k].sum() + 1e-9;
+            assert!(c.gradient.abs().sum() <= bound, "{}: {}", c.link, c.gradient);
         }
     }
 

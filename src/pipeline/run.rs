@@ -460,26 +460,59 @@ pub fn execute(
         .collect();
     let urdf = scenario.robot_path();
     let solver = scenario.reproduction.solver_params();
-    let results: Vec<(Reproduction, Option<PhysicsOutcome>)> = jobs
+    let reps: Vec<Reproduction> = jobs
         .par_iter()
         .map(|&(c, m)| {
             let ctx = &contexts[c];
             let checker = CollisionChecker::new(robot, &ctx.layout);
             let rep = reproduce(robot, &chain, &desired, ctx, m, &checker, &solver);
-            let physics = if !m.is_baseline() && scenario.reproduction.physics {
-                Some(replay(&urdf, robot, ctx, &rep, &grasp)?)
-            } else {
-                None
-            };
             stages.advance();
-            Ok((rep, physics))
+            rep
         })
-        .collect::<Result<_, SimError>>()?;
+        .collect();
     stages.end(&format!(
         "{} contexts x {} methods",
         contexts.len(),
         Method::ALL.len()
     ));
+    // Physics for the metric and the collision-aware reproductions: each distinct trajectory of
+    // a context once (a replay is a deterministic function of the context and the trajectory,
+    // and the two are the same wherever no clearance constraint binds).
+    let replayed: Vec<usize> = (0..reps.len())
+        .filter(|&i| !reps[i].method.is_baseline() && scenario.reproduction.physics)
+        .collect();
+    let twin = |i: usize| {
+        replayed
+            .iter()
+            .copied()
+            .find(|&j| j < i && jobs[j].0 == jobs[i].0 && reps[j].theta == reps[i].theta)
+    };
+    let distinct: Vec<usize> = replayed
+        .iter()
+        .copied()
+        .filter(|&i| twin(i).is_none())
+        .collect();
+    stages.begin("replay", Some(distinct.len() as u64));
+    let outcomes: Vec<(usize, PhysicsOutcome)> = distinct
+        .par_iter()
+        .map(|&i| {
+            let outcome = replay(&urdf, robot, &contexts[jobs[i].0], &reps[i], &grasp)?;
+            stages.advance();
+            Ok((i, outcome))
+        })
+        .collect::<Result<_, SimError>>()?;
+    stages.end(&format!("{} physics replays", distinct.len()));
+    let physics: Vec<Option<PhysicsOutcome>> = (0..reps.len())
+        .map(|i| {
+            let j = twin(i).unwrap_or(i);
+            outcomes
+                .iter()
+                .find(|(k, _)| *k == j)
+                .map(|(_, o)| o.clone())
+        })
+        .collect();
+    let results: Vec<(Reproduction, Option<PhysicsOutcome>)> =
+        reps.into_iter().zip(physics).collect();
     timings.insert("reproduce".into(), t.elapsed().as_secs_f64());
     let context_entries: Vec<ContextEntry> = results
         .iter()
@@ -531,7 +564,7 @@ pub fn execute(
     };
     const MAP_METHODS: [Method; 2] = [Method::Metric, Method::Avoid];
     let replayed = if sub > 0 {
-        stages.begin("costmap physics", Some((sub * MAP_METHODS.len()) as u64));
+        stages.begin("costmap physics", Some(sub as u64));
         let r = replay_subsample(
             &urdf,
             robot,

@@ -408,7 +408,12 @@ mod tests {
         for c in &all {
             let k = ARM.iter().position(|n| *n == c.link).unwrap();
             let bound = checker.levers[k].sum() + 1e-9;
-            assert!(c.gradient.abs().sum() <= bound, "{}: {}", c.link, c.gradient);
+            assert!(
+                c.gradient.abs().sum() <= bound,
+                "{}: {}",
+                c.link,
+                c.gradient
+            );
         }
     }
 

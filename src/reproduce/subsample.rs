@@ -47,8 +47,11 @@ pub fn subsample_indices(n: usize, per_axis: usize) -> Vec<usize> {
 }
 
 /// Replays, for every reachable cell of the `per_axis x per_axis` subsample of `map`, each of
-/// `methods`' reproductions in physics, in parallel (results in cell order, then method order,
-/// whatever the thread count). `on_replay` is called as each replay finishes.
+/// `methods`' reproductions in physics, the cells in parallel (results in cell order, then
+/// method order, whatever the thread count). A replay is a deterministic function of the
+/// context and the joint trajectory, so a method whose trajectory equals an earlier one's in
+/// the same cell (the collision-aware reproduction wherever no constraint binds) takes that
+/// replay's outcome instead of running it again. `on_cell` is called as each cell finishes.
 #[allow(clippy::too_many_arguments)]
 pub fn replay_subsample(
     urdf: &Path,
@@ -61,29 +64,40 @@ pub fn replay_subsample(
     methods: &[Method],
     solver: &SolverParams,
     grasp: &GraspPlan,
-    on_replay: &(dyn Fn() + Sync),
+    on_cell: &(dyn Fn() + Sync),
 ) -> Result<Vec<ReplayedCell>, SimError> {
-    let jobs: Vec<(usize, Method)> = subsample_cells(map, per_axis)
-        .into_iter()
-        .flat_map(|c| methods.iter().map(move |m| (c, *m)))
-        .collect();
-    jobs.par_iter()
-        .map(|&(c, method)| {
+    let cells: Vec<Vec<ReplayedCell>> = subsample_cells(map, per_axis)
+        .par_iter()
+        .map(|&c| {
             let coords = map.cells[c].coords;
             let ctx = cell_context(robot, layout, coords);
             let checker = CollisionChecker::new(robot, &ctx.layout);
-            let rep = reproduce(robot, chain, desired, &ctx, method, &checker, solver);
-            let outcome = replay(urdf, robot, &ctx, &rep, grasp)?;
-            on_replay();
-            Ok(ReplayedCell {
-                coords,
-                method,
-                grasped: outcome.grasped,
-                object_error_m: outcome.object_error_m,
-                obstacles_moved: outcome.obstacles_moved,
-            })
+            let mut done: Vec<(Vec<nalgebra::Vector4<f64>>, ReplayedCell)> = Vec::new();
+            for &method in methods {
+                let rep = reproduce(robot, chain, desired, &ctx, method, &checker, solver);
+                let cell = match done.iter().find(|(theta, _)| *theta == rep.theta) {
+                    Some((_, twin)) => ReplayedCell {
+                        method,
+                        ..twin.clone()
+                    },
+                    None => {
+                        let outcome = replay(urdf, robot, &ctx, &rep, grasp)?;
+                        ReplayedCell {
+                            coords,
+                            method,
+                            grasped: outcome.grasped,
+                            object_error_m: outcome.object_error_m,
+                            obstacles_moved: outcome.obstacles_moved,
+                        }
+                    }
+                };
+                done.push((rep.theta, cell));
+            }
+            on_cell();
+            Ok(done.into_iter().map(|(_, c)| c).collect())
         })
-        .collect()
+        .collect::<Result<_, SimError>>()?;
+    Ok(cells.into_iter().flatten().collect())
 }
 
 /// The reachable cells of the subsample, as indices into `map.cells`.

@@ -415,7 +415,6 @@ pub fn reproduce(
     checker: &CollisionChecker,
     solver: &SolverParams,
 ) -> Reproduction {
-    let clearance = &solver.clearance;
     let base = crate::sim::base_pose();
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
@@ -430,73 +429,48 @@ pub fn reproduce(
     let start = clamp(desired.theta[0]);
     saturations += (0..4).filter(|&i| start[i] != desired.theta[0][i]).count();
     theta.push(start);
-    let (wt_hand, wx_hand) = (Matrix4::identity() * 1e-6, Matrix3::identity());
-    // The collision-aware method's pairs near the current posture (those a step at the speed
-    // limit could bring within the margin), carried from one step to the next.
-    let clearances_at = |q: &Vector4<f64>| {
-        let poses = robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));
-        checker.clearances(&poses, clearance.margin_m, &max_step)
-    };
-    let mut near: Option<Vec<super::Clearance>> = None;
+    let mut guard = (method == Method::Avoid).then_some(ClearanceGuard {
+        robot,
+        checker,
+        ctx,
+        base: &base,
+        params: &solver.clearance,
+        max_step,
+        near: None,
+    });
     for k in 1..n {
         let prev = theta[k - 1];
         let bounds = step_bounds(&prev, limits, &max_step);
-        let next = match method {
-            Method::Joints => {
-                let want = desired.theta[k] - prev;
-                prev + Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]))
-            }
-            Method::Metric | Method::Hand | Method::Avoid => {
-                let (wt, wx) = if method == Method::Hand {
-                    (wt_hand, wx_hand)
-                } else {
-                    (desired.w_theta[k], desired.w_x[k])
-                };
-                let halfspaces = if method == Method::Avoid {
-                    let near = near.get_or_insert_with(|| clearances_at(&prev));
-                    near.iter()
-                        .map(|c| crate::qp::HalfSpace {
-                            normal: c.gradient,
-                            offset: c.gradient.dot(&prev)
-                                - DAMPING * (c.distance - clearance.clearance_m),
-                        })
-                        .collect()
-                } else {
-                    Vec::new()
-                };
-                let problem = StepProblem {
-                    chain,
-                    base: &base,
-                    goal: &ctx.goal,
-                    theta_d: desired.theta[k],
-                    x_d: desired.x[k],
-                    wt,
-                    wx,
-                    box_: std::array::from_fn(|i| [prev[i] + bounds[i][0], prev[i] + bounds[i][1]]),
-                    halfspaces,
-                };
-                let next = problem.solve(prev, solver);
-                match near.take() {
-                    Some(at_prev) => {
-                        let (q, at_q) =
-                            clear_step(prev, next, at_prev, &clearances_at, clearance.clearance_m);
-                        near = Some(at_q);
-                        q
-                    }
-                    None => next,
-                }
+        let next = if method == Method::Joints {
+            let want = desired.theta[k] - prev;
+            prev + Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]))
+        } else {
+            let (wt, wx) = match method {
+                Method::Hand => (Matrix4::identity() * 1e-6, Matrix3::identity()),
+                _ => (desired.w_theta[k], desired.w_x[k]),
+            };
+            let problem = StepProblem {
+                chain,
+                base: &base,
+                goal: &ctx.goal,
+                theta_d: desired.theta[k],
+                x_d: desired.x[k],
+                wt,
+                wx,
+                box_: std::array::from_fn(|i| [prev[i] + bounds[i][0], prev[i] + bounds[i][1]]),
+                halfspaces: guard
+                    .as_mut()
+                    .map_or_else(Vec::new, |g| g.halfspaces(&prev)),
+            };
+            let next = problem.solve(prev, solver);
+            match guard.as_mut() {
+                Some(g) => g.accept(prev, next),
+                None => next,
             }
         };
-        for i in 0..4 {
-            let at_limit =
-                (next[i] - limits[i][0]).abs() < 1e-12 || (next[i] - limits[i][1]).abs() < 1e-12;
-            let at_speed = (next[i] - prev[i]).abs() >= max_step[i] * (1.0 - 1e-12);
-            if at_limit {
-                saturations += 1;
-            } else if at_speed {
-                velocity_saturations += 1;
-            }
-        }
+        let (at_limit, at_speed) = held_joints(&prev, &next, limits, &max_step);
+        saturations += at_limit;
+        velocity_saturations += at_speed;
         theta.push(next);
     }
     let hand_world: Vec<Vector3<f64>> = theta.iter().map(world).collect();
@@ -528,6 +502,86 @@ pub fn reproduce(
         collisions,
         hand_world,
         layout: ctx.layout.clone(),
+    }
+}
+
+/// How many joints a step from `prev` to `next` leaves at a position limit, and how many (of
+/// the others) it moves at their speed limit.
+fn held_joints(
+    prev: &Vector4<f64>,
+    next: &Vector4<f64>,
+    limits: &[[f64; 2]],
+    max_step: &Vector4<f64>,
+) -> (usize, usize) {
+    let (mut at_limit, mut at_speed) = (0, 0);
+    for i in 0..4 {
+        if (next[i] - limits[i][0]).abs() < 1e-12 || (next[i] - limits[i][1]).abs() < 1e-12 {
+            at_limit += 1;
+        } else if (next[i] - prev[i]).abs() >= max_step[i] * (1.0 - 1e-12) {
+            at_speed += 1;
+        }
+    }
+    (at_limit, at_speed)
+}
+
+/// The collision-aware method's side of a reproduction: the pairs near the current posture
+/// (those a step at the speed limit could bring within the margin), carried from one step to
+/// the next, their velocity-damper half-spaces, and the safeguard on each step.
+struct ClearanceGuard<'a> {
+    robot: &'a Robot,
+    checker: &'a CollisionChecker,
+    ctx: &'a Context,
+    base: &'a Isometry3<f64>,
+    params: &'a ClearanceParams,
+    max_step: Vector4<f64>,
+    /// The near pairs at the posture the next step starts from, once known.
+    near: Option<Vec<super::Clearance>>,
+}
+
+impl ClearanceGuard<'_> {
+    /// The near pairs at posture `q`.
+    fn near_at(&self, q: &Vector4<f64>) -> Vec<super::Clearance> {
+        let poses = self.robot.link_poses(
+            self.base,
+            &self.ctx.layout.posture(self.robot, q.as_slice()),
+        );
+        self.checker
+            .clearances(&poses, self.params.margin_m, &self.max_step)
+    }
+
+    /// The damper on a step from `prev`, on absolute joint angles:
+    /// `grad_d^T theta >= grad_d^T prev - DAMPING (d - clearance_m)` for each near pair.
+    fn halfspaces(&mut self, prev: &Vector4<f64>) -> Vec<crate::qp::HalfSpace<4>> {
+        if self.near.is_none() {
+            self.near = Some(self.near_at(prev));
+        }
+        let clearance = self.params.clearance_m;
+        self.near
+            .iter()
+            .flatten()
+            .map(|c| crate::qp::HalfSpace {
+                normal: c.gradient,
+                offset: c.gradient.dot(prev) - DAMPING * (c.distance - clearance),
+            })
+            .collect()
+    }
+
+    /// The step from `prev` towards `next` that the safeguard accepts ([`clear_step`]); its
+    /// near pairs become the next step's.
+    fn accept(&mut self, prev: Vector4<f64>, next: Vector4<f64>) -> Vector4<f64> {
+        let at_prev = match self.near.take() {
+            Some(n) => n,
+            None => self.near_at(&prev),
+        };
+        let (q, at_q) = clear_step(
+            prev,
+            next,
+            at_prev,
+            &|q| self.near_at(q),
+            self.params.clearance_m,
+        );
+        self.near = Some(at_q);
+        q
     }
 }
 

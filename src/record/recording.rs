@@ -592,11 +592,14 @@ fn log_costmap(
     layout: &SceneLayout,
 ) -> Result<(), RecordingError> {
     let map = &report.costmap;
+    // The judged method's map, as the checks see it.
+    let mean_cost =
+        |c: &crate::reproduce::CostMapCell| c.outcome(report.summary.judged_method).mean_cost;
     let (lo, hi) = map
         .cells
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
-            (a.min(c.mean_cost), b.max(c.mean_cost))
+            (a.min(mean_cost(c)), b.max(mean_cost(c)))
         });
     let (n1, n2) = (map.first.len(), map.second.len());
     let step = |v: &[f64]| {
@@ -635,7 +638,7 @@ fn log_costmap(
         .cells
         .iter()
         .map(|c| {
-            let rgb = cost_color(c.mean_cost, lo, hi);
+            let rgb = cost_color(mean_cost(c), lo, hi);
             if c.reachable {
                 rgb
             } else {

@@ -19,12 +19,12 @@
 //! clearance constraints), [`halfspace_qp`] hands the problem to clarabel (Goulart & Chen,
 //! *Clarabel: An interior-point solver for conic programs with quadratic objectives*, 2024),
 //! after trying the box alone: when the box's exact minimum already satisfies every
-//! half-space, it is the answer, and the interior-point solve is skipped. When q = 0 satisfies
-//! every half-space (the usual case: the arm is clear where the step starts), the same primal
-//! active-set method over the box's rows and the half-spaces together answers exactly, some
-//! 30 times faster than an interior-point solve with its setup (measured: about 40 us per
-//! clarabel call on these problems, 2 x 10^5 calls in one sugar cost map); clarabel remains
-//! the solver for every other case.
+//! half-space, it is the answer, and the interior-point solve is skipped. From a feasible point
+//! (q = 0 when the arm is clear where the step starts, the usual case; else one found by
+//! alternating projections) the same primal active-set method over the box's rows and the
+//! half-spaces together answers exactly, with no per-call setup: the sugar cost map, 2 x 10^5
+//! such steps, took 6.7 s with clarabel for each and 1.6 s this way (BENCHES.md). Clarabel
+//! remains the solver for every other case.
 
 use nalgebra::{SMatrix, SVector};
 

@@ -3,7 +3,8 @@ use crate::learn::{LearnError, LearnParams, Progress, TaskModel, fit_task};
 use crate::record;
 use crate::reproduce::{
     CollisionChecker, Context, CostMap, Desired, GraspPlan, Method, PhysicsOutcome, ReplayedCell,
-    ReproduceError, Reproduction, costmap, replay, replay_subsample, reproduce, subsample_cells,
+    ReproduceError, Reproduction, costmap, replay_distinct, replay_subsample, reproduce,
+    subsample_cells,
 };
 use crate::robot::Chain;
 use crate::scenario::{Scenario, Task};
@@ -240,12 +241,9 @@ impl Report {
 
 /// Per method, how the cost map's replays fare against `threshold_m`.
 fn map_physics_summary(replayed: &[ReplayedCell], threshold_m: f64) -> Vec<MapPhysics> {
-    let mut methods: Vec<Method> = replayed.iter().map(|r| r.method).collect();
-    methods.dedup();
-    methods.sort_by_key(|m| Method::ALL.iter().position(|a| a == m));
-    methods.dedup();
-    methods
+    Method::ALL
         .into_iter()
+        .filter(|m| replayed.iter().any(|r| r.method == *m))
         .map(|method| {
             let of: Vec<&ReplayedCell> = replayed.iter().filter(|r| r.method == method).collect();
             let passed = of.iter().filter(|r| r.passed(threshold_m)).count();
@@ -475,42 +473,21 @@ pub fn execute(
         contexts.len(),
         Method::ALL.len()
     ));
-    // Physics for the metric and the collision-aware reproductions: each distinct trajectory of
-    // a context once (a replay is a deterministic function of the context and the trajectory,
-    // and the two are the same wherever no clearance constraint binds).
+    // Physics for the metric and the collision-aware reproductions.
     let replayed: Vec<usize> = (0..reps.len())
         .filter(|&i| !reps[i].method.is_baseline() && scenario.reproduction.physics)
         .collect();
-    let twin = |i: usize| {
-        replayed
-            .iter()
-            .copied()
-            .find(|&j| j < i && jobs[j].0 == jobs[i].0 && reps[j].theta == reps[i].theta)
-    };
-    let distinct: Vec<usize> = replayed
+    let items: Vec<(usize, &Context, &Reproduction)> = replayed
         .iter()
-        .copied()
-        .filter(|&i| twin(i).is_none())
+        .map(|&i| (jobs[i].0, &contexts[jobs[i].0], &reps[i]))
         .collect();
-    stages.begin("replay", Some(distinct.len() as u64));
-    let outcomes: Vec<(usize, PhysicsOutcome)> = distinct
-        .par_iter()
-        .map(|&i| {
-            let outcome = replay(&urdf, robot, &contexts[jobs[i].0], &reps[i], &grasp)?;
-            stages.advance();
-            Ok((i, outcome))
-        })
-        .collect::<Result<_, SimError>>()?;
-    stages.end(&format!("{} physics replays", distinct.len()));
-    let physics: Vec<Option<PhysicsOutcome>> = (0..reps.len())
-        .map(|i| {
-            let j = twin(i).unwrap_or(i);
-            outcomes
-                .iter()
-                .find(|(k, _)| *k == j)
-                .map(|(_, o)| o.clone())
-        })
-        .collect();
+    stages.begin("replay", Some(items.len() as u64));
+    let outcomes = replay_distinct(&urdf, robot, &items, &grasp, &|| stages.advance())?;
+    stages.end(&format!("{} physics replays", items.len()));
+    let mut physics: Vec<Option<PhysicsOutcome>> = vec![None; reps.len()];
+    for (i, o) in replayed.into_iter().zip(outcomes) {
+        physics[i] = Some(o);
+    }
     let results: Vec<(Reproduction, Option<PhysicsOutcome>)> =
         reps.into_iter().zip(physics).collect();
     timings.insert("reproduce".into(), t.elapsed().as_secs_f64());
@@ -558,13 +535,18 @@ pub fn execute(
     let t = Instant::now();
     let per_axis = scenario.costmap.physics_cells;
     let sub = if scenario.reproduction.physics && per_axis > 0 {
-        subsample_cells(&map, per_axis).len()
+        subsample_cells(&map, per_axis)
     } else {
-        0
+        Vec::new()
     };
     const MAP_METHODS: [Method; 2] = [Method::Metric, Method::Avoid];
-    let replayed = if sub > 0 {
-        stages.begin("costmap physics", Some(sub as u64));
+    let replayed = if sub.is_empty() {
+        Vec::new()
+    } else {
+        stages.begin(
+            "costmap physics",
+            Some((sub.len() * MAP_METHODS.len()) as u64),
+        );
         let r = replay_subsample(
             &urdf,
             robot,
@@ -572,19 +554,18 @@ pub fn execute(
             &desired,
             &base_layout,
             &map,
-            per_axis,
+            &sub,
             &MAP_METHODS,
             &solver,
             &grasp,
             &|| stages.advance(),
         )?;
         stages.end(&format!(
-            "{sub} reachable cells x {} methods",
+            "{} reachable cells x {} methods",
+            sub.len(),
             MAP_METHODS.len()
         ));
         r
-    } else {
-        Vec::new()
     };
     timings.insert("costmap_physics".into(), t.elapsed().as_secs_f64());
     let threshold_m = scenario

@@ -2,6 +2,7 @@ use super::{Context, Reproduction};
 use crate::robot::Robot;
 use crate::scenario::Task;
 use crate::sim::{ObjectKind, SimError, World, WorldParams};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
 
@@ -48,6 +49,51 @@ pub struct PhysicsOutcome {
 
 /// Rate at which a replay keeps the world state for the recording (Hz), the vision system's.
 const FRAME_RATE_HZ: f64 = 15.0;
+
+/// Replays every `(context id, context, reproduction)` of `items` in physics, in parallel,
+/// outcomes in the order of `items` whatever the thread count. A replay is a deterministic
+/// function of the context and the joint trajectory, so an item whose context id and
+/// trajectory equal an earlier item's (the collision-aware reproduction wherever no clearance
+/// constraint binds) takes that replay's outcome instead of running it again. `on_item` is
+/// called once per item: as its replay finishes, or, for a twin, when the outcomes are in.
+pub fn replay_distinct(
+    urdf: &Path,
+    robot: &Robot,
+    items: &[(usize, &Context, &Reproduction)],
+    grasp: &GraspPlan,
+    on_item: &(dyn Fn() + Sync),
+) -> Result<Vec<PhysicsOutcome>, SimError> {
+    let twin: Vec<Option<usize>> = (0..items.len())
+        .map(|i| (0..i).find(|&j| items[j].0 == items[i].0 && items[j].2.theta == items[i].2.theta))
+        .collect();
+    let run: Vec<usize> = (0..items.len()).filter(|&i| twin[i].is_none()).collect();
+    let outcomes: Vec<PhysicsOutcome> = run
+        .par_iter()
+        .map(|&i| {
+            let (_, ctx, rep) = items[i];
+            let outcome = replay(urdf, robot, ctx, rep, grasp)?;
+            on_item();
+            Ok(outcome)
+        })
+        .collect::<Result<_, SimError>>()?;
+    // Each item's own replay, or its first twin's (which ran: the earliest equal item is the
+    // one found).
+    Ok((0..items.len())
+        .map(|i| {
+            let j = match twin[i] {
+                Some(j) => {
+                    on_item();
+                    j
+                }
+                None => i,
+            };
+            outcomes[run
+                .binary_search(&j)
+                .expect("the earliest of equal items ran")]
+            .clone()
+        })
+        .collect())
+}
 
 /// Runs `rep`'s joint trajectory in the rapier world of its context: the arm's motors follow
 /// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; in the window

@@ -2,8 +2,8 @@
 //! arm's motors run it in the rapier world and the object has to follow.
 
 use super::{
-    CollisionChecker, CostMap, Desired, GraspPlan, Method, SolverParams, cell_context, replay,
-    reproduce,
+    CollisionChecker, CostMap, Desired, GraspPlan, Method, SolverParams, cell_context,
+    replay_distinct, reproduce,
 };
 use crate::robot::{Chain, Robot};
 use crate::sim::{SceneLayout, SimError};
@@ -46,12 +46,10 @@ pub fn subsample_indices(n: usize, per_axis: usize) -> Vec<usize> {
     v
 }
 
-/// Replays, for every reachable cell of the `per_axis x per_axis` subsample of `map`, each of
-/// `methods`' reproductions in physics, the cells in parallel (results in cell order, then
-/// method order, whatever the thread count). A replay is a deterministic function of the
-/// context and the joint trajectory, so a method whose trajectory equals an earlier one's in
-/// the same cell (the collision-aware reproduction wherever no constraint binds) takes that
-/// replay's outcome instead of running it again. `on_cell` is called as each cell finishes.
+/// Replays, for each of `cells` (indices into `map.cells`, as [`subsample_cells`] gives
+/// them), each of `methods`' reproductions in physics ([`replay_distinct`]: a method whose
+/// trajectory equals an earlier one's in the same cell takes its outcome). Results in cell
+/// order, then method order, whatever the thread count; `on_replay` is called once per result.
 #[allow(clippy::too_many_arguments)]
 pub fn replay_subsample(
     urdf: &Path,
@@ -60,44 +58,51 @@ pub fn replay_subsample(
     desired: &Desired,
     layout: &SceneLayout,
     map: &CostMap,
-    per_axis: usize,
+    cells: &[usize],
     methods: &[Method],
     solver: &SolverParams,
     grasp: &GraspPlan,
-    on_cell: &(dyn Fn() + Sync),
+    on_replay: &(dyn Fn() + Sync),
 ) -> Result<Vec<ReplayedCell>, SimError> {
-    let cells: Vec<Vec<ReplayedCell>> = subsample_cells(map, per_axis)
+    let contexts: Vec<_> = cells
+        .iter()
+        .map(|&c| cell_context(robot, layout, map.cells[c].coords))
+        .collect();
+    let jobs: Vec<(usize, Method)> = (0..cells.len())
+        .flat_map(|k| methods.iter().map(move |m| (k, *m)))
+        .collect();
+    let reps: Vec<_> = jobs
         .par_iter()
-        .map(|&c| {
-            let coords = map.cells[c].coords;
-            let ctx = cell_context(robot, layout, coords);
-            let checker = CollisionChecker::new(robot, &ctx.layout);
-            let mut done: Vec<(Vec<nalgebra::Vector4<f64>>, ReplayedCell)> = Vec::new();
-            for &method in methods {
-                let rep = reproduce(robot, chain, desired, &ctx, method, &checker, solver);
-                let cell = match done.iter().find(|(theta, _)| *theta == rep.theta) {
-                    Some((_, twin)) => ReplayedCell {
-                        method,
-                        ..twin.clone()
-                    },
-                    None => {
-                        let outcome = replay(urdf, robot, &ctx, &rep, grasp)?;
-                        ReplayedCell {
-                            coords,
-                            method,
-                            grasped: outcome.grasped,
-                            object_error_m: outcome.object_error_m,
-                            obstacles_moved: outcome.obstacles_moved,
-                        }
-                    }
-                };
-                done.push((rep.theta, cell));
-            }
-            on_cell();
-            Ok(done.into_iter().map(|(_, c)| c).collect())
+        .map(|&(k, method)| {
+            let checker = CollisionChecker::new(robot, &contexts[k].layout);
+            reproduce(
+                robot,
+                chain,
+                desired,
+                &contexts[k],
+                method,
+                &checker,
+                solver,
+            )
         })
-        .collect::<Result<_, SimError>>()?;
-    Ok(cells.into_iter().flatten().collect())
+        .collect();
+    let items: Vec<_> = jobs
+        .iter()
+        .zip(&reps)
+        .map(|(&(k, _), r)| (k, &contexts[k], r))
+        .collect();
+    let outcomes = replay_distinct(urdf, robot, &items, grasp, on_replay)?;
+    Ok(jobs
+        .iter()
+        .zip(outcomes)
+        .map(|(&(k, method), o)| ReplayedCell {
+            coords: map.cells[cells[k]].coords,
+            method,
+            grasped: o.grasped,
+            object_error_m: o.object_error_m,
+            obstacles_moved: o.obstacles_moved,
+        })
+        .collect())
 }
 
 /// The reachable cells of the subsample, as indices into `map.cells`.

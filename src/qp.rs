@@ -111,6 +111,32 @@ fn feasible_start<const N: usize>(
         .then_some(q)
 }
 
+/// Every constraint as a row `g^T q >= h`: each finite bound of the box (upper, then lower,
+/// component by component), then the half-spaces.
+fn all_rows<const N: usize>(
+    bounds: &[[f64; 2]; N],
+    halfspaces: &[HalfSpace<N>],
+) -> Vec<HalfSpace<N>> {
+    let mut rows = Vec::with_capacity(2 * N + halfspaces.len());
+    for (i, [lo, hi]) in bounds.iter().enumerate() {
+        let e = SVector::<f64, N>::from_fn(|r, _| f64::from(u8::from(r == i)));
+        if hi.is_finite() {
+            rows.push(HalfSpace {
+                normal: -e,
+                offset: -hi,
+            });
+        }
+        if lo.is_finite() {
+            rows.push(HalfSpace {
+                normal: e,
+                offset: *lo,
+            });
+        }
+    }
+    rows.extend_from_slice(halfspaces);
+    rows
+}
+
 /// The primal active-set method (Nocedal & Wright, Algorithm 16.3) over general rows
 /// `g^T q >= h`: the box's finite bounds and the half-spaces, from the feasible point `start`.
 /// Each pass solves the equality-constrained problem on the working set by its KKT system;
@@ -124,23 +150,7 @@ fn general_active_set<const N: usize>(
     start: SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
     use nalgebra::{DMatrix, DVector};
-    let mut rows: Vec<HalfSpace<N>> = Vec::with_capacity(2 * N + halfspaces.len());
-    for (i, [lo, hi]) in bounds.iter().enumerate() {
-        let e = SVector::<f64, N>::from_fn(|r, _| f64::from(u8::from(r == i)));
-        if lo.is_finite() {
-            rows.push(HalfSpace {
-                normal: e,
-                offset: *lo,
-            });
-        }
-        if hi.is_finite() {
-            rows.push(HalfSpace {
-                normal: -e,
-                offset: -hi,
-            });
-        }
-    }
-    rows.extend_from_slice(halfspaces);
+    let rows = all_rows(bounds, halfspaces);
     let scale = b.amax().max(a.amax()).max(f64::MIN_POSITIVE);
     let mut q = start;
     let mut working: Vec<usize> = Vec::with_capacity(N);
@@ -227,23 +237,15 @@ fn interior_point<const N: usize>(
     }
     let p = CscMatrix::new(N, N, colptr, rowval, nzval);
     let c: Vec<f64> = (-b).iter().copied().collect();
-    let mut rows: Vec<(SVector<f64, N>, f64)> = Vec::with_capacity(2 * N + halfspaces.len());
-    for (i, [lo, hi]) in bounds.iter().enumerate() {
-        let e = SVector::<f64, N>::from_fn(|r, _| f64::from(u8::from(r == i)));
-        if hi.is_finite() {
-            rows.push((e, *hi));
-        }
-        if lo.is_finite() {
-            rows.push((-e, -lo));
-        }
-    }
-    rows.extend(halfspaces.iter().map(|h| (-h.normal, -h.offset)));
+    // Each row g^T x >= h as -g^T x <= -h.
+    let rows = all_rows(bounds, halfspaces);
     let m = rows.len();
-    let dense: Vec<Vec<f64>> = (0..m)
-        .map(|r| rows[r].0.iter().copied().collect())
+    let dense: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| r.normal.iter().map(|v| -v).collect())
         .collect();
     let constraints = CscMatrix::from(dense.iter().map(|r| r.as_slice()));
-    let d: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    let d: Vec<f64> = rows.iter().map(|r| -r.offset).collect();
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .build()

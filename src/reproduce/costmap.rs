@@ -62,7 +62,7 @@ impl CostMapCell {
     /// The reachability reference reaches the cell and the reproduction ends within
     /// [`SOLVED_M`] of x_d(T) with no collision.
     pub fn solved(&self) -> bool {
-        self.reachable && self.final_error <= SOLVED_M && self.collisions == 0
+        self.reachable && self.outcome(Method::Metric).solved()
     }
 
     /// As [`Self::solved`], for the collision-aware reproduction.

@@ -313,18 +313,8 @@ fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vec<V
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::Chain;
-    use crate::scenario::Scenario;
+    use crate::reproduce::chess_scene as setup;
     use nalgebra::Point3;
-
-    fn setup() -> (Robot, Chain, SceneLayout) {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
-        let s = Scenario::from_file(std::path::Path::new(path)).unwrap();
-        let robot = Robot::from_file(&s.robot_path()).unwrap();
-        let chain = Chain::right_arm(&robot).unwrap();
-        let layout = SceneLayout::demonstrated(s.task, &s.scene);
-        (robot, chain, layout)
-    }
 
     /// The distance of one pair at posture q (m), from a query wide enough to find it.
     fn distance(

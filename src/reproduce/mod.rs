@@ -20,3 +20,19 @@ pub use solver::{
     reproduce,
 };
 pub use subsample::{ReplayedCell, replay_subsample, subsample_cells, subsample_indices};
+
+/// The HOAP-2 robot, its right arm and the chess scenario's demonstrated layout: the scene the
+/// stage's unit tests reproduce in.
+#[cfg(test)]
+fn chess_scene() -> (
+    crate::robot::Robot,
+    crate::robot::Chain,
+    crate::sim::SceneLayout,
+) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
+    let s = crate::scenario::Scenario::from_file(std::path::Path::new(path)).unwrap();
+    let robot = crate::robot::Robot::from_file(&s.robot_path()).unwrap();
+    let chain = crate::robot::Chain::right_arm(&robot).unwrap();
+    let layout = crate::sim::SceneLayout::demonstrated(s.task, &s.scene);
+    (robot, chain, layout)
+}

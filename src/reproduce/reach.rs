@@ -152,16 +152,7 @@ pub fn reach(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Scenario;
-
-    fn setup() -> (Robot, Chain, SceneLayout) {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
-        let s = Scenario::from_file(std::path::Path::new(dir)).unwrap();
-        let robot = Robot::from_file(&s.robot_path()).unwrap();
-        let chain = Chain::right_arm(&robot).unwrap();
-        let layout = SceneLayout::demonstrated(s.task, &s.scene);
-        (robot, chain, layout)
-    }
+    use crate::reproduce::chess_scene as setup;
 
     #[test]
     fn halton_points_fill_the_cube_evenly() {

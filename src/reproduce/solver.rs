@@ -779,10 +779,7 @@ mod tests {
         // x_d(t) takes the hand 60 mm straight down from above the board, through it, with
         // W_x far above W_theta: the metric follows it into the board; the collision-aware
         // reproduction stops above it, colliding nowhere, and keeps the damper's clearance.
-        let (robot, chain) = hoap2_arm();
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
-        let s = crate::scenario::Scenario::from_file(std::path::Path::new(path)).unwrap();
-        let layout = SceneLayout::demonstrated(s.task, &s.scene);
+        let (robot, chain, layout) = crate::reproduce::chess_scene();
         let ctx = Context::new("test", layout.clone(), &robot);
         let checker = CollisionChecker::new(&robot, &layout);
         let base = crate::sim::base_pose();

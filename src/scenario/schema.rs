@@ -812,66 +812,61 @@ mod tests {
             s.reproduction.solver_params().clearance,
             crate::reproduce::ClearanceParams::default()
         );
-        for (line, field, expected) in [
+        let head = "name = \"c\"\ntask = \"chess\"\n";
+        for (body, field, expected) in [
             (
-                "margin_m = -0.01",
+                "[reproduction]\nmargin_m = -0.01",
                 "reproduction.margin_m",
                 "between 0 and 0.2",
             ),
             (
-                "margin_m = nan",
+                "[reproduction]\nmargin_m = nan",
                 "reproduction.margin_m",
                 "between 0 and 0.2",
             ),
             (
-                "margin_m = inf",
+                "[reproduction]\nmargin_m = inf",
                 "reproduction.margin_m",
                 "between 0 and 0.2",
             ),
             (
-                "clearance_m = 0.05",
+                "[reproduction]\nclearance_m = 0.05",
                 "reproduction.clearance_m",
                 "below `margin_m`",
             ),
             (
-                "clearance_m = -1.0",
+                "[reproduction]\nclearance_m = -1.0",
                 "reproduction.clearance_m",
                 "at least 0",
             ),
             (
-                "method = \"hand\"",
+                "[reproduction]\nmethod = \"hand\"",
                 "reproduction.method",
                 "\"avoid\" or \"metric\"",
             ),
+            (
+                "[reproduction]\nmethod = \"fast\"",
+                "fast",
+                "unknown variant",
+            ),
+            (
+                "[costmap]\nphysics_cells = 1",
+                "costmap.physics_cells",
+                "0 (none)",
+            ),
+            ("[costmap]\ncells = 0", "costmap.cells", "between 2 and 201"),
+            (
+                "[checks]\nmap_physics_rate = 1.5",
+                "checks.map_physics_rate",
+                "between 0 and 1",
+            ),
         ] {
-            let e = parse(&format!("{base}{line}\n")).unwrap_err().to_string();
+            let e = parse(&format!("{head}{body}\n")).unwrap_err().to_string();
             assert!(
                 e.contains(field) && e.contains("line 4") && e.contains(expected),
-                "{line}: {e}"
+                "{body}: {e}"
             );
         }
-        let e = parse(&format!("{base}method = \"fast\"\n"))
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("fast") && e.contains("line 4"), "{e}");
-        let e = parse("name = \"c\"\ntask = \"chess\"\n[costmap]\nphysics_cells = 1\n")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("costmap.physics_cells") && e.contains("0 (none)"),
-            "{e}"
-        );
-        let e = parse("name = \"c\"\ntask = \"chess\"\n[costmap]\ncells = 0\n")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("costmap.cells") && e.contains("line 4"), "{e}");
-        let e = parse("name = \"c\"\ntask = \"chess\"\n[checks]\nmap_physics_rate = 1.5\n")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("checks.map_physics_rate") && e.contains("line 4"),
-            "{e}"
-        );
     }
 
     #[test]

@@ -48,6 +48,14 @@ def dataset(demos, rows, dim, seed=42):
     return seqs
 
 
+def lasa(path):
+    """The 7 demonstrations of one LASA handwriting shape (Khansari-Zadeh & Billard 2011):
+    1000 samples of 2-D pen positions (mm) each, with their own time stamps."""
+    from scipy.io import loadmat
+    demos = loadmat(path)["demos"][0]
+    return [(d["t"][0, 0][0], d["pos"][0, 0].T.copy()) for d in demos]
+
+
 def write_csv(seqs, folder):
     paths = []
     for i, (t, x) in enumerate(seqs):
@@ -128,15 +136,20 @@ def main():
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     a.add_argument("--threads", type=int, default=1)
     a.add_argument("--restarts", type=int, default=5)
-    a.add_argument("--shapes", default="5x100x4,5x1000x7")
+    a.add_argument("--shapes", default="5x100x4,5x1000x7",
+                   help="comma-separated DEMOSxROWSxDIM synthetic shapes or LASA .mat files")
+    a.add_argument("--reps", type=int, default=1, help="best of this many runs on large data")
     args = a.parse_args()
     print(f"threads {args.threads}, restarts {args.restarts}, tol {TOL}")
     print("| data | Python, with LOO | Python, without LOO | imitate learn (LOO included) | ratio (with LOO) |")
     print("|---|---|---|---|---|")
     for shape in args.shapes.split(","):
-        demos, rows, dim = map(int, shape.split("x"))
-        seqs = dataset(demos, rows, dim)
-        reps = 3 if rows * demos <= 1000 else 1
+        if shape.endswith(".mat"):
+            seqs = lasa(shape)
+            shape = f"LASA {os.path.basename(shape)[:-4]}, {len(seqs)}x{len(seqs[0][1])}x{seqs[0][1].shape[1]}"
+        else:
+            seqs = dataset(*map(int, shape.split("x")))
+        reps = 3 if sum(len(x) for _, x in seqs) <= 1000 else args.reps
         with threadpool_limits(limits=args.threads):
             py_loo, k_py = best_of(reps, lambda: learn(seqs, args.restarts, True))
             py_fit, _ = best_of(reps, lambda: learn(seqs, args.restarts, False))

@@ -108,6 +108,21 @@ impl Gaussian {
         &self.lower
     }
 
+    /// L's strict lower triangle, packed row by row (row i holds `L[i, 0..i]`).
+    pub(super) fn packed(&self) -> &[f64] {
+        &self.packed
+    }
+
+    /// `1 / L[i, i]`.
+    pub(super) fn inv_diag(&self) -> &[f64] {
+        &self.inv_diag
+    }
+
+    /// `-1/2 (D ln 2 pi + ln|Sigma|)`.
+    pub(super) fn log_norm(&self) -> f64 {
+        self.log_norm
+    }
+
     /// `ln|Sigma|`.
     pub fn log_determinant(&self) -> f64 {
         -2.0 * self.log_norm - self.dim() as f64 * LN_2PI

@@ -1,4 +1,4 @@
-use super::{Gaussian, KMeans, KMeansParams, Points, log_sum_exp};
+use super::{Gaussian, KMeans, KMeansParams, Points, em_pass, log_sum_exp};
 use crate::seed;
 use nalgebra::{DMatrix, DVector};
 
@@ -211,18 +211,22 @@ impl Gmm {
     }
 
     /// EM from `init` until the per-sample gain is below `tolerance` or `max_iterations`.
+    ///
+    /// Each iteration is one fused pass over the samples (the E step's log-likelihood and the
+    /// M step's sums together, [`em_pass::pass`]); the inner loops allocate nothing.
     pub fn em(points: &Points, init: Self, params: &GmmParams) -> GmmFit {
         let (n, d, k) = (points.len(), points.dim(), init.states());
         let mut gmm = init;
-        let mut resp = vec![0.0; n * k];
+        let blocks = em_pass::Blocks::new(points);
+        let mut ws = em_pass::Workspace::new(k, d);
+        let mut sums = em_pass::Sums::new(k, d);
         let mut sample_ll = vec![0.0; n];
-        let mut scratch = vec![0.0; d];
         let mut trace = Vec::new();
         let mut converged = false;
         let mut repairs = 0;
         let mut iterations = 0;
         while iterations < params.max_iterations {
-            let ll = gmm.e_step(points, &mut resp, &mut sample_ll, &mut scratch);
+            let ll = gmm.pass(&blocks, &mut ws, Some(&mut sums), &mut sample_ll);
             if let Some(&prev) = trace.last()
                 && (ll - prev) / (n as f64) < params.tolerance
             {
@@ -233,17 +237,22 @@ impl Gmm {
             trace.push(ll);
             repairs += gmm.m_step(
                 points,
-                &resp,
+                &sums,
                 &sample_ll,
                 params.regularization,
                 &params.min_std,
             );
             iterations += 1;
         }
-        let log_likelihood = gmm.e_step(points, &mut resp, &mut sample_ll, &mut scratch);
-        if !converged {
-            trace.push(log_likelihood);
-        }
+        // Converged: the last pass scored the final mixture already.
+        let log_likelihood = match trace.last() {
+            Some(&ll) if converged => ll,
+            _ => {
+                let ll = gmm.pass(&blocks, &mut ws, None, &mut sample_ll);
+                trace.push(ll);
+                ll
+            }
+        };
         GmmFit {
             gmm,
             log_likelihood,
@@ -254,107 +263,33 @@ impl Gmm {
         }
     }
 
-    /// Fills `resp` (N x K, row-major) with responsibilities and `sample_ll` with `ln p(x_n)`;
-    /// returns the total log-likelihood. No allocation.
-    fn e_step(
+    /// One fused E and M pass ([`em_pass::pass`]) under this mixture.
+    fn pass(
         &self,
-        points: &Points,
-        resp: &mut [f64],
+        blocks: &em_pass::Blocks,
+        ws: &mut em_pass::Workspace,
+        sums: Option<&mut em_pass::Sums>,
         sample_ll: &mut [f64],
-        scratch: &mut [f64],
     ) -> f64 {
-        let k = self.states();
         let log_priors: Vec<f64> = self.priors.iter().map(|p| p.ln()).collect();
-        let mut total = 0.0;
-        for (n, x) in points.rows().enumerate() {
-            let row = &mut resp[n * k..(n + 1) * k];
-            for (j, c) in self.components.iter().enumerate() {
-                row[j] = log_priors[j] + c.log_density_with(x, scratch);
-            }
-            // log-sum-exp with the exponentials kept: one exp per entry.
-            let max = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            if !max.is_finite() {
-                row.iter_mut().for_each(|v| *v = 1.0 / k as f64);
-                sample_ll[n] = max;
-                total += max;
-                continue;
-            }
-            // Terms below e^-40 of the largest change neither the sum (they are under its
-            // rounding) nor, measurably, the M step: they are set to exactly zero, which spares
-            // the exponential here and the component's update there.
-            let mut sum = 0.0;
-            for v in row.iter_mut() {
-                let d = *v - max;
-                *v = if d < -40.0 { 0.0 } else { d.exp() };
-                sum += *v;
-            }
-            let inv = 1.0 / sum;
-            row.iter_mut().for_each(|v| *v *= inv);
-            let lse = max + sum.ln();
-            sample_ll[n] = lse;
-            total += lse;
-        }
-        total
+        em_pass::pass(&self.components, &log_priors, blocks, ws, sums, sample_ll)
     }
 
-    /// Maximisation with regularisation; returns the number of repairs made.
-    ///
-    /// Two passes over the samples for all components at once: weights and means, then the
-    /// centred scatter (numerically safer than raw second moments).
+    /// Maximisation from a pass's sums, with regularisation; returns the number of repairs
+    /// made.
     fn m_step(
         &mut self,
         points: &Points,
-        resp: &[f64],
+        sums: &em_pass::Sums,
         sample_ll: &[f64],
         reg: f64,
         min_std: &[f64],
     ) -> usize {
         let (n, d, k) = (points.len(), points.dim(), self.states());
-        let mut nk = vec![0.0; k];
-        let mut means = vec![0.0; k * d];
-        for (x, r) in points.rows().zip(resp.chunks_exact(k)) {
-            for j in 0..k {
-                let w = r[j];
-                if w == 0.0 {
-                    continue;
-                }
-                nk[j] += w;
-                for (m, v) in means[j * d..(j + 1) * d].iter_mut().zip(x) {
-                    *m += w * v;
-                }
-            }
-        }
-        for j in 0..k {
-            if nk[j] > 0.0 {
-                means[j * d..(j + 1) * d]
-                    .iter_mut()
-                    .for_each(|m| *m /= nk[j]);
-            }
-        }
-        let mut scatter = vec![0.0; k * d * d];
-        let mut diff = vec![0.0; d];
-        for (x, r) in points.rows().zip(resp.chunks_exact(k)) {
-            for j in 0..k {
-                let w = r[j];
-                if w == 0.0 {
-                    continue;
-                }
-                for ((df, v), m) in diff.iter_mut().zip(x).zip(&means[j * d..(j + 1) * d]) {
-                    *df = v - m;
-                }
-                let c = &mut scatter[j * d * d..(j + 1) * d * d];
-                for a in 0..d {
-                    let wa = w * diff[a];
-                    for (cv, db) in c[a * d..a * d + a + 1].iter_mut().zip(&diff[..=a]) {
-                        *cv += wa * db;
-                    }
-                }
-            }
-        }
         let mut repairs = 0;
         let mut taken = vec![false; n];
         for j in 0..k {
-            if nk[j] < 1e-10 * n as f64 + f64::MIN_POSITIVE {
+            if sums.weight[j] < 1e-10 * n as f64 + f64::MIN_POSITIVE {
                 // Empty component: re-seed at the sample the mixture explains worst.
                 let worst = (0..n)
                     .filter(|i| !taken[*i])
@@ -373,17 +308,16 @@ impl Gmm {
                 repairs += 1;
                 continue;
             }
-            let c = &scatter[j * d * d..(j + 1) * d * d];
+            let (weight, mean, cov) = sums.moments(j);
             let cov = DMatrix::from_fn(d, d, |a, b| {
-                let v = if b <= a { c[a * d + b] } else { c[b * d + a] } / nk[j];
+                let v = cov[a * d + b];
                 if a == b { v + reg } else { v }
             });
             let cov = floor_covariance(cov, min_std);
-            let mean = DVector::from_column_slice(&means[j * d..(j + 1) * d]);
-            let (g, added) = Gaussian::repaired(mean, cov, reg.max(1e-12));
+            let (g, added) = Gaussian::repaired(DVector::from_vec(mean), cov, reg.max(1e-12));
             repairs += usize::from(added > 0.0);
             self.components[j] = g;
-            self.priors[j] = nk[j] / n as f64;
+            self.priors[j] = weight / n as f64;
         }
         let s: f64 = self.priors.iter().sum();
         self.priors.iter_mut().for_each(|p| *p /= s);

@@ -1,4 +1,5 @@
 use super::Points;
+use super::em_pass::{BLOCK, Blocks, with_avx2};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
@@ -34,17 +35,48 @@ pub struct KMeans {
     pub inertia: f64,
 }
 
-fn dist_sq(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+/// `|x_n - c|^2` of one block's samples into `out`, summed over the dimensions in order (the
+/// loop runs across the samples, so it vectorises).
+#[inline(always)]
+fn block_dist_sq(block: &[f64], len: usize, c: &[f64], out: &mut [f64]) {
+    let out = &mut out[..len];
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for (a, ca) in c.iter().enumerate() {
+        for (o, x) in out.iter_mut().zip(Blocks::column(block, a, len)) {
+            let diff = x - ca;
+            *o += diff * diff;
+        }
+    }
 }
 
-/// The nearest centre to `r` and its squared distance (ties to the lower index).
-fn nearest(r: &[f64], centers: &[Vec<f64>]) -> (usize, f64) {
-    centers
-        .iter()
-        .enumerate()
-        .map(|(j, c)| (j, dist_sq(r, c)))
-        .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+/// Every sample's nearest centre and squared distance to it (ties to the lower index).
+fn assign(blocks: &Blocks, centers: &[Vec<f64>], labels: &mut [usize], dists: &mut [f64]) {
+    with_avx2(
+        #[inline(always)]
+        || assign_portable(blocks, centers, labels, dists),
+    )
+}
+
+#[inline(always)]
+fn assign_portable(blocks: &Blocks, centers: &[Vec<f64>], labels: &mut [usize], dists: &mut [f64]) {
+    let mut d = [0.0; BLOCK];
+    for (first, len, block) in blocks.iter() {
+        let (labels, dists) = (
+            &mut labels[first..first + len],
+            &mut dists[first..first + len],
+        );
+        labels.iter_mut().for_each(|l| *l = 0);
+        dists.iter_mut().for_each(|v| *v = f64::INFINITY);
+        for (j, c) in centers.iter().enumerate() {
+            block_dist_sq(block, len, c, &mut d);
+            for ((l, best), v) in labels.iter_mut().zip(dists.iter_mut()).zip(&d) {
+                if *v < *best {
+                    *best = *v;
+                    *l = j;
+                }
+            }
+        }
+    }
 }
 
 impl KMeans {
@@ -55,11 +87,13 @@ impl KMeans {
     pub fn fit(points: &Points, params: &KMeansParams, rng: &mut ChaCha8Rng) -> Self {
         let k = params.clusters;
         assert!(k >= 1 && k <= points.len(), "k-means needs 1 <= k <= N");
+        let blocks = Blocks::new(points);
         let mut best: Option<KMeans> = None;
         for _ in 0..params.restarts.max(1) {
             let run = Self::lloyd(
                 points,
-                Self::seed_plus_plus(points, k, rng),
+                &blocks,
+                Self::seed_plus_plus(points, &blocks, k, rng),
                 params.max_iterations,
             );
             if best.as_ref().is_none_or(|b| run.inertia < b.inertia) {
@@ -69,10 +103,19 @@ impl KMeans {
         best.expect("at least one restart ran")
     }
 
-    fn seed_plus_plus(points: &Points, k: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
+    fn seed_plus_plus(
+        points: &Points,
+        blocks: &Blocks,
+        k: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Vec<Vec<f64>> {
         let n = points.len();
         let mut centers = vec![points.row(rng.random_range(0..n)).to_vec()];
-        let mut d2: Vec<f64> = points.rows().map(|r| dist_sq(r, &centers[0])).collect();
+        let mut d2 = vec![0.0; n];
+        let mut d = [0.0; BLOCK];
+        for (first, len, block) in blocks.iter() {
+            block_dist_sq(block, len, &centers[0], &mut d2[first..first + len]);
+        }
         while centers.len() < k {
             let total: f64 = d2.iter().sum();
             let pick = if total > 0.0 {
@@ -90,29 +133,33 @@ impl KMeans {
                 rng.random_range(0..n) // all samples coincide with centres already
             };
             let c = points.row(pick).to_vec();
-            for (d, r) in d2.iter_mut().zip(points.rows()) {
-                *d = d.min(dist_sq(r, &c));
+            for (first, len, block) in blocks.iter() {
+                block_dist_sq(block, len, &c, &mut d);
+                for (old, new) in d2[first..first + len].iter_mut().zip(&d) {
+                    *old = old.min(*new);
+                }
             }
             centers.push(c);
         }
         centers
     }
 
-    fn lloyd(points: &Points, mut centers: Vec<Vec<f64>>, max_iterations: usize) -> Self {
+    fn lloyd(
+        points: &Points,
+        blocks: &Blocks,
+        mut centers: Vec<Vec<f64>>,
+        max_iterations: usize,
+    ) -> Self {
         let (n, d, k) = (points.len(), points.dim(), centers.len());
         let mut labels = vec![usize::MAX; n];
+        let mut previous = vec![usize::MAX; n];
         let mut dists = vec![0.0; n];
         let mut sums = vec![0.0; k * d];
         let mut counts = vec![0usize; k];
         for _ in 0..max_iterations.max(1) {
-            let mut changed = false;
-            for (i, r) in points.rows().enumerate() {
-                let (best, bd) = nearest(r, &centers);
-                changed |= labels[i] != best;
-                labels[i] = best;
-                dists[i] = bd;
-            }
-            if !changed {
+            std::mem::swap(&mut labels, &mut previous);
+            assign(blocks, &centers, &mut labels, &mut dists);
+            if labels == previous {
                 break;
             }
             sums.iter_mut().for_each(|s| *s = 0.0);
@@ -138,12 +185,8 @@ impl KMeans {
             }
         }
         // Final assignment against the final centres.
-        let mut inertia = 0.0;
-        for (i, r) in points.rows().enumerate() {
-            let (best, bd) = nearest(r, &centers);
-            labels[i] = best;
-            inertia += bd;
-        }
+        assign(blocks, &centers, &mut labels, &mut dists);
+        let inertia = dists.iter().sum();
         Self {
             centers,
             labels,

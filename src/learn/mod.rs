@@ -5,6 +5,7 @@
 //! on a [`Dataset`](crate::data::Dataset) and returns a [`TaskModel`], the JSON model file of
 //! ARCHITECTURE.md.
 
+mod em_pass;
 mod error;
 mod fit;
 mod gaussian;

@@ -13,7 +13,8 @@ pub struct Cli {
     /// No progress output on stderr.
     #[arg(long, global = true)]
     quiet: bool,
-    /// Worker threads for parallel stages (default: all cores). Results do not depend on it.
+    /// Worker threads for parallel stages (default: $SLURM_CPUS_PER_TASK inside a Slurm job,
+    /// else all cores). Results do not depend on it.
     #[arg(long, global = true, value_name = "N")]
     threads: Option<usize>,
     #[command(subcommand)]
@@ -37,7 +38,14 @@ fn quiet_on_closed_pipe() {}
 fn main() -> ExitCode {
     quiet_on_closed_pipe();
     let cli = Cli::parse();
-    if let Some(n) = cli.threads {
+    // Inside a Slurm job, the CPUs it was given, not the whole node's.
+    let slurm_cpus = || {
+        std::env::var("SLURM_CPUS_PER_TASK")
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+            .filter(|n| *n > 0)
+    };
+    if let Some(n) = cli.threads.or_else(slurm_cpus) {
         if n == 0 {
             eprintln!("imitate: --threads must be at least 1");
             return ExitCode::from(2);

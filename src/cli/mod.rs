@@ -6,6 +6,7 @@ mod progress;
 mod run;
 mod stages;
 mod sweep;
+mod sweep_plan;
 
 use clap::Subcommand;
 use std::process::ExitCode;

@@ -4,14 +4,19 @@ use imitate::sweep::{SeedRange, run_seeds, summarise, write_sweep};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// `imitate sweep`.
+/// `imitate sweep`: a seed sweep on this machine, or (with a subcommand) a planned sweep of a
+/// grid run by index anywhere.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
+    #[command(subcommand)]
+    command: Option<super::sweep_plan::PlanCommand>,
     /// The scenario TOML (e.g. scenarios/chess.toml); only its seed changes between runs.
-    scenario: PathBuf,
+    #[arg(required = true)]
+    scenario: Option<PathBuf>,
     /// The seeds: A..B, both ends included (e.g. 1..200), or a single seed.
-    #[arg(long, value_name = "A..B")]
-    seeds: String,
+    #[arg(long, value_name = "A..B", required = true)]
+    seeds: Option<String>,
     /// Cost map cells per axis of every run, overriding the scenario's `costmap.cells`.
     #[arg(long, value_name = "N")]
     cells: Option<usize>,
@@ -22,7 +27,7 @@ pub struct SweepArgs {
 
 /// Fails early, before any run, when `dir` cannot be written: its parent is created and a
 /// temporary sibling made and removed.
-fn ensure_writable(dir: &Path) -> anyhow::Result<()> {
+pub(super) fn ensure_writable(dir: &Path) -> anyhow::Result<()> {
     let err = |e: std::io::Error| {
         anyhow::anyhow!("{}: cannot write the sweep folder: {e}", dir.display())
     };
@@ -35,8 +40,16 @@ fn ensure_writable(dir: &Path) -> anyhow::Result<()> {
 }
 
 pub fn sweep(a: SweepArgs, quiet: bool) -> anyhow::Result<ExitCode> {
-    let scenario = Scenario::from_file(&a.scenario)?;
-    let seeds: SeedRange = a.seeds.parse()?;
+    if let Some(command) = a.command {
+        return super::sweep_plan::run(command, quiet);
+    }
+    let (Some(scenario_path), Some(seeds)) = (a.scenario, a.seeds) else {
+        anyhow::bail!(
+            "sweep needs a SCENARIO and --seeds A..B, or a subcommand (plan, run, slurm, status, merge)"
+        );
+    };
+    let scenario = Scenario::from_file(&scenario_path)?;
+    let seeds: SeedRange = seeds.parse()?;
     if let Some(n) = a.cells {
         anyhow::ensure!(
             (2..=201).contains(&n),
@@ -114,7 +127,7 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     if let Some(s) = report.rows.iter().find(|r| !r.passed()) {
         println!(
             "  look at one: imitate run {} --seed {}",
-            a.scenario.display(),
+            scenario_path.display(),
             s.seed
         );
     }

@@ -5,8 +5,17 @@
 //! the plan (the scenario and the seeds, [`SeedRange`]), the runs (one seed each, [`run_seed`],
 //! independent of each other and of the thread count), and the merge of their rows into rates
 //! and distributions ([`summarise`]), written by [`write_sweep`].
+//!
+//! Sweeps that outgrow one machine take the same steps apart: a sweep file of scenarios, seeds
+//! and a grid of overrides is frozen into a plan ([`plan`]), its runs are run by index anywhere
+//! (a Slurm job array, GNU parallel, a loop: [`batch`], [`slurm`]), and merged by grid values
+//! ([`merge`]).
 
+pub mod batch;
+pub mod merge;
+pub mod plan;
 mod seeds;
+pub mod slurm;
 mod stats;
 mod tables;
 
@@ -17,7 +26,7 @@ pub use tables::{checks_csv, runs_csv, summary_json, write_sweep};
 use crate::pipeline::{Check, execute};
 use crate::scenario::{Scenario, Task};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 /// The name of the pseudo-check that a run completed without an error.
@@ -26,7 +35,7 @@ pub const COMPLETED: &str = "run.completed";
 pub const REDO_RATE: &str = "sweep.demos_not_redone";
 
 /// The figures of one named context in one run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContextErrors {
     /// Context name.
     pub name: String,
@@ -37,7 +46,7 @@ pub struct ContextErrors {
 }
 
 /// What one completed run produced that a sweep keeps.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// States chosen by BIC: [theta, x].
     pub states: [usize; 2],

@@ -1,0 +1,258 @@
+//! `imitate sweep merge S/`: the runs of a plan grouped by scenario and grid values, each group
+//! summarised as a seed sweep is ([`summarise`]): `S/merged/<group>/` holds the seed sweep's
+//! tables and figure, `S/merged/groups.csv`, `checks.csv` and `contexts.csv` set the groups
+//! side by side, and `missing.txt` lists the runs without a result.
+
+use super::batch::{RunStatus, read_run};
+use super::plan::{Plan, PlannedRun};
+use super::{RunRow, SeedRange, SweepReport, summarise, write_sweep};
+use std::path::Path;
+
+/// One group: the runs that differ only in their seed.
+#[derive(Debug, Clone)]
+pub struct Group {
+    /// `name key=value ...`.
+    pub label: String,
+    /// Its folder under `merged/`.
+    pub folder: String,
+    /// One of its runs (for the scenario and the settings).
+    pub first: PlannedRun,
+    /// Runs planned.
+    pub planned: usize,
+    /// Indices without a result.
+    pub missing: Vec<usize>,
+    /// Indices that failed.
+    pub failed: Vec<usize>,
+    /// The group as a seed sweep over its runs with a result.
+    pub report: SweepReport,
+}
+
+/// A folder name from a group label: letters, digits, `.`, `=`, `-` and `_` kept, the rest `_`.
+fn folder_name(i: usize, label: &str) -> String {
+    let clean: String = label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._=-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .take(120)
+        .collect();
+    format!("{i:03}_{clean}")
+}
+
+/// The plan's groups in plan order, each summarised over the runs that have a result.
+pub fn groups(plan: &Plan) -> Vec<Group> {
+    let mut labels: Vec<String> = Vec::new();
+    let mut members: Vec<Vec<&PlannedRun>> = Vec::new();
+    for r in &plan.runs {
+        let label = r.group();
+        match labels.iter().position(|l| *l == label) {
+            Some(i) => members[i].push(r),
+            None => {
+                labels.push(label);
+                members.push(vec![r]);
+            }
+        }
+    }
+    labels
+        .into_iter()
+        .zip(members)
+        .enumerate()
+        .map(|(i, (label, runs))| {
+            let first = runs[0].clone();
+            let mut rows = Vec::new();
+            let (mut missing, mut failed) = (Vec::new(), Vec::new());
+            for r in &runs {
+                match read_run(plan, r) {
+                    None => missing.push(r.index),
+                    Some(f) => {
+                        if f.status == RunStatus::Failed {
+                            failed.push(r.index);
+                        }
+                        rows.push(RunRow {
+                            seed: r.seed,
+                            outcome: match (f.record, f.error) {
+                                (Some(rec), _) if f.status == RunStatus::Done => Ok(rec),
+                                (_, e) => Err(e.unwrap_or_else(|| "failed".into())),
+                            },
+                        });
+                    }
+                }
+            }
+            let seeds: SeedRange = first.seeds.parse().expect("planned seeds parse");
+            let scenario = first.runnable();
+            let cells = first.cells.unwrap_or(scenario.costmap.cells);
+            let report = summarise(&scenario, seeds, cells, rows);
+            Group {
+                folder: folder_name(i, &label),
+                label,
+                planned: runs.len(),
+                missing,
+                failed,
+                first,
+                report,
+            }
+        })
+        .collect()
+}
+
+fn csv_text(rows: Vec<Vec<String>>) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.write_record(&r).expect("writing to memory");
+    }
+    String::from_utf8(w.into_inner().expect("writing to memory")).expect("UTF-8 fields")
+}
+
+fn setting(g: &Group, key: &str) -> String {
+    match g.first.settings.get(key) {
+        Some(serde_json::Value::String(s)) => s.clone(),
+        Some(v) => v.to_string(),
+        None => String::new(),
+    }
+}
+
+fn number(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| x.to_string())
+}
+
+/// `groups.csv`: one row per group: `group,scenario,<grid keys>,planned,done,failed,missing,all_checks_passed,all_checks_pass_rate`
+/// (the rate over the runs with a result).
+pub fn groups_csv(plan: &Plan, groups: &[Group]) -> String {
+    let mut header: Vec<String> = vec!["group".into(), "scenario".into()];
+    header.extend(plan.info.grid.iter().cloned());
+    header.extend(
+        [
+            "planned",
+            "done",
+            "failed",
+            "missing",
+            "all_checks_passed",
+            "all_checks_pass_rate",
+        ]
+        .map(String::from),
+    );
+    let mut rows = vec![header];
+    for g in groups {
+        let with_result = g.report.rows.len();
+        let mut row = vec![g.folder.clone(), g.first.name.clone()];
+        row.extend(plan.info.grid.iter().map(|k| setting(g, k)));
+        row.extend([
+            g.planned.to_string(),
+            (with_result - g.failed.len()).to_string(),
+            g.failed.len().to_string(),
+            g.missing.len().to_string(),
+            g.report.all_passed().to_string(),
+            number((with_result > 0).then(|| g.report.all_passed() as f64 / with_result as f64)),
+        ]);
+        rows.push(row);
+    }
+    csv_text(rows)
+}
+
+/// `checks.csv`: every check of every group as a rate with its distribution.
+pub fn checks_csv(plan: &Plan, groups: &[Group]) -> String {
+    let mut header: Vec<String> = vec!["group".into(), "scenario".into()];
+    header.extend(plan.info.grid.iter().cloned());
+    header.extend(
+        [
+            "check",
+            "runs",
+            "passed",
+            "pass_rate",
+            "required_rate",
+            "median",
+            "p95",
+            "max",
+            "worst",
+        ]
+        .map(String::from),
+    );
+    let mut rows = vec![header];
+    for g in groups {
+        for c in &g.report.checks {
+            let mut row = vec![g.folder.clone(), g.first.name.clone()];
+            row.extend(plan.info.grid.iter().map(|k| setting(g, k)));
+            row.extend([
+                c.check.clone(),
+                c.runs.to_string(),
+                c.passed.to_string(),
+                c.pass_rate.to_string(),
+                c.required_rate.to_string(),
+                number(c.spread.map(|s| s.median)),
+                number(c.spread.map(|s| s.p95)),
+                number(c.spread.map(|s| s.max)),
+                c.worst.as_ref().map_or(String::new(), |w| w.to_string()),
+            ]);
+            rows.push(row);
+        }
+    }
+    csv_text(rows)
+}
+
+/// `contexts.csv`: every named context's final and physics errors per group (m).
+pub fn contexts_csv(plan: &Plan, groups: &[Group]) -> String {
+    let mut header: Vec<String> = vec!["group".into(), "scenario".into()];
+    header.extend(plan.info.grid.iter().cloned());
+    header.extend(
+        [
+            "context",
+            "final_error_median",
+            "final_error_p95",
+            "final_error_max",
+            "physics_error_median",
+            "physics_error_p95",
+            "physics_error_max",
+        ]
+        .map(String::from),
+    );
+    let mut rows = vec![header];
+    for g in groups {
+        for c in &g.report.contexts {
+            let mut row = vec![g.folder.clone(), g.first.name.clone()];
+            row.extend(plan.info.grid.iter().map(|k| setting(g, k)));
+            let (f, p) = (c.final_error_m, c.physics_error_m);
+            row.extend([
+                c.name.clone(),
+                number(f.map(|s| s.median)),
+                number(f.map(|s| s.p95)),
+                number(f.map(|s| s.max)),
+                number(p.map(|s| s.median)),
+                number(p.map(|s| s.p95)),
+                number(p.map(|s| s.max)),
+            ]);
+            rows.push(row);
+        }
+    }
+    csv_text(rows)
+}
+
+/// Writes `plan.dir/merged/` whole (temporary sibling, renamed).
+pub fn write_merged(plan: &Plan, groups: &[Group]) -> Result<(), Box<dyn std::error::Error>> {
+    let missing: Vec<usize> = groups
+        .iter()
+        .flat_map(|g| g.missing.iter().copied())
+        .collect();
+    crate::atomic::write_dir(
+        &plan.dir.join("merged"),
+        |tmp: &Path| -> Result<(), Box<dyn std::error::Error>> {
+            std::fs::write(tmp.join("groups.csv"), groups_csv(plan, groups))?;
+            std::fs::write(tmp.join("checks.csv"), checks_csv(plan, groups))?;
+            std::fs::write(tmp.join("contexts.csv"), contexts_csv(plan, groups))?;
+            if !missing.is_empty() {
+                let mut text = String::from("# runs of the plan without a result (index id)\n");
+                for i in &missing {
+                    text.push_str(&format!("{i} {}\n", plan.runs[*i].id));
+                }
+                std::fs::write(tmp.join("missing.txt"), text)?;
+            }
+            for g in groups.iter().filter(|g| !g.report.rows.is_empty()) {
+                write_sweep(&tmp.join(&g.folder), &g.report)?;
+            }
+            Ok(())
+        },
+    )
+}

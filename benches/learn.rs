@@ -1,5 +1,7 @@
-//! The full `learn` (BIC over K = 1..15 with 5 restarts each, HMM, GMR, leave-one-out
-//! recognition threshold) on paper-sized data and on a larger set.
+//! The full `learn` (BIC over K = 1..15, HMM, GMR, leave-one-out recognition threshold) on
+//! paper-sized data with the default 5 restarts, and at 1 restart on the two shapes of the
+//! comparison with scikit-learn in BENCHES.md: 7 x 1000 x 2 (the LASA handwriting data's shape,
+//! here synthetic curves) and 5 x 1000 x 7.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use imitate::data::{Dataset, Sequence};
@@ -37,15 +39,19 @@ fn dataset(demos: usize, rows: usize, dim: usize) -> Dataset {
 fn learn(c: &mut Criterion) {
     let mut group = c.benchmark_group("learn");
     group.sample_size(10);
-    for (demos, rows, dim) in [(5, 100, 4), (5, 1000, 7)] {
+    for (demos, rows, dim, restarts) in [(5, 100, 4, 5), (7, 1000, 2, 1), (5, 1000, 7, 1)] {
         let data = dataset(demos, rows, dim);
-        group.bench_with_input(
-            BenchmarkId::from_parameter(format!("{demos}x{rows}x{dim}")),
-            &data,
-            |b, data| {
-                b.iter(|| fit_task(black_box(data), &LearnParams::default(), &()).expect("fits"))
-            },
-        );
+        let params = LearnParams {
+            restarts,
+            ..LearnParams::default()
+        };
+        let name = match restarts {
+            5 => format!("{demos}x{rows}x{dim}"),
+            r => format!("{demos}x{rows}x{dim}_restarts_{r}"),
+        };
+        group.bench_with_input(BenchmarkId::from_parameter(name), &data, |b, data| {
+            b.iter(|| fit_task(black_box(data), &params, &()).expect("fits"))
+        });
     }
     group.finish();
 }

@@ -288,6 +288,30 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
+/// [`dot`] of `a` with four vectors at once (each sum in the same order as `dot`'s).
+#[inline(always)]
+fn dots4(a: &[f64], b: [&[f64]; 4]) -> [f64; 4] {
+    let mut acc = [[0.0; LANES]; 4];
+    let whole = a.len() / LANES * LANES;
+    for s in (0..whole).step_by(LANES) {
+        let x = &a[s..s + LANES];
+        for (acc, b) in acc.iter_mut().zip(&b) {
+            let y = &b[s..s + LANES];
+            for l in 0..LANES {
+                acc[l] += x[l] * y[l];
+            }
+        }
+    }
+    let mut out = [0.0; 4];
+    for ((o, acc), b) in out.iter_mut().zip(&acc).zip(&b) {
+        let tail: f64 = a[whole..].iter().zip(&b[whole..]).map(|(x, y)| x * y).sum();
+        *o = ((acc[0] + acc[4]) + (acc[1] + acc[5]))
+            + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+            + tail;
+    }
+    out
+}
+
 /// `sum_l a_l` in [`LANES`] partial sums.
 #[inline(always)]
 fn total(a: &[f64]) -> f64 {
@@ -328,11 +352,21 @@ fn accumulate(
     }
     let first = &mut sums.first[j * d..(j + 1) * d];
     let second = &mut sums.second[j * d * d..(j + 1) * d * d];
+    let y = |b: usize| &ws_y[b * BLOCK..b * BLOCK + len];
     for a in 0..d {
         let wa = &ws_wy[a * BLOCK..a * BLOCK + len];
         first[a] += total(wa);
-        for b in 0..=a {
-            second[a * d + b] += dot(wa, &ws_y[b * BLOCK..b * BLOCK + len]);
+        // Four products of a row at a time: `wa` is read once for the four.
+        let mut b = 0;
+        while b + 4 <= a + 1 {
+            let four = dots4(wa, [y(b), y(b + 1), y(b + 2), y(b + 3)]);
+            for (q, v) in four.iter().enumerate() {
+                second[a * d + b + q] += v;
+            }
+            b += 4;
+        }
+        for b in b..=a {
+            second[a * d + b] += dot(wa, y(b));
         }
     }
 }
@@ -364,6 +398,15 @@ pub(super) fn pass(
 /// result does not depend on the machine. `f` must be `#[inline(always)]` down to its loops.
 #[inline(always)]
 pub(super) fn with_avx2<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        #[target_feature(enable = "avx512f")]
+        fn run512<R>(f: impl FnOnce() -> R) -> R {
+            f()
+        }
+        // SAFETY: the CPU has AVX-512F (checked just above), the one requirement of `run512`.
+        return unsafe { run512(f) };
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         #[target_feature(enable = "avx2")]

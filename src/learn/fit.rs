@@ -143,7 +143,15 @@ pub fn fit_task(
     let hmm = encoded.hmm.permuted(&order);
     let gmr: Vec<GmrComponent> = order.iter().map(|&i| encoded.gmr[i].clone()).collect();
 
-    let recognition = calibrate(data, params, &gmm_params, k, &gmm, &hmm, progress);
+    let recognition = calibrate(
+        data,
+        params,
+        &gmm_params,
+        &chosen.fit.gmm,
+        &gmm,
+        &hmm,
+        progress,
+    );
     let model = TaskModel {
         format: MODEL_FORMAT.into(),
         columns: std::iter::once("t".to_string())
@@ -402,56 +410,31 @@ fn time_order(gmr: &[GmrComponent]) -> Vec<usize> {
 /// The recognition threshold, by leave-one-out when there are at least 3 sequences.
 ///
 /// Each training sequence is scored (per-sample forward log-likelihood) by a model with the same
-/// K fitted on the other sequences; threshold = min - max(3 sd, 1) nats per sample, so a new
+/// K fitted on the other sequences (EM from `fitted`, the full model's mixture over the pooled
+/// samples); threshold = min - max(3 sd, 1) nats per sample, so a new
 /// demonstration as typical as the least typical training one is accepted with margin. With
 /// fewer sequences the in-sample scores are used the same way.
 fn calibrate(
     data: &Dataset,
     params: &LearnParams,
     gmm_params: &GmmParams,
-    k: usize,
+    fitted: &super::Gmm,
     gmm: &super::Gmm,
     hmm: &Hmm,
     progress: &dyn Progress,
 ) -> Recognition {
     let s = data.sequences.len();
     let (scores, how): (Vec<f64>, &str) = if s >= 3 {
-        // Every (fold, restart) pair is one parallel task, so that the two cores stay busy
-        // to the end; each fold then keeps its best restart (the first on ties), exactly as
-        // `Gmm::fit` would.
-        let folds: Vec<(Dataset, Points, GmmParams)> = (0..s)
+        // Each fold's EM starts from the full model's mixture: the fold's data are all but one
+        // of the sequences the full model was fitted on, so its optimum is near, and a few
+        // iterations reach it where k-means restarts would search the whole space again.
+        let scores = (0..s)
+            .into_par_iter()
             .map(|i| {
                 let rest = data.without(i);
                 let pooled = pool(&rest, params.encoding);
-                let p = GmmParams {
-                    states: k,
-                    seed: gmm_params.seed ^ (0x100 + i as u64),
-                    ..gmm_params.clone()
-                };
-                (rest, pooled, p)
-            })
-            .collect();
-        let restarts = gmm_params.restarts.max(1);
-        let fits: Vec<super::GmmFit> = (0..s * restarts)
-            .into_par_iter()
-            .map(|j| {
-                let (_, pooled, p) = &folds[j / restarts];
-                super::Gmm::fit_once(pooled, p, j % restarts)
-            })
-            .collect();
-        let scores = folds
-            .par_iter()
-            .zip(fits.par_chunks(restarts))
-            .enumerate()
-            .map(|(i, ((rest, _, _), group))| {
-                let best = group
-                    .iter()
-                    .fold(None, |b: Option<&super::GmmFit>, f| match b {
-                        Some(b) if b.log_likelihood >= f.log_likelihood => Some(b),
-                        _ => Some(f),
-                    })
-                    .expect("restarts >= 1");
-                let enc = encode(rest, &best.gmm, params, gmm_params.regularization);
+                let fold = super::Gmm::em(&pooled, fitted.clone(), gmm_params);
+                let enc = encode(&rest, &fold.gmm, params, gmm_params.regularization);
                 let seq = &data.sequences[i];
                 let score =
                     sequence_log_likelihood(&enc.emissions, &enc.hmm, seq) / seq.len() as f64;
@@ -461,7 +444,7 @@ fn calibrate(
             .collect();
         (
             scores,
-            "leave-one-out: each training demonstration scored by a model of the same K fitted on the others",
+            "leave-one-out: each training demonstration scored by a model of the same K fitted on the others (EM from the full model's mixture)",
         )
     } else {
         let scores = data

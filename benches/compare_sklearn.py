@@ -171,14 +171,14 @@ def main():
         with tempfile.TemporaryDirectory() as tmp:
             files = write_csv(seqs, tmp)
             model = os.path.join(tmp, "model.json")
-            learn = [IMITATE, "--quiet", "--threads", str(args.threads), "learn", *files,
+            learn_cmd = [IMITATE, "--quiet", "--threads", str(args.threads), "learn", *files,
                      "--out", model, "--restarts", str(args.restarts), "--tol", str(TOL)]
-            regress = [IMITATE, "--quiet", "--threads", str(args.threads), "regress",
+            regress_cmd = [IMITATE, "--quiet", "--threads", str(args.threads), "regress",
                        "--model", model, "--steps", str(STEPS)]
 
             def both():
-                subprocess.run(learn, check=True)
-                subprocess.run(regress, check=True, stdout=subprocess.DEVNULL)
+                subprocess.run(learn_cmd, check=True)
+                subprocess.run(regress_cmd, check=True, stdout=subprocess.DEVNULL)
             ours, _ = best_of(reps, both)
             import json
             k_ours = json.load(open(model))["states"]

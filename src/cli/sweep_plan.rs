@@ -190,6 +190,7 @@ fn write_slurm(a: SlurmArgs) -> anyhow::Result<ExitCode> {
     );
     let dir = std::path::absolute(&a.dir)?;
     let settings = SlurmSettings {
+        runs: n,
         chunk,
         tasks,
         throttle: a.throttle,
@@ -267,7 +268,7 @@ fn status(a: DirArgs) -> anyhow::Result<ExitCode> {
             a.dir.join("slurm").join("array.sbatch").display()
         ),
         (false, None) => println!(
-            "run them again: imitate sweep run {} --index I for I in {}",
+            "to run them: imitate sweep run {} --index I for I in {}",
             a.dir.display(),
             array_spec(&redo)
         ),

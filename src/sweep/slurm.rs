@@ -11,6 +11,8 @@ pub const DEFAULT_MAX_ARRAY_SIZE: usize = 1001;
 /// Settings of the scripts, kept in `S/slurm/settings.json` for `status`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SlurmSettings {
+    /// Runs in the plan.
+    pub runs: usize,
     /// Runs per array task.
     pub chunk: usize,
     /// Array tasks.
@@ -62,7 +64,7 @@ pub fn scripts(plan_dir: &Path, s: &SlurmSettings) -> Vec<(&'static str, String)
          exec {exe} --quiet sweep run {dir} --index \"$SLURM_ARRAY_TASK_ID\" --chunk {}\n",
         s.tasks - 1,
         logs.display(),
-        s.tasks * s.chunk,
+        s.runs,
         plan_dir.display(),
         s.chunk,
         s.chunk,
@@ -110,6 +112,7 @@ mod tests {
     #[test]
     fn the_merge_waits_with_afterany() {
         let s = SlurmSettings {
+            runs: 11,
             chunk: 3,
             tasks: 4,
             throttle: Some(2),

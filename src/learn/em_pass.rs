@@ -14,8 +14,8 @@ use super::{Gaussian, Points};
 /// Samples per block.
 pub(super) const BLOCK: usize = 64;
 
-/// Partial sums of a sum over samples.
-const LANES: usize = 8;
+/// Samples processed together in registers, and the partial sums of a sum over samples.
+pub(super) const LANES: usize = 8;
 
 /// The samples of a [`Points`] in blocks of [`BLOCK`], column-major inside each block: block b,
 /// dimension a, lane l is sample `b * BLOCK + l`'s value a.
@@ -170,7 +170,8 @@ fn log_terms_fixed<const D: usize>(
         &g.inv_diag()[..D],
     );
     let c = log_prior + g.log_norm();
-    for s in (0..len).step_by(LANES) {
+    for chunk in 0..len.div_ceil(LANES) {
+        let s = chunk * LANES;
         let mut y = [[0.0; LANES]; D];
         let mut acc = [0.0; LANES];
         let mut row = 0;
@@ -237,7 +238,8 @@ fn log_terms_any(
 /// is a call per value): Cody-Waite reduction `x = k ln 2 + r`, `|r| <= ln 2 / 2`, the
 /// rational approximation of Cephes' `exp` (relative error about 1 ulp) for `e^r`, and `2^k`
 /// built in the exponent bits. Inputs are clamped at -700 (`e^-700` is about 1e-304, far under
-/// any sum it enters; [`pass`] zeroes everything below `e^-40` anyway).
+/// any sum it enters; [`pass`] zeroes everything below `e^-40` anyway). (A Taylor polynomial
+/// of degree 13 instead, without the division, measured slower: its Horner chain is longer.)
 #[inline(always)]
 #[allow(clippy::excessive_precision)] // Cephes' constants, as published.
 pub(super) fn exp_nonpositive(x: f64) -> f64 {
@@ -293,7 +295,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 fn dots4(a: &[f64], b: [&[f64]; 4]) -> [f64; 4] {
     let mut acc = [[0.0; LANES]; 4];
     let whole = a.len() / LANES * LANES;
-    for s in (0..whole).step_by(LANES) {
+    for chunk in 0..whole / LANES {
+        let s = chunk * LANES;
         let x = &a[s..s + LANES];
         for (acc, b) in acc.iter_mut().zip(&b) {
             let y = &b[s..s + LANES];
@@ -326,18 +329,19 @@ fn total(a: &[f64]) -> f64 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
-/// Adds one block's responsibilities `r` of component j to the sums.
+/// Adds one block's responsibilities `r` of component j, whose sum is `weight`, to the sums.
 #[inline(always)]
 fn accumulate(
     sums: &mut Sums,
     j: usize,
     r: &[f64],
+    weight: f64,
     block: &[f64],
     ws_y: &mut [f64],
     ws_wy: &mut [f64],
 ) {
     let (d, len) = (sums.d, r.len());
-    sums.weight[j] += total(r);
+    sums.weight[j] += weight;
     let c = &sums.shift[j * d..(j + 1) * d];
     for a in 0..d {
         let x = Blocks::column(block, a, len);
@@ -371,7 +375,33 @@ fn accumulate(
     }
 }
 
-/// One pass: fills `sample_ll` with `ln p(x_n)` and returns the total log-likelihood of
+/// Each sample's `ln p(x_n) = m_n + ln s_n` kept as its two parts (the largest log term and the
+/// sum of the exponentials shifted by it), so that a pass takes one logarithm a block, not one
+/// a sample; [`Self::ln_p`] takes it for the samples that need it.
+pub(super) struct SampleScores {
+    max: Vec<f64>,
+    sum: Vec<f64>,
+}
+
+impl SampleScores {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            max: vec![0.0; n],
+            sum: vec![1.0; n],
+        }
+    }
+
+    /// `ln p(x_n)` (`-inf` for a sample no component can explain).
+    pub(super) fn ln_p(&self, n: usize) -> f64 {
+        if self.max[n].is_finite() {
+            self.max[n] + self.sum[n].ln()
+        } else {
+            self.max[n]
+        }
+    }
+}
+
+/// One pass: fills `scores` with every `ln p(x_n)` and returns the total log-likelihood of
 /// `components` (with `ln pi_k` in `log_priors`); when `sums` is given, it is reset and filled
 /// with the M step's sums over the responsibilities.
 ///
@@ -385,11 +415,11 @@ pub(super) fn pass(
     blocks: &Blocks,
     ws: &mut Workspace,
     sums: Option<&mut Sums>,
-    sample_ll: &mut [f64],
+    scores: &mut SampleScores,
 ) -> f64 {
     with_avx2(
         #[inline(always)]
-        || pass_portable(components, log_priors, blocks, ws, sums, sample_ll),
+        || pass_portable(components, log_priors, blocks, ws, sums, scores),
     )
 }
 
@@ -426,7 +456,7 @@ fn pass_portable(
     blocks: &Blocks,
     ws: &mut Workspace,
     mut sums: Option<&mut Sums>,
-    sample_ll: &mut [f64],
+    scores: &mut SampleScores,
 ) -> f64 {
     let k = components.len();
     if let Some(s) = sums.as_deref_mut() {
@@ -459,11 +489,17 @@ fn pass_portable(
                 *s += *t;
             }
         }
+        scores.max[first..first + len].copy_from_slice(max);
+        scores.sum[first..first + len].copy_from_slice(sum);
+        // sum_n (m_n + ln s_n) with one logarithm a block: every s_n is in [1, K] (the largest
+        // term is e^0), so their product over a block stays finite for any K below 6e4.
+        let (mut offsets, mut product, mut impossible) = (0.0, 1.0, 0.0);
         for (l, (m, s)) in max.iter().zip(sum.iter_mut()).enumerate() {
-            let lse = if m.is_finite() { m + s.ln() } else { *m };
-            sample_ll[first + l] = lse;
-            ll += lse;
-            if !m.is_finite() {
+            if m.is_finite() {
+                offsets += m;
+                product *= *s;
+            } else {
+                impossible += m;
                 for j in 0..k {
                     ws.terms[j * BLOCK + l] = 1.0 / k as f64;
                 }
@@ -471,6 +507,11 @@ fn pass_portable(
             }
             *s = 1.0 / *s;
         }
+        ll += if product.is_finite() {
+            offsets + product.ln() + impossible
+        } else {
+            (first..first + len).map(|i| scores.ln_p(i)).sum()
+        };
         let Some(s) = sums.as_deref_mut() else {
             continue;
         };
@@ -479,10 +520,12 @@ fn pass_portable(
             for (r, inv) in r.iter_mut().zip(sum.iter()) {
                 *r *= inv;
             }
-            if r.iter().all(|v| *v == 0.0) {
+            // Responsibilities are not negative: a zero sum means none in this block.
+            let weight = total(r);
+            if weight == 0.0 {
                 continue;
             }
-            accumulate(s, j, r, block, &mut ws.y, &mut ws.wy);
+            accumulate(s, j, r, weight, block, &mut ws.y, &mut ws.wy);
         }
     }
     ll
@@ -520,7 +563,7 @@ mod tests {
             let blocks = Blocks::new(&points);
             let mut ws = Workspace::new(k, d);
             let mut sums = Sums::new(k, d);
-            let mut sample_ll = vec![0.0; n];
+            let mut scores = SampleScores::new(n);
             let log_priors: Vec<f64> = gmm.priors().iter().map(|p| p.ln()).collect();
             let ll = pass(
                 gmm.components(),
@@ -528,7 +571,7 @@ mod tests {
                 &blocks,
                 &mut ws,
                 Some(&mut sums),
-                &mut sample_ll,
+                &mut scores,
             );
             let want = gmm.log_likelihood(&points);
             assert!(
@@ -537,7 +580,7 @@ mod tests {
             );
             for (i, x) in points.rows().enumerate() {
                 let single = gmm.log_likelihood(&Points::new(x.to_vec(), d));
-                assert!((sample_ll[i] - single).abs() < 1e-10 * single.abs().max(1.0));
+                assert!((scores.ln_p(i) - single).abs() < 1e-10 * single.abs().max(1.0));
             }
             // The M step's moments, by the textbook two passes over explicit responsibilities.
             let resp: Vec<Vec<f64>> = points.rows().map(|x| gmm.responsibilities(x)).collect();

@@ -220,13 +220,13 @@ impl Gmm {
         let blocks = em_pass::Blocks::new(points);
         let mut ws = em_pass::Workspace::new(k, d);
         let mut sums = em_pass::Sums::new(k, d);
-        let mut sample_ll = vec![0.0; n];
+        let mut scores = em_pass::SampleScores::new(n);
         let mut trace = Vec::new();
         let mut converged = false;
         let mut repairs = 0;
         let mut iterations = 0;
         while iterations < params.max_iterations {
-            let ll = gmm.pass(&blocks, &mut ws, Some(&mut sums), &mut sample_ll);
+            let ll = gmm.pass(&blocks, &mut ws, Some(&mut sums), &mut scores);
             if let Some(&prev) = trace.last()
                 && (ll - prev) / (n as f64) < params.tolerance
             {
@@ -238,7 +238,7 @@ impl Gmm {
             repairs += gmm.m_step(
                 points,
                 &sums,
-                &sample_ll,
+                &scores,
                 params.regularization,
                 &params.min_std,
             );
@@ -248,7 +248,7 @@ impl Gmm {
         let log_likelihood = match trace.last() {
             Some(&ll) if converged => ll,
             _ => {
-                let ll = gmm.pass(&blocks, &mut ws, None, &mut sample_ll);
+                let ll = gmm.pass(&blocks, &mut ws, None, &mut scores);
                 trace.push(ll);
                 ll
             }
@@ -269,10 +269,10 @@ impl Gmm {
         blocks: &em_pass::Blocks,
         ws: &mut em_pass::Workspace,
         sums: Option<&mut em_pass::Sums>,
-        sample_ll: &mut [f64],
+        scores: &mut em_pass::SampleScores,
     ) -> f64 {
         let log_priors: Vec<f64> = self.priors.iter().map(|p| p.ln()).collect();
-        em_pass::pass(&self.components, &log_priors, blocks, ws, sums, sample_ll)
+        em_pass::pass(&self.components, &log_priors, blocks, ws, sums, scores)
     }
 
     /// Maximisation from a pass's sums, with regularisation; returns the number of repairs
@@ -281,7 +281,7 @@ impl Gmm {
         &mut self,
         points: &Points,
         sums: &em_pass::Sums,
-        sample_ll: &[f64],
+        scores: &em_pass::SampleScores,
         reg: f64,
         min_std: &[f64],
     ) -> usize {
@@ -291,6 +291,7 @@ impl Gmm {
         for j in 0..k {
             if sums.weight[j] < 1e-10 * n as f64 + f64::MIN_POSITIVE {
                 // Empty component: re-seed at the sample the mixture explains worst.
+                let sample_ll: Vec<f64> = (0..n).map(|i| scores.ln_p(i)).collect();
                 let worst = (0..n)
                     .filter(|i| !taken[*i])
                     .fold(None, |a: Option<usize>, b| match a {

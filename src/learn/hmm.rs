@@ -154,13 +154,38 @@ impl Hmm {
     /// Scaled forward-backward: state posteriors and summed pair posteriors (Rabiner eq. 37-38).
     pub fn posteriors(&self, log_b: &[f64]) -> Posteriors {
         let k = self.states();
-        let t_len = log_b.len() / k;
-        let mut b = vec![0.0; t_len * k];
-        let mut alpha = vec![0.0; t_len * k];
-        let mut scale = vec![0.0; t_len];
+        let table = Shifted::new(log_b, k);
+        let mut ws = ForwardBackward::default();
+        let mut gamma = vec![0.0; table.m.len() * k];
+        let (log_likelihood, xi_sum) = self.forward_backward(&table, &mut ws, &mut gamma);
+        if !log_likelihood.is_finite() {
+            gamma.iter_mut().for_each(|g| *g = f64::NAN);
+        }
+        Posteriors {
+            gamma,
+            xi_sum,
+            log_likelihood,
+        }
+    }
+
+    /// The forward-backward pass over a shifted emission table, reusing `ws`: returns
+    /// `ln p(X)` (`-inf` for an impossible sequence, the rest then unset) and the summed pair
+    /// posteriors; fills `gamma` with the state posteriors at the steps it holds (all of them,
+    /// or only the first when it holds K values, as Baum-Welch needs).
+    fn forward_backward(
+        &self,
+        table: &Shifted,
+        ws: &mut ForwardBackward,
+        gamma: &mut [f64],
+    ) -> (f64, Vec<f64>) {
+        let k = self.states();
+        let (b, t_len) = (&table.b, table.m.len());
+        ws.alpha.resize(t_len * k, 0.0);
+        ws.scale.resize(t_len, 0.0);
+        let (alpha, scale) = (&mut ws.alpha, &mut ws.scale);
         let mut log_likelihood = 0.0;
         for t in 0..t_len {
-            let m = shifted(&log_b[t * k..(t + 1) * k], &mut b[t * k..(t + 1) * k]);
+            let m = table.m[t];
             let (prev, cur) = alpha.split_at_mut(t * k);
             let cur = &mut cur[..k];
             if t == 0 {
@@ -172,26 +197,25 @@ impl Hmm {
             }
             let c: f64 = cur.iter().sum();
             if c <= 0.0 || !m.is_finite() {
-                return Posteriors {
-                    gamma: vec![f64::NAN; t_len * k],
-                    xi_sum: vec![0.0; k * k],
-                    log_likelihood: f64::NEG_INFINITY,
-                };
+                return (f64::NEG_INFINITY, vec![0.0; k * k]);
             }
             cur.iter_mut().for_each(|v| *v /= c);
             scale[t] = c;
             log_likelihood += c.ln() + m;
         }
+        let all = gamma.len() == t_len * k;
         let mut beta = vec![1.0; k];
-        let mut gamma = vec![0.0; t_len * k];
         let mut xi_sum = vec![0.0; k * k];
         let mut tmp = vec![0.0; k];
         for t in (0..t_len).rev() {
-            for j in 0..k {
-                gamma[t * k + j] = alpha[t * k + j] * beta[j];
+            if all || t == 0 {
+                let g = &mut gamma[if all { t * k } else { 0 }..][..k];
+                for j in 0..k {
+                    g[j] = alpha[t * k + j] * beta[j];
+                }
+                let sum: f64 = g.iter().sum();
+                g.iter_mut().for_each(|v| *v /= sum);
             }
-            let g: f64 = gamma[t * k..(t + 1) * k].iter().sum();
-            gamma[t * k..(t + 1) * k].iter_mut().for_each(|v| *v /= g);
             if t == 0 {
                 break;
             }
@@ -211,11 +235,7 @@ impl Hmm {
                 beta[i] = s;
             }
         }
-        Posteriors {
-            gamma,
-            xi_sum,
-            log_likelihood,
-        }
+        (log_likelihood, xi_sum)
     }
 
     /// Baum-Welch over several sequences with the emissions held fixed: re-estimates Pi (mean
@@ -231,6 +251,10 @@ impl Hmm {
         let allowed: Vec<bool> = init.transition.iter().map(|v| *v > 0.0).collect();
         let allowed_initial: Vec<bool> = init.initial.iter().map(|v| *v > 0.0).collect();
         let samples: usize = sequences.iter().map(|s| s.len() / k).sum();
+        // The emissions are fixed: exponentiated once, not at every iteration.
+        let tables: Vec<Shifted> = sequences.iter().map(|s| Shifted::new(s, k)).collect();
+        let mut ws = ForwardBackward::default();
+        let mut first = vec![0.0; k];
         let mut hmm = init;
         let mut trace = Vec::new();
         let mut iterations = 0;
@@ -238,16 +262,16 @@ impl Hmm {
             let mut initial = vec![0.0; k];
             let mut counts = vec![0.0; k * k];
             let mut total = 0.0;
-            for seq in sequences {
-                let p = hmm.posteriors(seq);
-                total += p.log_likelihood;
-                if !p.log_likelihood.is_finite() {
+            for table in &tables {
+                let (log_likelihood, xi_sum) = hmm.forward_backward(table, &mut ws, &mut first);
+                total += log_likelihood;
+                if !log_likelihood.is_finite() {
                     continue;
                 }
-                for (v, g) in initial.iter_mut().zip(&p.gamma[..k]) {
+                for (v, g) in initial.iter_mut().zip(&first) {
                     *v += g;
                 }
-                for (c, x) in counts.iter_mut().zip(&p.xi_sum) {
+                for (c, x) in counts.iter_mut().zip(&xi_sum) {
                     *c += x;
                 }
             }
@@ -293,6 +317,31 @@ impl Hmm {
             iterations += 1;
         }
     }
+}
+
+/// An emission table shifted step by step: `b_t(j) = exp(ln b_t(j) - m_t)`, `m_t = max_j ln b_t(j)`.
+struct Shifted {
+    b: Vec<f64>,
+    m: Vec<f64>,
+}
+
+impl Shifted {
+    fn new(log_b: &[f64], k: usize) -> Self {
+        let mut b = vec![0.0; log_b.len()];
+        let m = log_b
+            .chunks_exact(k)
+            .zip(b.chunks_exact_mut(k))
+            .map(|(row, out)| shifted(row, out))
+            .collect();
+        Self { b, m }
+    }
+}
+
+/// The forward pass's buffers, kept between Baum-Welch iterations.
+#[derive(Default)]
+struct ForwardBackward {
+    alpha: Vec<f64>,
+    scale: Vec<f64>,
 }
 
 /// `out = exp(row - max(row))`; returns the max (the scaling offset `m_t`).

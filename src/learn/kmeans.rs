@@ -1,5 +1,5 @@
 use super::Points;
-use super::em_pass::{BLOCK, Blocks, with_avx2};
+use super::em_pass::{BLOCK, Blocks, LANES, with_avx2};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
@@ -59,6 +59,62 @@ fn assign(blocks: &Blocks, centers: &[Vec<f64>], labels: &mut [usize], dists: &m
 
 #[inline(always)]
 fn assign_portable(blocks: &Blocks, centers: &[Vec<f64>], labels: &mut [usize], dists: &mut [f64]) {
+    match centers.first().map_or(0, Vec::len) {
+        1 => assign_fixed::<1>(blocks, centers, labels, dists),
+        2 => assign_fixed::<2>(blocks, centers, labels, dists),
+        3 => assign_fixed::<3>(blocks, centers, labels, dists),
+        4 => assign_fixed::<4>(blocks, centers, labels, dists),
+        5 => assign_fixed::<5>(blocks, centers, labels, dists),
+        6 => assign_fixed::<6>(blocks, centers, labels, dists),
+        7 => assign_fixed::<7>(blocks, centers, labels, dists),
+        8 => assign_fixed::<8>(blocks, centers, labels, dists),
+        _ => assign_any(blocks, centers, labels, dists),
+    }
+}
+
+/// [`assign`] with the dimension known at compile time: [`LANES`] samples at once, their
+/// values and their best distances held in registers while the centres go by (the same sums,
+/// in the same order, as [`block_dist_sq`]).
+#[inline(always)]
+fn assign_fixed<const D: usize>(
+    blocks: &Blocks,
+    centers: &[Vec<f64>],
+    labels: &mut [usize],
+    dists: &mut [f64],
+) {
+    for (first, len, block) in blocks.iter() {
+        for chunk in 0..len.div_ceil(LANES) {
+            let s = chunk * LANES;
+            let mut x = [[0.0; LANES]; D];
+            for (a, xa) in x.iter_mut().enumerate() {
+                xa.copy_from_slice(&block[a * BLOCK + s..a * BLOCK + s + LANES]);
+            }
+            let mut best = [f64::INFINITY; LANES];
+            let mut label = [0usize; LANES];
+            for (j, c) in centers.iter().enumerate() {
+                let c = &c[..D];
+                let mut acc = [0.0; LANES];
+                for a in 0..D {
+                    for l in 0..LANES {
+                        let diff = x[a][l] - c[a];
+                        acc[l] += diff * diff;
+                    }
+                }
+                for l in 0..LANES {
+                    if acc[l] < best[l] {
+                        best[l] = acc[l];
+                        label[l] = j;
+                    }
+                }
+            }
+            let n = LANES.min(len - s);
+            labels[first + s..first + s + n].copy_from_slice(&label[..n]);
+            dists[first + s..first + s + n].copy_from_slice(&best[..n]);
+        }
+    }
+}
+
+fn assign_any(blocks: &Blocks, centers: &[Vec<f64>], labels: &mut [usize], dists: &mut [f64]) {
     let mut d = [0.0; BLOCK];
     for (first, len, block) in blocks.iter() {
         let (labels, dists) = (

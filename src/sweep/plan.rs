@@ -17,9 +17,14 @@ use thiserror::Error;
 /// The format tag of `plan.json`.
 pub const PLAN_FORMAT: &str = "imitate-sweep-plan/1";
 
-/// The program that makes and runs plans; a plan made by another is refused.
+/// The program that makes and runs plans, by version and the git commit it was built from
+/// (build.rs; none outside a git checkout); a plan made by another is refused, so that runs of
+/// two builds are never merged as one sweep.
 pub fn program_version() -> String {
-    format!("imitate {}", env!("CARGO_PKG_VERSION"))
+    match env!("IMITATE_COMMIT") {
+        "" => format!("imitate {}", env!("CARGO_PKG_VERSION")),
+        commit => format!("imitate {} ({commit})", env!("CARGO_PKG_VERSION")),
+    }
 }
 
 /// What is wrong with a sweep file or a plan folder: one line naming the file, the key or the

@@ -22,6 +22,9 @@ states (only start and transition probabilities learned, Baum-Welch to the same 
 on time at 200 steps (`imitate regress`); and the leave-one-out recognition threshold, which
 `imitate learn` always does: one GMM + HMM refit per demonstration, EM started from the full
 model's mixture on both sides. The Python side is also timed without it.
+k-means: scikit-learn's GaussianMixture initialises each EM restart from one k-means++ run;
+`imitate learn` keeps the best of 3 by default, and is timed both ways (`--kmeans-restarts 1`
+is the same work as the Python side).
 Threads: `--threads N` limits numpy's BLAS and OpenMP pools (threadpoolctl) and runs
 `imitate --threads N`. Each side is timed as what a user runs: the Python function in-process
 after imports, `imitate` as a whole process (start-up and file reading included).
@@ -156,8 +159,8 @@ def main():
     a.add_argument("--reps", type=int, default=1, help="best of this many runs on large data")
     args = a.parse_args()
     print(f"threads {args.threads}, restarts {args.restarts}, tol {TOL}")
-    print("| data | Python, with LOO | Python, without LOO | imitate learn (LOO included) + regress | ratio (with LOO) |")
-    print("|---|---|---|---|---|")
+    print("| data | Python, with LOO | Python, without LOO | imitate learn + regress, 1 k-means seeding per restart (scikit-learn's) | ratio | the same with imitate's default 3 seedings | ratio |")
+    print("|---|---|---|---|---|---|---|")
     for shape in args.shapes.split(","):
         if shape.endswith(".mat"):
             seqs = lasa(shape)
@@ -176,13 +179,16 @@ def main():
             regress_cmd = [IMITATE, "--quiet", "--threads", str(args.threads), "regress",
                        "--model", model, "--steps", str(STEPS)]
 
-            def both():
-                subprocess.run(learn_cmd, check=True)
+            def both(extra):
+                subprocess.run(learn_cmd + extra, check=True)
                 subprocess.run(regress_cmd, check=True, stdout=subprocess.DEVNULL)
-            ours, _ = best_of(reps, both)
+            # scikit-learn's k-means initialisation is one k-means++ run per EM restart;
+            # `imitate learn` keeps the best of 3 by default.
+            same, _ = best_of(max(reps, 3), lambda: both(["--kmeans-restarts", "1"]))
+            ours, _ = best_of(max(reps, 3), lambda: both([]))
             import json
             k_ours = json.load(open(model))["states"]
-        print(f"| {shape} (K = {k_py} / {k_ours}) | {py_loo:.2f} s | {py_fit:.2f} s | {ours:.3f} s | {py_loo / ours:.1f}x |")
+        print(f"| {shape} (K = {k_py} / {k_ours}) | {py_loo:.2f} s | {py_fit:.2f} s | {same:.3f} s | {py_loo / same:.1f}x | {ours:.3f} s | {py_loo / ours:.1f}x |")
         sys.stdout.flush()
 
 

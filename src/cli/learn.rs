@@ -24,6 +24,10 @@ pub struct LearnArgs {
     /// EM restarts per K (from different k-means++ seedings).
     #[arg(long, default_value_t = 5)]
     restarts: usize,
+    /// k-means++ seedings behind each EM restart's initialisation; the lowest inertia is kept
+    /// (scikit-learn's GaussianMixture uses 1).
+    #[arg(long, value_name = "N", default_value_t = LearnParams::default().kmeans_restarts)]
+    kmeans_restarts: usize,
     /// Seed of every random choice.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -59,6 +63,7 @@ pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         max_states: a.max_states,
         states: a.states,
         restarts: a.restarts,
+        kmeans_restarts: a.kmeans_restarts,
         seed: a.seed,
         encoding: a.encoding,
         covariance: a.covariance,

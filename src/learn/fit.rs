@@ -30,6 +30,8 @@ pub struct LearnParams {
     pub states: Option<usize>,
     /// EM restarts per K (default 5).
     pub restarts: usize,
+    /// k-means++ seedings behind each EM restart's initialisation (default 3).
+    pub kmeans_restarts: usize,
     /// Seed of every random stream (default 0).
     pub seed: u64,
     /// Encoding (default [`Encoding::Hmm`]).
@@ -54,6 +56,7 @@ impl Default for LearnParams {
             max_states: 15,
             states: None,
             restarts: 5,
+            kmeans_restarts: 3,
             seed: 0,
             encoding: Encoding::Hmm,
             covariance: CovarianceRule::Linear,
@@ -107,6 +110,7 @@ pub fn fit_task(
     let regularization = params.regularization_factor * var.iter().sum::<f64>() / var.len() as f64;
     let gmm_params = GmmParams {
         restarts: params.restarts,
+        kmeans_restarts: params.kmeans_restarts,
         max_iterations: params.max_iterations,
         tolerance: params.tolerance,
         regularization,
@@ -199,6 +203,9 @@ fn check_params(p: &LearnParams) -> Result<(), LearnError> {
     }
     if p.restarts == 0 {
         return bad("restarts", "must be at least 1");
+    }
+    if p.kmeans_restarts == 0 {
+        return bad("kmeans_restarts", "must be at least 1");
     }
     if !(p.regularization_factor >= 0.0 && p.regularization_factor.is_finite()) {
         return bad("regularization", "must be a non-negative number");

@@ -175,6 +175,23 @@ fn write_slurm(a: SlurmArgs) -> anyhow::Result<ExitCode> {
     if let Some(p) = a.throttle {
         anyhow::ensure!(p >= 1, "--throttle must be at least 1");
     }
+    // They go into the scripts verbatim: Slurm's forms only.
+    anyhow::ensure!(
+        !a.time.is_empty()
+            && a.time
+                .chars()
+                .all(|c| c.is_ascii_digit() || c == ':' || c == '-'),
+        "--time {:?}: expected Slurm's form, e.g. 30:00, 2:00:00 or 1-12:00:00",
+        a.time
+    );
+    if let Some(p) = &a.partition {
+        anyhow::ensure!(
+            !p.is_empty()
+                && p.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_-.,".contains(c)),
+            "--partition {p:?}: expected partition names (letters, digits, _ - . and commas)"
+        );
+    }
     // About 4 core-seconds per run (BENCHES.md), shared by the task's CPUs.
     let chunk = match a.chunk {
         Some(0) => anyhow::bail!("--chunk must be at least 1"),

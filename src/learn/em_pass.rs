@@ -417,17 +417,18 @@ pub(super) fn pass(
     sums: Option<&mut Sums>,
     scores: &mut SampleScores,
 ) -> f64 {
-    with_avx2(
+    with_simd(
         #[inline(always)]
         || pass_portable(components, log_priors, blocks, ws, sums, scores),
     )
 }
 
-/// `f()`, compiled for AVX2 (4 samples per instruction instead of SSE2's 2) when the CPU has
-/// it. Without FMA: every sample's arithmetic stays the portable build's, to the bit, so a
-/// result does not depend on the machine. `f` must be `#[inline(always)]` down to its loops.
+/// `f()`, compiled for AVX-512 (8 samples per instruction) or AVX2 (4) when the CPU has them,
+/// instead of the portable build's SSE2 (2). Without FMA: every sample's arithmetic stays the
+/// portable build's, to the bit, so a result does not depend on the machine. `f` must be
+/// `#[inline(always)]` down to its loops.
 #[inline(always)]
-pub(super) fn with_avx2<R>(f: impl FnOnce() -> R) -> R {
+pub(super) fn with_simd<R>(f: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx512f") {
         #[target_feature(enable = "avx512f")]

@@ -1,5 +1,5 @@
 use super::Points;
-use super::em_pass::{BLOCK, Blocks, LANES, with_avx2};
+use super::em_pass::{BLOCK, Blocks, LANES, with_simd};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
@@ -51,7 +51,7 @@ fn block_dist_sq(block: &[f64], len: usize, c: &[f64], out: &mut [f64]) {
 
 /// Every sample's nearest centre and squared distance to it (ties to the lower index).
 fn assign(blocks: &Blocks, centers: &[Vec<f64>], labels: &mut [usize], dists: &mut [f64]) {
-    with_avx2(
+    with_simd(
         #[inline(always)]
         || assign_portable(blocks, centers, labels, dists),
     )

@@ -5,6 +5,7 @@
 
 use super::batch::{RunStatus, read_run};
 use super::plan::{Plan, PlannedRun};
+use super::tables::{csv_text, number};
 use super::{RunRow, SeedRange, SweepReport, summarise, write_sweep};
 use std::path::Path;
 
@@ -99,47 +100,47 @@ pub fn groups(plan: &Plan) -> Vec<Group> {
         .collect()
 }
 
-fn csv_text(rows: Vec<Vec<String>>) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.write_record(&r).expect("writing to memory");
-    }
-    String::from_utf8(w.into_inner().expect("writing to memory")).expect("UTF-8 fields")
+/// `group,scenario,<grid keys>` then `columns`: the head of every merged table.
+fn header(plan: &Plan, columns: &[&str]) -> Vec<String> {
+    let mut h: Vec<String> = vec!["group".into(), "scenario".into()];
+    h.extend(plan.info.grid.iter().cloned());
+    h.extend(columns.iter().map(|c| c.to_string()));
+    h
 }
 
-fn setting(g: &Group, key: &str) -> String {
-    match g.first.settings.get(key) {
-        Some(serde_json::Value::String(s)) => s.clone(),
-        Some(v) => v.to_string(),
-        None => String::new(),
-    }
-}
-
-fn number(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| x.to_string())
+/// A group's first fields: its folder, its scenario and its value of every grid key.
+fn row_start(plan: &Plan, g: &Group) -> Vec<String> {
+    let mut row = vec![g.folder.clone(), g.first.name.clone()];
+    row.extend(
+        plan.info
+            .grid
+            .iter()
+            .map(|k| match g.first.settings.get(k) {
+                Some(serde_json::Value::String(s)) => s.clone(),
+                Some(v) => v.to_string(),
+                None => String::new(),
+            }),
+    );
+    row
 }
 
 /// `groups.csv`: one row per group: `group,scenario,<grid keys>,planned,done,failed,missing,all_checks_passed,all_checks_pass_rate`
 /// (the rate over the runs with a result).
 pub fn groups_csv(plan: &Plan, groups: &[Group]) -> String {
-    let mut header: Vec<String> = vec!["group".into(), "scenario".into()];
-    header.extend(plan.info.grid.iter().cloned());
-    header.extend(
-        [
+    let mut rows = vec![header(
+        plan,
+        &[
             "planned",
             "done",
             "failed",
             "missing",
             "all_checks_passed",
             "all_checks_pass_rate",
-        ]
-        .map(String::from),
-    );
-    let mut rows = vec![header];
+        ],
+    )];
     for g in groups {
         let with_result = g.report.rows.len();
-        let mut row = vec![g.folder.clone(), g.first.name.clone()];
-        row.extend(plan.info.grid.iter().map(|k| setting(g, k)));
+        let mut row = row_start(plan, g);
         row.extend([
             g.planned.to_string(),
             (with_result - g.failed.len()).to_string(),
@@ -155,10 +156,9 @@ pub fn groups_csv(plan: &Plan, groups: &[Group]) -> String {
 
 /// `checks.csv`: every check of every group as a rate with its distribution.
 pub fn checks_csv(plan: &Plan, groups: &[Group]) -> String {
-    let mut header: Vec<String> = vec!["group".into(), "scenario".into()];
-    header.extend(plan.info.grid.iter().cloned());
-    header.extend(
-        [
+    let mut rows = vec![header(
+        plan,
+        &[
             "check",
             "runs",
             "passed",
@@ -168,14 +168,11 @@ pub fn checks_csv(plan: &Plan, groups: &[Group]) -> String {
             "p95",
             "max",
             "worst",
-        ]
-        .map(String::from),
-    );
-    let mut rows = vec![header];
+        ],
+    )];
     for g in groups {
         for c in &g.report.checks {
-            let mut row = vec![g.folder.clone(), g.first.name.clone()];
-            row.extend(plan.info.grid.iter().map(|k| setting(g, k)));
+            let mut row = row_start(plan, g);
             row.extend([
                 c.check.clone(),
                 c.runs.to_string(),
@@ -195,10 +192,9 @@ pub fn checks_csv(plan: &Plan, groups: &[Group]) -> String {
 
 /// `contexts.csv`: every named context's final and physics errors per group (m).
 pub fn contexts_csv(plan: &Plan, groups: &[Group]) -> String {
-    let mut header: Vec<String> = vec!["group".into(), "scenario".into()];
-    header.extend(plan.info.grid.iter().cloned());
-    header.extend(
-        [
+    let mut rows = vec![header(
+        plan,
+        &[
             "context",
             "final_error_median",
             "final_error_p95",
@@ -206,14 +202,11 @@ pub fn contexts_csv(plan: &Plan, groups: &[Group]) -> String {
             "physics_error_median",
             "physics_error_p95",
             "physics_error_max",
-        ]
-        .map(String::from),
-    );
-    let mut rows = vec![header];
+        ],
+    )];
     for g in groups {
         for c in &g.report.contexts {
-            let mut row = vec![g.folder.clone(), g.first.name.clone()];
-            row.extend(plan.info.grid.iter().map(|k| setting(g, k)));
+            let mut row = row_start(plan, g);
             let (f, p) = (c.final_error_m, c.physics_error_m);
             row.extend([
                 c.name.clone(),

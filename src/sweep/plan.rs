@@ -164,8 +164,8 @@ fn seeds_from(v: &toml::Value) -> Result<SeedRange, String> {
         .map_err(|e| e.to_string().replace("--seeds ", ""))
 }
 
-/// Leaves of a `[set]` table by dotted key (a value that is not a table is a leaf).
-fn flatten_set(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+/// Leaves of a table by dotted key (a value that is not a table is a leaf).
+fn flatten(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
     for (k, v) in t {
         let key = if prefix.is_empty() {
             k.clone()
@@ -173,40 +173,29 @@ fn flatten_set(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value
             format!("{prefix}.{k}")
         };
         match v {
-            toml::Value::Table(inner) => flatten_set(&key, inner, out),
+            toml::Value::Table(inner) => flatten(&key, inner, out),
             other => out.push((key, other.clone())),
         }
     }
 }
 
-/// Lists of a `[grid]` table by dotted key; any other leaf is an error.
-fn flatten_grid(
-    prefix: &str,
-    t: &toml::Table,
-    out: &mut Vec<(String, Vec<toml::Value>)>,
-) -> Result<(), String> {
-    for (k, v) in t {
-        let key = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
-        match v {
-            toml::Value::Table(inner) => flatten_grid(&key, inner, out)?,
-            toml::Value::Array(values) if values.is_empty() => {
-                return Err(format!(
-                    "grid `{key}` has no values: give a list of at least one"
-                ));
-            }
-            toml::Value::Array(values) => out.push((key, values.clone())),
-            other => {
-                return Err(format!(
-                    "grid `{key}` = {other}: expected a list of values, e.g. [{other}]"
-                ));
-            }
-        }
-    }
-    Ok(())
+/// A `[grid]` table's keys with their lists of values; a leaf that is not a non-empty list is
+/// an error.
+fn grid_lists(t: &toml::Table) -> Result<Vec<(String, Vec<toml::Value>)>, String> {
+    let mut leaves = Vec::new();
+    flatten("", t, &mut leaves);
+    leaves
+        .into_iter()
+        .map(|(key, v)| match v {
+            toml::Value::Array(values) if values.is_empty() => Err(format!(
+                "grid `{key}` has no values: give a list of at least one"
+            )),
+            toml::Value::Array(values) => Ok((key, values)),
+            other => Err(format!(
+                "grid `{key}` = {other}: expected a list of values, e.g. [{other}]"
+            )),
+        })
+        .collect()
 }
 
 /// Sets `key` (dotted; a part that is a number indexes an array) in `root` to `value`.
@@ -406,7 +395,7 @@ impl SweepFile {
             }
         };
         let mut set = Vec::new();
-        flatten_set("", &raw.set, &mut set);
+        flatten("", &raw.set, &mut set);
         let mut grid = Vec::new();
         if let Some(g) = &raw.grid {
             if g.is_empty() {
@@ -418,7 +407,7 @@ impl SweepFile {
                     "line {at}: `[grid]` is empty: give at least one key with a list of values, or leave the table out"
                 )));
             }
-            flatten_grid("", g, &mut grid).map_err(bad)?;
+            grid = grid_lists(g).map_err(bad)?;
         }
         for k in set
             .iter()

@@ -12,11 +12,11 @@ fn field(v: &Value) -> String {
     }
 }
 
-fn number(v: Option<f64>) -> String {
+pub(super) fn number(v: Option<f64>) -> String {
     v.map_or(String::new(), |x| x.to_string())
 }
 
-fn csv_text(rows: Vec<Vec<String>>) -> String {
+pub(super) fn csv_text(rows: Vec<Vec<String>>) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.write_record(&r).expect("writing to memory");

@@ -5,8 +5,8 @@
 
 use super::batch::{RunStatus, read_run};
 use super::plan::{Plan, PlannedRun};
-use super::tables::{csv_text, number};
-use super::{RunRow, SeedRange, SweepReport, summarise, write_sweep};
+use super::tables::{CHECK_COLUMNS, check_row, csv_text, number};
+use super::{RunRow, SeedRange, Spread, SweepReport, summarise, write_sweep};
 use std::path::Path;
 
 /// One group: the runs that differ only in their seed.
@@ -154,40 +154,27 @@ pub fn groups_csv(plan: &Plan, groups: &[Group]) -> String {
     csv_text(rows)
 }
 
-/// `checks.csv`: every check of every group as a rate with its distribution.
+/// `checks.csv`: every check of every group, the seed sweep's checks.csv columns after the
+/// group's.
 pub fn checks_csv(plan: &Plan, groups: &[Group]) -> String {
-    let mut rows = vec![header(
-        plan,
-        &[
-            "check",
-            "runs",
-            "passed",
-            "pass_rate",
-            "required_rate",
-            "median",
-            "p95",
-            "max",
-            "worst",
-        ],
-    )];
+    let mut rows = vec![header(plan, &CHECK_COLUMNS)];
     for g in groups {
         for c in &g.report.checks {
             let mut row = row_start(plan, g);
-            row.extend([
-                c.check.clone(),
-                c.runs.to_string(),
-                c.passed.to_string(),
-                c.pass_rate.to_string(),
-                c.required_rate.to_string(),
-                number(c.spread.map(|s| s.median)),
-                number(c.spread.map(|s| s.p95)),
-                number(c.spread.map(|s| s.max)),
-                c.worst.as_ref().map_or(String::new(), |w| w.to_string()),
-            ]);
+            row.extend(check_row(c));
             rows.push(row);
         }
     }
     csv_text(rows)
+}
+
+/// Median, 95th percentile and largest value, or three empty fields.
+fn spread_fields(s: Option<Spread>) -> [String; 3] {
+    [
+        number(s.map(|s| s.median)),
+        number(s.map(|s| s.p95)),
+        number(s.map(|s| s.max)),
+    ]
 }
 
 /// `contexts.csv`: every named context's final and physics errors per group (m).
@@ -207,16 +194,9 @@ pub fn contexts_csv(plan: &Plan, groups: &[Group]) -> String {
     for g in groups {
         for c in &g.report.contexts {
             let mut row = row_start(plan, g);
-            let (f, p) = (c.final_error_m, c.physics_error_m);
-            row.extend([
-                c.name.clone(),
-                number(f.map(|s| s.median)),
-                number(f.map(|s| s.p95)),
-                number(f.map(|s| s.max)),
-                number(p.map(|s| s.median)),
-                number(p.map(|s| s.p95)),
-                number(p.map(|s| s.max)),
-            ]);
+            row.push(c.name.clone());
+            row.extend(spread_fields(c.final_error_m));
+            row.extend(spread_fields(c.physics_error_m));
             rows.push(row);
         }
     }

@@ -85,39 +85,42 @@ pub fn runs_csv(r: &SweepReport) -> String {
     csv_text(rows)
 }
 
+/// The columns of a check's row in `checks.csv` (the merged `checks.csv` of a planned sweep
+/// puts its group's fields before them).
+pub(super) const CHECK_COLUMNS: [&str; 10] = [
+    "check",
+    "runs",
+    "passed",
+    "pass_rate",
+    "required_rate",
+    "median",
+    "p95",
+    "worst",
+    "threshold",
+    "verdict",
+];
+
+/// One check's row under [`CHECK_COLUMNS`].
+pub(super) fn check_row(c: &CheckRate) -> Vec<String> {
+    vec![
+        c.check.clone(),
+        c.runs.to_string(),
+        c.passed.to_string(),
+        c.pass_rate.to_string(),
+        c.required_rate.to_string(),
+        number(c.spread.map(|s| s.median)),
+        number(c.spread.map(|s| s.p95)),
+        c.worst.as_ref().map_or(String::new(), field),
+        field(&c.threshold),
+        verdict(c).into(),
+    ]
+}
+
 /// `checks.csv`: one row per check:
 /// `check,runs,passed,pass_rate,required_rate,median,p95,worst,threshold,verdict`.
 pub fn checks_csv(r: &SweepReport) -> String {
-    let mut rows = vec![
-        [
-            "check",
-            "runs",
-            "passed",
-            "pass_rate",
-            "required_rate",
-            "median",
-            "p95",
-            "worst",
-            "threshold",
-            "verdict",
-        ]
-        .map(String::from)
-        .to_vec(),
-    ];
-    for c in &r.checks {
-        rows.push(vec![
-            c.check.clone(),
-            c.runs.to_string(),
-            c.passed.to_string(),
-            c.pass_rate.to_string(),
-            c.required_rate.to_string(),
-            number(c.spread.map(|s| s.median)),
-            number(c.spread.map(|s| s.p95)),
-            c.worst.as_ref().map_or(String::new(), field),
-            field(&c.threshold),
-            verdict(c).into(),
-        ]);
-    }
+    let mut rows = vec![CHECK_COLUMNS.map(String::from).to_vec()];
+    rows.extend(r.checks.iter().map(check_row));
     csv_text(rows)
 }
 

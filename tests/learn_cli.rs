@@ -310,4 +310,13 @@ fn tol_sets_where_em_stops_and_bad_values_are_one_line_errors() {
             assert_eq!(e.trim_end().lines().count(), 1, "{bad}: {e}");
         }
     }
+    // One k-means++ seeding per restart (scikit-learn's) fits; none is an error.
+    assert!(fitted(&["--states", "4", "--restarts", "1", "--kmeans-restarts", "1"]).is_finite());
+    let (out, _) = learn(&dir, &demos, &["--kmeans-restarts", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = stderr(&out);
+    assert!(
+        e.contains("--kmeans-restarts 0") && e.trim_end().lines().count() == 1,
+        "{e}"
+    );
 }

@@ -58,6 +58,9 @@ pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             a.tol
         );
     }
+    if a.kmeans_restarts == 0 {
+        anyhow::bail!("--kmeans-restarts 0: expected at least 1 k-means++ seeding per EM restart");
+    }
     let data = read_dataset(&a.demos, a.normalize_time)?;
     let params = LearnParams {
         max_states: a.max_states,

@@ -51,6 +51,8 @@ for _ in $(seq 50); do [[ -S $socket && -f $dir/munge/munged.pid ]] && break; sl
 cp "$dir/munge/munged.pid" "$dir/munged.pid"
 
 cpus=$(nproc)
+# A port pair of its own, so that two test clusters (or a real Slurm on 6817) do not meet.
+port=$((20000 + RANDOM % 10000 * 2))
 cat > "$dir/slurm.conf" <<CONF
 ClusterName=imitate-test
 SlurmctldHost=localhost
@@ -72,8 +74,8 @@ SlurmctldPidFile=$dir/slurmctld.pid
 SlurmdPidFile=$dir/slurmd.pid
 SlurmctldLogFile=$dir/log/slurmctld.log
 SlurmdLogFile=$dir/log/slurmd.log
-SlurmctldPort=$((6817 + RANDOM % 1000 * 2))
-SlurmdPort=$((7817 + RANDOM % 1000 * 2))
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
 MaxArraySize=1001
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
 PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP

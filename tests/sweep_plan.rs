@@ -213,6 +213,30 @@ fn bad_sweep_input_is_one_line_exit_2_and_nothing_runs() {
         assert!(!dir.join("never").exists());
     }
 
+    for (entries, want) in [
+        (
+            "[1]",
+            "`scenarios` entry 1: 1: expected a scenario file name or { file =",
+        ),
+        (
+            "[{ file = \"chess.toml\", seed = \"1\" }]",
+            "unknown key `seed`",
+        ),
+    ] {
+        std::fs::write(
+            dir.join("entries.toml"),
+            format!("scenarios = {entries}\nseeds = \"1\"\n"),
+        )
+        .unwrap();
+        let out = plan(&dir.join("entries.toml"), &dir.join("never"));
+        let text = String::from_utf8_lossy(&out.stderr).to_string();
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        assert!(
+            text.contains(want) && text.trim().lines().count() == 1,
+            "{text}"
+        );
+    }
+
     // An index beyond the plan; a plan made by another version; a manifest edited by hand.
     let sweep = sweep_file(&dir, "");
     let s = dir.join("S");

@@ -109,7 +109,7 @@ pub struct SweepFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SweepToml {
-    scenarios: Vec<EntryToml>,
+    scenarios: Vec<toml::Value>,
     seeds: Option<toml::Value>,
     cells: Option<i64>,
     #[serde(default)]
@@ -117,18 +117,22 @@ struct SweepToml {
     grid: Option<toml::Table>,
 }
 
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum EntryToml {
-    File(PathBuf),
-    Table(EntryTable),
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct EntryTable {
-    file: PathBuf,
-    seeds: Option<toml::Value>,
+/// A `scenarios` entry: a file name, or `{ file = "...", seeds = "A..B" }`.
+fn entry(v: &toml::Value) -> Result<(PathBuf, Option<&toml::Value>), String> {
+    let expected = "expected a scenario file name or { file = \"x.toml\", seeds = \"A..B\" }";
+    match v {
+        toml::Value::String(f) => Ok((PathBuf::from(f), None)),
+        toml::Value::Table(t) => {
+            if let Some(k) = t.keys().find(|k| *k != "file" && *k != "seeds") {
+                return Err(format!("unknown key `{k}` in {v}: {expected}"));
+            }
+            match t.get("file") {
+                Some(toml::Value::String(f)) => Ok((PathBuf::from(f), t.get("seeds"))),
+                _ => Err(format!("{v}: {expected}")),
+            }
+        }
+        other => Err(format!("{other}: {expected}")),
+    }
 }
 
 /// The 1-based line of the sweep file where `key` is given (quoted or bare, as a key or as the
@@ -363,11 +367,15 @@ impl SweepFile {
             ));
         }
         let mut scenarios = Vec::new();
-        for entry in &raw.scenarios {
-            let (file, seeds) = match entry {
-                EntryToml::File(f) => (f, None),
-                EntryToml::Table(t) => (&t.file, t.seeds.as_ref()),
-            };
+        for (i, v) in raw.scenarios.iter().enumerate() {
+            let (file, seeds) = entry(v).map_err(|m| {
+                bad(format!(
+                    "line {}: `scenarios` entry {}: {m}",
+                    line("scenarios"),
+                    i + 1
+                ))
+            })?;
+            let file = &file;
             let seeds = match seeds {
                 Some(v) => seeds_from(v).map_err(|m| {
                     bad(format!("`seeds` of scenario {}: {m}", file.display()))

@@ -288,10 +288,13 @@ impl Gmm {
         let (n, d, k) = (points.len(), points.dim(), self.states());
         let mut repairs = 0;
         let mut taken = vec![false; n];
+        // Every sample's ln p, taken once and only if a component is empty.
+        let mut sample_ll: Option<Vec<f64>> = None;
         for j in 0..k {
             if sums.weight[j] < 1e-10 * n as f64 + f64::MIN_POSITIVE {
                 // Empty component: re-seed at the sample the mixture explains worst.
-                let sample_ll: Vec<f64> = (0..n).map(|i| scores.ln_p(i)).collect();
+                let sample_ll =
+                    sample_ll.get_or_insert_with(|| (0..n).map(|i| scores.ln_p(i)).collect());
                 let worst = (0..n)
                     .filter(|i| !taken[*i])
                     .fold(None, |a: Option<usize>, b| match a {

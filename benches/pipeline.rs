@@ -3,12 +3,10 @@
 //! paths inside it: one posture's collision query and one cell's reachability search.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use imitate::data::Dataset;
-use imitate::learn::{LearnParams, fit_task};
-use imitate::reproduce::{CollisionChecker, Context, Desired, ReachParams, costmap, reach};
-use imitate::robot::Chain;
+use imitate::pipeline::stages::{self, Bench};
+use imitate::reproduce::{CollisionChecker, Context, ReachParams, costmap, reach};
 use imitate::scenario::Scenario;
-use imitate::teach::{HAND_COLUMNS, JOINT_COLUMNS, Teacher};
+use imitate::teach::Teacher;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -41,58 +39,23 @@ fn map(c: &mut Criterion) {
     for name in ["chess", "sugar"] {
         let s = scenario(name);
         let teacher = Teacher::new(&s).expect("loads");
-        let demos = teacher.demonstrate_all().expect("demonstrations succeed");
-        let cols = |c: &[&str]| c.iter().map(|s| s.to_string()).collect();
-        let theta = Dataset {
-            columns: cols(&JOINT_COLUMNS),
-            sequences: demos
-                .iter()
-                .map(|d| d.joints_normalized(s.demonstrations.samples))
-                .collect(),
-        };
-        let x = Dataset {
-            columns: cols(&HAND_COLUMNS),
-            sequences: demos
-                .iter()
-                .map(|d| d.hand_normalized(s.demonstrations.samples))
-                .collect(),
-        };
-        let params = LearnParams {
-            max_states: s.learning.max_states,
-            restarts: s.learning.restarts,
-            seed: s.seed,
-            encoding: s.learning.encoding,
-            covariance: s.learning.covariance,
-            ..LearnParams::default()
-        };
-        // The covariance floors, as the pipeline fits them.
-        let floor = |v: Option<f64>| LearnParams {
-            min_std: v.into_iter().collect(),
-            ..params.clone()
-        };
-        let mt = fit_task(&theta, &floor(s.learning.min_std_theta), &())
-            .expect("fits")
-            .model;
-        let mx = fit_task(&x, &floor(s.learning.min_std_x), &())
-            .expect("fits")
-            .model;
-        let duration = demos.iter().map(|d| d.summary.duration_s).sum::<f64>() / demos.len() as f64;
-        let desired = Desired::from_models(&mt, &mx, 100)
-            .expect("matching models")
-            .with_duration(duration);
-        let chain = Chain::right_arm(teacher.robot()).expect("arm chain");
+        // Desired trajectories as the pipeline makes them (the scenario's 100 steps).
+        let demos = stages::teach(&teacher, &()).expect("demonstrations succeed");
+        let models = stages::learn(&s, &demos, &()).expect("fits");
+        let bench = Bench::new(&s, &teacher, &models, &demos).expect("matching models");
+        let (desired, chain) = (&bench.desired, &bench.chain);
         let mut group = c.benchmark_group("costmap");
         group.sample_size(10);
         group.bench_function(format!("{name}_21x21"), |b| {
             b.iter(|| {
                 black_box(costmap(
                     teacher.robot(),
-                    &chain,
-                    &desired,
+                    chain,
+                    desired,
                     teacher.layout(),
                     21,
                     &s.reproduction.solver_params(),
-                    &|| {},
+                    &(),
                 ))
                 .cells
                 .len()
@@ -129,7 +92,7 @@ fn map(c: &mut Criterion) {
                 b.iter(|| {
                     black_box(reach(
                         robot,
-                        &chain,
+                        chain,
                         &checker,
                         &ctx.layout,
                         &at,

@@ -5,6 +5,7 @@ pub mod atomic;
 pub mod data;
 pub mod learn;
 pub mod pipeline;
+pub mod progress;
 pub mod qp;
 pub mod record;
 pub mod reproduce;

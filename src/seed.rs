@@ -17,6 +17,13 @@ pub fn stream(seed: u64, name: &str, index: u64) -> ChaCha8Rng {
     rng
 }
 
+/// The seed of the other task's teacher in a run of seed `seed`: that teacher gives the
+/// demonstration the recognition must reject, so its streams must differ from the task's own
+/// teacher's. Fixed bits flipped; kept as the one derived seed of the crate.
+pub fn other_task(seed: u64) -> u64 {
+    seed ^ 0x0123_4567_89ab_cdef
+}
+
 /// FNV-1a, 64 bit: a stable hash (std's `DefaultHasher` is not guaranteed stable across releases).
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {

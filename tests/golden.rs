@@ -18,7 +18,6 @@
 mod common;
 use common::*;
 use sha2::{Digest, Sha256};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -83,7 +82,11 @@ fn without_timings(text: &str) -> String {
         }
         if inside || line.trim_start().starts_with("\"seconds\": ") {
             let (key, rest) = line.split_once(": ").expect("a timings entry");
-            let comma = if rest.trim_end().ends_with(',') { "," } else { "" };
+            let comma = if rest.trim_end().ends_with(',') {
+                ","
+            } else {
+                ""
+            };
             out.push_str(&format!("{key}: 0{comma}\n"));
         } else {
             out.push_str(line);
@@ -151,6 +154,7 @@ fn recording_digest(rrd: &Path) -> String {
     use rerun::external::arrow::array::Array as _;
     use rerun::external::re_log_encoding::DecoderApp;
     use rerun::external::re_log_types::{LogMsg, StoreKind};
+    use std::collections::BTreeMap;
     let file = std::io::BufReader::new(std::fs::File::open(rrd).unwrap());
     let mut rows: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for msg in DecoderApp::decode_lazy(file) {
@@ -276,7 +280,10 @@ fn compare_outputs(name: &str, dir: &Path, digests: &mut Vec<String>) {
     if !bless() {
         // No golden text file may go missing.
         let want: Vec<String> = files_under(&golden);
-        assert_eq!(want, text_files, "{name}: the set of CSV/JSON outputs changed");
+        assert_eq!(
+            want, text_files,
+            "{name}: the set of CSV/JSON outputs changed"
+        );
     }
 }
 
@@ -327,7 +334,13 @@ fn learn_example_outputs_equal_their_golden_copies() {
     let scenario = scenario("chess");
     run_in(
         &dir,
-        &["--quiet", "run", scenario.to_str().unwrap(), "--out", "chess"],
+        &[
+            "--quiet",
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            "chess",
+        ],
         &[0, 1],
     );
     let demos: Vec<String> = (1..=5).map(|i| format!("chess/demos/x_{i}.csv")).collect();

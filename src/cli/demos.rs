@@ -1,4 +1,5 @@
 use clap::Args;
+use imitate::progress::Progress;
 use imitate::scenario::Scenario;
 use imitate::teach::Teacher;
 use std::path::PathBuf;
@@ -23,10 +24,10 @@ pub fn demos(a: DemosArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         scenario.seed = seed;
     }
     let teacher = Teacher::new(&scenario)?;
-    let bar = super::Bar::spinner("demos", quiet);
+    let bar = super::Bars::begun("demos", None, quiet);
     let t0 = std::time::Instant::now();
     let demos = teacher.demonstrate_all()?;
-    bar.finish(&format!(
+    bar.end(&format!(
         "{} demonstrations in {:.2} s",
         demos.len(),
         t0.elapsed().as_secs_f64()

@@ -2,6 +2,7 @@ use anyhow::Context;
 use clap::Args;
 use imitate::data::{self, read_dataset};
 use imitate::learn::{CovarianceRule, Encoding, LearnParams, TaskModel, fit_task};
+use imitate::progress::Progress;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -74,9 +75,13 @@ pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         tolerance: a.tol,
         ..LearnParams::default()
     };
-    let bar = super::Bar::new("learn", quiet);
+    let bar = super::Bars::begun(
+        "learn",
+        Some(params.work_units(data.sequences.len())),
+        quiet,
+    );
     let learned = fit_task(&data, &params, &bar)?;
-    bar.finish(&format!("{} states", learned.model.states));
+    bar.end(&format!("{} states", learned.model.states));
     if !learned.skipped.is_empty() && !quiet {
         eprintln!(
             "imitate: skipped K = {:?}: their parameter count reaches the {} samples",

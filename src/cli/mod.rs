@@ -11,7 +11,7 @@ mod sweep_plan;
 use clap::Subcommand;
 use std::process::ExitCode;
 
-pub use progress::Bar;
+pub use progress::Bars;
 
 /// The stages, one command each.
 #[derive(Debug, Subcommand)]

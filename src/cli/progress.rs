@@ -1,66 +1,70 @@
+use imitate::progress::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::sync::Mutex;
 
-/// An indicatif bar on stderr (hidden with `--quiet`) that the library reports into.
-pub struct Bar(ProgressBar);
+/// indicatif bars on stderr (hidden with `--quiet`) that the library reports into: one bar per
+/// stage, a spinner when the stage's length is unknown.
+pub struct Bars {
+    quiet: bool,
+    current: Mutex<Option<ProgressBar>>,
+}
 
-impl Bar {
-    /// A bar labelled `stage`; hidden when `quiet`.
-    pub fn new(stage: &str, quiet: bool) -> Self {
-        let bar = ProgressBar::with_draw_target(
-            Some(0),
-            if quiet {
-                ProgressDrawTarget::hidden()
-            } else {
-                ProgressDrawTarget::stderr()
-            },
-        );
-        bar.set_style(
-            ProgressStyle::with_template(
+impl Bars {
+    /// No bar yet; [`Progress::begin`] starts one.
+    pub fn new(quiet: bool) -> Self {
+        Self {
+            quiet,
+            current: Mutex::new(None),
+        }
+    }
+
+    /// Bars with the stage `stage` begun, of `total` units if known.
+    pub fn begun(stage: &str, total: Option<u64>, quiet: bool) -> Self {
+        let bars = Self::new(quiet);
+        bars.begin(stage, total);
+        bars
+    }
+
+    /// Sets the message shown after the current bar.
+    pub fn message(&self, message: &str) {
+        if let Some(b) = self.current.lock().expect("not poisoned").as_ref() {
+            b.set_message(message.to_string());
+        }
+    }
+}
+
+impl Progress for Bars {
+    fn begin(&self, stage: &str, total: Option<u64>) {
+        let target = if self.quiet {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr()
+        };
+        let bar = ProgressBar::with_draw_target(total, target);
+        let style = match total {
+            Some(_) => ProgressStyle::with_template(
                 "{prefix:>12} [{bar:30}] {pos}/{len} {elapsed_precise} {msg}",
             )
             .expect("valid template")
             .progress_chars("=> "),
-        );
-        bar.set_prefix(stage.to_string());
-        Self(bar)
-    }
-
-    /// A spinner for work of unknown length, labelled `stage`.
-    pub fn spinner(stage: &str, quiet: bool) -> Self {
-        let bar = ProgressBar::with_draw_target(
-            None,
-            if quiet {
-                ProgressDrawTarget::hidden()
-            } else {
-                ProgressDrawTarget::stderr()
-            },
-        );
-        bar.set_style(
-            ProgressStyle::with_template("{prefix:>12} {spinner} {elapsed_precise} {msg}")
+            None => ProgressStyle::with_template("{prefix:>12} {spinner} {elapsed_precise} {msg}")
                 .expect("valid template"),
-        );
+        };
+        bar.set_style(style);
         bar.set_prefix(stage.to_string());
-        bar.enable_steady_tick(std::time::Duration::from_millis(100));
-        Self(bar)
+        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        *self.current.lock().expect("not poisoned") = Some(bar);
     }
 
-    /// Sets the message shown after the bar.
-    pub fn message(&self, message: &str) {
-        self.0.set_message(message.to_string());
-    }
-
-    /// Finishes the bar, leaving a line with `message`.
-    pub fn finish(&self, message: &str) {
-        self.0.finish_with_message(message.to_string());
-    }
-}
-
-impl imitate::learn::Progress for Bar {
-    fn start(&self, total: u64) {
-        self.0.set_length(total);
-        self.0.set_position(0);
-    }
     fn advance(&self) {
-        self.0.inc(1);
+        if let Some(b) = self.current.lock().expect("not poisoned").as_ref() {
+            b.inc(1);
+        }
+    }
+
+    fn end(&self, message: &str) {
+        if let Some(b) = self.current.lock().expect("not poisoned").take() {
+            b.finish_with_message(message.to_string());
+        }
     }
 }

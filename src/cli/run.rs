@@ -1,10 +1,8 @@
 use clap::Args;
-use imitate::pipeline::{RunOptions, Stages, run as run_pipeline};
+use imitate::pipeline::{RunOptions, run as run_pipeline};
 use imitate::scenario::Scenario;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Mutex;
 
 /// `imitate run`.
 #[derive(Debug, Args)]
@@ -23,46 +21,6 @@ pub struct RunArgs {
     seed: Option<u64>,
 }
 
-/// One indicatif bar per stage on stderr.
-struct StageBars {
-    quiet: bool,
-    current: Mutex<Option<ProgressBar>>,
-}
-
-impl Stages for StageBars {
-    fn begin(&self, stage: &str, total: Option<u64>) {
-        let target = if self.quiet {
-            ProgressDrawTarget::hidden()
-        } else {
-            ProgressDrawTarget::stderr()
-        };
-        let bar = ProgressBar::with_draw_target(total, target);
-        let style = match total {
-            Some(_) => ProgressStyle::with_template(
-                "{prefix:>10} [{bar:30}] {pos}/{len} {elapsed_precise} {msg}",
-            )
-            .expect("valid")
-            .progress_chars("=> "),
-            None => ProgressStyle::with_template("{prefix:>10} {spinner} {elapsed_precise} {msg}")
-                .expect("valid"),
-        };
-        bar.set_style(style);
-        bar.set_prefix(stage.to_string());
-        bar.enable_steady_tick(std::time::Duration::from_millis(200));
-        *self.current.lock().expect("not poisoned") = Some(bar);
-    }
-    fn advance(&self) {
-        if let Some(b) = self.current.lock().expect("not poisoned").as_ref() {
-            b.inc(1);
-        }
-    }
-    fn end(&self, message: &str) {
-        if let Some(b) = self.current.lock().expect("not poisoned").take() {
-            b.finish_with_message(message.to_string());
-        }
-    }
-}
-
 pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let mut scenario = Scenario::from_file(&a.scenario)?;
     if let Some(seed) = a.seed {
@@ -77,10 +35,7 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
-    let bars = StageBars {
-        quiet,
-        current: Mutex::new(None),
-    };
+    let bars = super::Bars::new(quiet);
     let t0 = std::time::Instant::now();
     let report = run_pipeline(
         &scenario,
@@ -99,7 +54,7 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         s.states.x,
         t0.elapsed().as_secs_f64()
     );
-    for (name, model) in [("theta", &report.theta_model), ("x", &report.x_model)] {
+    for (name, model) in report.artifacts.models.iter() {
         if model.bic_at_sweep_edge() {
             println!(
                 "  note: BIC is lowest at the largest K of the sweep for {name} ({}); its curve has no minimum inside [learning] max_states (fig_bic.png)",

@@ -1,5 +1,6 @@
 use clap::Args;
 use imitate::learn::TaskModel;
+use imitate::progress::Progress;
 use imitate::reproduce::{CollisionChecker, Context, Desired, Method, costmap, reproduce};
 use imitate::robot::Chain;
 use imitate::scenario::Scenario;
@@ -118,8 +119,7 @@ pub fn costmap_cmd(a: CostMapArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         (2..=201).contains(&n),
         "--cells must be between 2 and 201, got {n}"
     );
-    let bar = super::Bar::new("costmap", quiet);
-    imitate::learn::Progress::start(&bar, (n * n) as u64);
+    let bar = super::Bars::begun("costmap", Some((n * n) as u64), quiet);
     let map = costmap(
         l.teacher.robot(),
         &l.chain,
@@ -127,9 +127,9 @@ pub fn costmap_cmd(a: CostMapArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         l.teacher.layout(),
         n,
         &l.scenario.reproduction.solver_params(),
-        &|| imitate::learn::Progress::advance(&bar),
+        &bar,
     );
-    bar.finish(&format!("{} cells", map.cells.len()));
+    bar.end(&format!("{} cells", map.cells.len()));
     super::emit(&imitate::record::costmap_csv(&map))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,4 +1,5 @@
 use clap::Args;
+use imitate::progress::Progress;
 use imitate::scenario::Scenario;
 use imitate::sweep::{SeedRange, run_seeds, summarise, write_sweep};
 use std::path::{Path, PathBuf};
@@ -62,8 +63,7 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| PathBuf::from("results").join(format!("{}-sweep", scenario.name)));
     ensure_writable(&out)?;
 
-    let bar = super::Bar::new("sweep", quiet);
-    imitate::learn::Progress::start(&bar, seeds.len() as u64);
+    let bar = super::Bars::begun("sweep", Some(seeds.len() as u64), quiet);
     let failed = std::sync::atomic::AtomicUsize::new(0);
     let t0 = std::time::Instant::now();
     let rows = run_seeds(&scenario, seeds, a.cells, &|row| {
@@ -71,10 +71,10 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             let n = failed.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             bar.message(&format!("{n} with a failed check"));
         }
-        imitate::learn::Progress::advance(&bar);
+        bar.advance();
     });
     let seconds = t0.elapsed().as_secs_f64();
-    bar.finish(&format!("{} runs in {seconds:.0} s", rows.len()));
+    bar.end(&format!("{} runs in {seconds:.0} s", rows.len()));
     let report = summarise(&scenario, seeds, cells, rows);
     write_sweep(&out, &report)
         .map_err(|e| anyhow::anyhow!("{}: cannot write the sweep folder: {e}", out.display()))?;

@@ -2,6 +2,7 @@
 //! runs by index (under a Slurm array, GNU parallel or a loop), and their merge.
 
 use clap::{Args, Subcommand};
+use imitate::progress::Progress;
 use imitate::sweep::batch::{self, RunStatus, array_spec, tasks_of};
 use imitate::sweep::merge::{groups, write_merged};
 use imitate::sweep::plan::{Plan, SweepFile};
@@ -138,16 +139,15 @@ fn run_chunk(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             .map_err(|e| anyhow::anyhow!("SLURM_ARRAY_TASK_ID: not an index: {e}"))?,
     };
     let range = batch::chunk_range(&plan, index, a.chunk).map_err(anyhow::Error::msg)?;
-    let bar = super::Bar::new("runs", quiet);
-    imitate::learn::Progress::start(&bar, range.len() as u64);
+    let bar = super::Bars::begun("runs", Some(range.len() as u64), quiet);
     let out = batch::run_range(&plan, range.clone(), &|f| {
         if f.status == RunStatus::Failed {
             bar.message(&format!("run {} failed", f.index));
         }
-        imitate::learn::Progress::advance(&bar);
+        bar.advance();
     })
     .map_err(|e| anyhow::anyhow!("{}: cannot write a run's result: {e}", a.dir.display()))?;
-    bar.finish(&format!("{} runs", range.len()));
+    bar.end(&format!("{} runs", range.len()));
     println!(
         "runs {}..{}: {} done now, {} already done, {} failed",
         range.start,

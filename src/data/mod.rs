@@ -8,7 +8,9 @@
 mod csv_io;
 mod dataset;
 mod error;
+mod modality;
 
 pub use csv_io::{read_dataset, read_sequence, read_times, sequence_to_csv, write_sequence};
 pub use dataset::{Dataset, Sequence};
 pub use error::DataError;
+pub use modality::{HAND_COLUMNS, JOINT_COLUMNS, Modality, PerModality};

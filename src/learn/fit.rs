@@ -5,6 +5,7 @@ use super::{
     MODEL_FORMAT, MixtureJson, Points, Recognition, Selection, SelectionParams, TaskModel,
 };
 use crate::data::Dataset;
+use crate::progress::Progress;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -50,6 +51,16 @@ pub struct LearnParams {
     pub min_std: Vec<f64>,
 }
 
+impl LearnParams {
+    /// The units of progress [`fit_task`] reports on `sequences` demonstrations: one per
+    /// (K, restart) fit of the sweep, one per leave-one-out fold.
+    pub fn work_units(&self, sequences: usize) -> u64 {
+        let candidates = self.states.map_or(self.max_states, |_| 1);
+        let folds = if sequences >= 3 { sequences } else { 0 };
+        (candidates * self.restarts.max(1) + folds) as u64
+    }
+}
+
 impl Default for LearnParams {
     fn default() -> Self {
         Self {
@@ -67,16 +78,6 @@ impl Default for LearnParams {
         }
     }
 }
-
-/// Progress of a long fit; `()` reports nothing.
-pub trait Progress: Sync {
-    /// `total` units of work are about to start.
-    fn start(&self, _total: u64) {}
-    /// One unit finished.
-    fn advance(&self) {}
-}
-
-impl Progress for () {}
 
 /// What [`fit_task`] returns: the model and what the sweep left out.
 #[derive(Debug, Clone)]
@@ -130,14 +131,7 @@ pub fn fit_task(
         states: params.states,
         gmm: gmm_params.clone(),
     };
-    let n_candidates = params.states.map_or(params.max_states, |_| 1);
-    let loo = if data.sequences.len() >= 3 {
-        data.sequences.len()
-    } else {
-        0
-    };
-    progress.start((n_candidates * params.restarts.max(1) + loo) as u64);
-    let selection = Selection::run(&pooled, &selection_params, &|| progress.advance())?;
+    let selection = Selection::run(&pooled, &selection_params, progress)?;
     let chosen = selection.chosen();
     let k = chosen.states;
 

@@ -18,7 +18,7 @@ mod points;
 mod select;
 
 pub use error::LearnError;
-pub use fit::{Encoding, LearnParams, Learned, Progress, fit_task};
+pub use fit::{Encoding, LearnParams, Learned, fit_task};
 pub use gaussian::{Gaussian, log_sum_exp};
 pub use gmm::{Gmm, GmmFit, GmmParams, floor_covariance};
 pub use gmr::{CovarianceRule, Gmr, GmrComponent, Regression};

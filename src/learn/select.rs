@@ -1,4 +1,5 @@
 use super::{Gmm, GmmFit, GmmParams, LearnError, Points};
+use crate::progress::Progress;
 use rayon::prelude::*;
 
 /// Free parameters of a K-component, D-dimensional, full-covariance mixture:
@@ -57,12 +58,12 @@ impl Selection {
     /// K with the lowest BIC (paper eq. 1; ties go to the smaller K).
     ///
     /// Each (K, restart) pair is one rayon task with its own random stream and results are
-    /// gathered in order, so the outcome is the same whatever the thread count. `on_done` is
-    /// called once per finished (K, restart) pair (progress display).
+    /// gathered in order, so the outcome is the same whatever the thread count. `progress`
+    /// advances once per finished (K, restart) pair.
     pub fn run(
         points: &Points,
         params: &SelectionParams,
-        on_done: &(dyn Fn() + Sync),
+        progress: &dyn Progress,
     ) -> Result<Self, LearnError> {
         let (n, d) = (points.len(), points.dim());
         let wanted: Vec<usize> = match params.states {
@@ -111,7 +112,7 @@ impl Selection {
                     },
                     r,
                 );
-                on_done();
+                progress.advance();
                 fit
             })
             .collect();
@@ -178,7 +179,7 @@ mod tests {
                 states: Some(3),
                 ..Default::default()
             },
-            &|| {},
+            &(),
         )
         .unwrap_err();
         assert!(

@@ -1,5 +1,7 @@
-use crate::data::write_sequence;
-use crate::teach::{DemoSummary, Demonstration, HAND_COLUMNS, JOINT_COLUMNS};
+use super::RecordError;
+use super::artifacts::write_file;
+use crate::data::{Modality, write_sequence};
+use crate::teach::{DemoSummary, Demonstration};
 use std::path::Path;
 
 /// Writes the demonstrations into `dir` (replacing it whole):
@@ -12,7 +14,9 @@ pub fn write_demos(
     demos: &[Demonstration],
     samples: Option<usize>,
 ) -> anyhow::Result<()> {
-    crate::atomic::write_dir(dir, |tmp| write_demos_into(tmp, demos, samples))
+    crate::atomic::write_dir(dir, |tmp| -> anyhow::Result<()> {
+        Ok(write_demos_into(tmp, demos, samples)?)
+    })
 }
 
 /// [`write_demos`] into an existing (temporary) folder.
@@ -20,31 +24,28 @@ pub fn write_demos_into(
     tmp: &Path,
     demos: &[Demonstration],
     samples: Option<usize>,
-) -> anyhow::Result<()> {
-    let joints: Vec<String> = JOINT_COLUMNS.iter().map(|s| s.to_string()).collect();
-    let hand: Vec<String> = HAND_COLUMNS.iter().map(|s| s.to_string()).collect();
-    {
-        std::fs::create_dir_all(tmp.join("raw"))?;
-        for d in demos {
-            let i = d.index;
+) -> Result<(), RecordError> {
+    let raw = tmp.join("raw");
+    std::fs::create_dir_all(&raw).map_err(|source| RecordError::Io { path: raw, source })?;
+    for d in demos {
+        let i = d.index;
+        for m in Modality::ALL {
+            let columns: Vec<String> = m.columns().iter().map(|s| s.to_string()).collect();
             write_sequence(
-                &tmp.join(format!("theta_{i}.csv")),
-                &joints,
-                &d.joints_normalized(samples),
+                &tmp.join(format!("{m}_{i}.csv")),
+                &columns,
+                &d.normalized(m, samples),
             )?;
             write_sequence(
-                &tmp.join(format!("x_{i}.csv")),
-                &hand,
-                &d.hand_normalized(samples),
+                &tmp.join(format!("raw/{m}_{i}.csv")),
+                &columns,
+                d.signals(m),
             )?;
-            write_sequence(&tmp.join(format!("raw/theta_{i}.csv")), &joints, &d.joints)?;
-            write_sequence(&tmp.join(format!("raw/x_{i}.csv")), &hand, &d.hand)?;
         }
-        let summaries: Vec<&DemoSummary> = demos.iter().map(|d| &d.summary).collect();
-        std::fs::write(
-            tmp.join("summary.json"),
-            serde_json::to_string_pretty(&summaries)? + "\n",
-        )?;
-        Ok(())
     }
+    let summaries: Vec<&DemoSummary> = demos.iter().map(|d| &d.summary).collect();
+    write_file(
+        &tmp.join("summary.json"),
+        serde_json::to_string_pretty(&summaries)? + "\n",
+    )
 }

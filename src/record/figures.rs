@@ -8,9 +8,9 @@
 //! - `fig_costmap_avoid.png`: the same for the collision-aware reproduction;
 //! - `fig_bic.png`: the BIC curves with the chosen K.
 
+use super::Artifacts;
 use super::cost_color_plain as cost_color;
-use crate::learn::TaskModel;
-use crate::pipeline::Report;
+use crate::data::Modality;
 use crate::reproduce::Method;
 use crate::scenario::Task;
 use plotters::coord::Shift;
@@ -97,17 +97,13 @@ fn ellipse(x: f64, y: f64, a: f64, b: f64, c: f64) -> Vec<(f64, f64)> {
 }
 
 /// One panel per signal: demonstrations, GMR mean with a 1-sigma band, state ellipses.
-fn demos_figure(root: &Area, report: &Report, model: &TaskModel, modality: &str) -> DrawResult {
+fn demos_figure(root: &Area, a: &Artifacts, modality: Modality) -> DrawResult {
+    let model = &a.models[modality];
     let names = model.signals();
-    let unit = if modality == "theta" {
-        "rad"
-    } else {
-        "m, relative to the goal"
-    };
-    let title = if modality == "theta" {
-        "Joint angles: demonstrations, GMR and states"
-    } else {
-        "Hand path: demonstrations, GMR and states"
+    let unit = modality.unit();
+    let title = match modality {
+        Modality::Theta => "Joint angles: demonstrations, GMR and states",
+        Modality::X => "Hand path: demonstrations, GMR and states",
     };
     let (top, body) = root.split_vertically(50);
     top.titled(title, ("sans-serif", 28))?;
@@ -119,15 +115,12 @@ fn demos_figure(root: &Area, report: &Report, model: &TaskModel, modality: &str)
         .collect();
     let regression = model.regress(&times);
     for (j, (panel, name)) in panels.iter().zip(names).enumerate() {
-        let series: Vec<Vec<(f64, f64)>> = report
+        let series: Vec<Vec<(f64, f64)>> = a
             .demos
+            .train
             .iter()
             .map(|d| {
-                let s = if modality == "theta" {
-                    d.joints_normalized(None)
-                } else {
-                    d.hand_normalized(None)
-                };
+                let s = d.normalized(modality, None);
                 (0..s.len()).map(|n| (s.times[n], s.row(n)[j])).collect()
             })
             .collect();
@@ -222,7 +215,7 @@ fn demos_figure(root: &Area, report: &Report, model: &TaskModel, modality: &str)
     Ok(())
 }
 
-fn bic_figure(root: &Area, report: &Report) -> DrawResult {
+fn bic_figure(root: &Area, a: &Artifacts) -> DrawResult {
     let (top, body) = root.split_vertically(50);
     top.titled(
         "Model selection: BIC over the number of states",
@@ -230,8 +223,8 @@ fn bic_figure(root: &Area, report: &Report) -> DrawResult {
     )?;
     let panels = body.split_evenly((1, 2));
     for (panel, (name, model)) in panels.iter().zip([
-        ("joint angles (theta)", &report.theta_model),
-        ("hand path (x)", &report.x_model),
+        ("joint angles (theta)", &a.models.theta),
+        ("hand path (x)", &a.models.x),
     ]) {
         let pts: Vec<(f64, f64)> = model
             .selection
@@ -286,8 +279,8 @@ fn bic_figure(root: &Area, report: &Report) -> DrawResult {
     Ok(())
 }
 
-fn costmap_figure(root: &Area, report: &Report, method: Method) -> DrawResult {
-    let map = &report.costmap;
+fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
+    let map = &a.costmap;
     let (top, body) = root.split_vertically(50);
     let title = match map.task {
         Task::Chess => "Cost H over goal positions on the board",
@@ -385,9 +378,10 @@ fn costmap_figure(root: &Area, report: &Report, method: Method) -> DrawResult {
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
         .draw()?;
-    let metric: Vec<_> = report
+    let metric: Vec<_> = a
         .reproductions
         .iter()
+        .map(|r| &r.reproduction)
         .filter(|r| r.method == method)
         .collect();
     let mark = |r: &crate::reproduce::Reproduction| match map.task {
@@ -474,7 +468,7 @@ fn costmap_figure(root: &Area, report: &Report, method: Method) -> DrawResult {
     // Three example paths.
     let examples: Vec<_> = metric
         .iter()
-        .filter(|r| r.context != "demonstrated")
+        .filter(|r| r.context != crate::reproduce::DEMONSTRATED)
         .take(3)
         .collect();
     let panels = right.split_evenly((examples.len().max(1), 1));
@@ -552,19 +546,18 @@ fn costmap_figure(root: &Area, report: &Report, method: Method) -> DrawResult {
 }
 
 /// Writes the four figures into `dir`.
-pub fn write_figures(dir: &Path, report: &Report) -> Result<(), FigureError> {
-    figure(&dir.join("fig_demos_theta.png"), |a| {
-        demos_figure(a, report, &report.theta_model, "theta")
+pub fn write_figures(dir: &Path, a: &Artifacts) -> Result<(), FigureError> {
+    for m in Modality::ALL {
+        figure(&dir.join(format!("fig_demos_{m}.png")), |area| {
+            demos_figure(area, a, m)
+        })?;
+    }
+    figure(&dir.join("fig_costmap.png"), |area| {
+        costmap_figure(area, a, Method::Metric)
     })?;
-    figure(&dir.join("fig_demos_x.png"), |a| {
-        demos_figure(a, report, &report.x_model, "x")
+    figure(&dir.join("fig_costmap_avoid.png"), |area| {
+        costmap_figure(area, a, Method::Avoid)
     })?;
-    figure(&dir.join("fig_costmap.png"), |a| {
-        costmap_figure(a, report, Method::Metric)
-    })?;
-    figure(&dir.join("fig_costmap_avoid.png"), |a| {
-        costmap_figure(a, report, Method::Avoid)
-    })?;
-    figure(&dir.join("fig_bic.png"), |a| bic_figure(a, report))?;
+    figure(&dir.join("fig_bic.png"), |area| bic_figure(area, a))?;
     Ok(())
 }

@@ -21,8 +21,9 @@
 //!   cells out of the arm's reach veiled towards white),
 //!   `costmap/image` (the map as an image), `costmap/contexts` (the named contexts).
 
+use super::Artifacts;
 use super::cost_color_plain as cost_color;
-use crate::pipeline::Report;
+use crate::data::Modality;
 use crate::robot::{Robot, Shape};
 use crate::scenario::Task;
 use crate::sim::{SceneLayout, base_pose, scene_shapes};
@@ -165,17 +166,12 @@ fn ellipsoids(
 }
 
 /// Writes the recording of a run to `path` (through a temporary file, then renamed).
-pub fn write_recording(
-    path: &Path,
-    report: &Report,
-    robot: &Robot,
-    layout: &SceneLayout,
-) -> Result<(), RecordingError> {
+pub fn write_recording(path: &Path, a: &Artifacts) -> Result<(), RecordingError> {
     let tmp = crate::atomic::temp_path(path);
     let rec = RecordingStreamBuilder::new("imitate")
-        .with_blueprint(blueprint(report))
+        .with_blueprint(blueprint(a))
         .save(&tmp)?;
-    log_run(&rec, report, robot, layout)?;
+    log_run(&rec, a)?;
     rec.flush_blocking()?;
     drop(rec);
     std::fs::rename(&tmp, path).map_err(|source| RecordingError::Io {
@@ -189,18 +185,16 @@ pub fn write_recording(
 /// demonstrations, the model and the kinematic reproductions) and the physics replays (the scene
 /// with the replayed arms and objects); joint angles, the cost H(t) and the cost map image
 /// stacked on the right.
-fn blueprint(report: &Report) -> rerun::blueprint::Blueprint {
+fn blueprint(a: &Artifacts) -> rerun::blueprint::Blueprint {
     use rerun::blueprint::{
         Blueprint, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, Tabs, TimeSeriesView,
         Vertical,
     };
     // Entity filters take a trailing `/**` only; time-series views show scalars only, so the
     // whole subtree can be given. The joint-space states (radians) stay out of the 3-D scene.
-    let replays: Vec<String> = report
-        .reproductions
-        .iter()
-        .filter(|r| r.method == report.summary.judged_method)
-        .map(|r| format!("/reproductions/{}/physics/**", r.context))
+    let replays: Vec<String> = a
+        .judged()
+        .map(|r| format!("/reproductions/{}/physics/**", r.reproduction.context))
         .collect();
     let mut scene_filter: Vec<String> = [
         "+ /world/**",
@@ -232,12 +226,8 @@ fn blueprint(report: &Report) -> rerun::blueprint::Blueprint {
     Blueprint::new(Horizontal::new(root).with_column_shares([3.0, 2.0]))
 }
 
-fn log_run(
-    rec: &RecordingStream,
-    report: &Report,
-    robot: &Robot,
-    layout: &SceneLayout,
-) -> Result<(), RecordingError> {
+fn log_run(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
+    let (robot, layout) = (&a.robot, &a.layout);
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     // Scene and body, static.
     for (name, p, shape) in scene_shapes(layout) {
@@ -251,7 +241,7 @@ fn log_run(
         }
     }
     let base = base_pose();
-    let posture = layout.posture(robot, report.desired.theta[0].as_slice());
+    let posture = layout.posture(robot, a.desired.theta[0].as_slice());
     let poses = robot.link_poses(&base, &posture);
     let arm: Vec<usize> = ARM
         .iter()
@@ -273,10 +263,10 @@ fn log_run(
             .with_colors([[255, 0, 0]])
             .with_labels(["goal"]),
     )?;
-    log_demos(rec, report, robot, layout, &base, &arm, &goal)?;
-    log_model(rec, report, &goal)?;
-    log_reproductions(rec, report, robot, &base, &arm)?;
-    log_costmap(rec, report, layout)?;
+    log_demos(rec, a, &base, &arm, &goal)?;
+    log_model(rec, a, &goal)?;
+    log_reproductions(rec, a, &base, &arm)?;
+    log_costmap(rec, a)?;
     Ok(())
 }
 
@@ -394,14 +384,13 @@ fn log_object_shapes(
 
 fn log_demos(
     rec: &RecordingStream,
-    report: &Report,
-    robot: &Robot,
-    layout: &SceneLayout,
+    a: &Artifacts,
     base: &Isometry3<f64>,
     arm: &[usize],
     goal: &Vector3<f64>,
 ) -> Result<(), RecordingError> {
-    for d in &report.demos {
+    let (robot, layout) = (&a.robot, &a.layout);
+    for d in &a.demos.train {
         let prefix = format!("demos/{}", d.index);
         let color = PALETTE[(d.index - 1) % PALETTE.len()];
         log_arm_shapes(rec, &prefix, robot, arm, color)?;
@@ -436,13 +425,11 @@ fn log_demos(
 
 fn log_model(
     rec: &RecordingStream,
-    report: &Report,
+    a: &Artifacts,
     goal: &Vector3<f64>,
 ) -> Result<(), RecordingError> {
-    for (name, model, shift) in [
-        ("x", &report.x_model, *goal),
-        ("theta", &report.theta_model, Vector3::zeros()),
-    ] {
+    for (name, shift) in [(Modality::X, *goal), (Modality::Theta, Vector3::zeros())] {
+        let model = &a.models[name];
         for (k, (m, c)) in model
             .gmm
             .means
@@ -459,7 +446,7 @@ fn log_model(
             )?;
         }
     }
-    let d = &report.desired;
+    let d = &a.desired;
     let path: Vec<[f32; 3]> = d.x.iter().map(|x| point(&(x + goal))).collect();
     log_strip(rec, "model/x/desired", path, [20, 20, 20], 0.002)?;
     let mut centers = Vec::new();
@@ -484,17 +471,14 @@ fn log_model(
 
 fn log_reproductions(
     rec: &RecordingStream,
-    report: &Report,
-    robot: &Robot,
+    a: &Artifacts,
     base: &Isometry3<f64>,
     arm: &[usize],
 ) -> Result<(), RecordingError> {
-    let duration_s = report.grasp.duration_s;
-    for r in report
-        .reproductions
-        .iter()
-        .filter(|r| r.method == report.summary.judged_method)
-    {
+    let robot = &a.robot;
+    let duration_s = a.grasp.duration_s;
+    for reproduced in a.judged() {
+        let r = &reproduced.reproduction;
         let prefix = format!("reproductions/{}", r.context);
         let strip = |v: &[Vector3<f64>]| v.iter().map(point).collect::<Vec<_>>();
         for (name, points, color, radius) in [
@@ -545,13 +529,7 @@ fn log_reproductions(
             log_arm_pose(rec, &prefix, robot, &poses, arm)?;
         }
         rec.reset_time();
-        let physics = report
-            .summary
-            .contexts
-            .iter()
-            .find(|c| c.name == r.context && c.method == r.method)
-            .and_then(|c| c.physics.as_ref());
-        if let Some(p) = physics {
+        if let Some(p) = &reproduced.physics {
             log_replay(rec, &format!("{prefix}/physics"), p, robot, r, base, arm)?;
         }
     }
@@ -586,15 +564,10 @@ fn log_replay(
     Ok(())
 }
 
-fn log_costmap(
-    rec: &RecordingStream,
-    report: &Report,
-    layout: &SceneLayout,
-) -> Result<(), RecordingError> {
-    let map = &report.costmap;
+fn log_costmap(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
+    let (map, layout) = (&a.costmap, &a.layout);
     // The judged method's map, as the checks see it.
-    let mean_cost =
-        |c: &crate::reproduce::CostMapCell| c.outcome(report.summary.judged_method).mean_cost;
+    let mean_cost = |c: &crate::reproduce::CostMapCell| c.outcome(a.judged_method).mean_cost;
     let (lo, hi) = map
         .cells
         .iter()
@@ -668,11 +641,7 @@ fn log_costmap(
         "costmap/image",
         &rerun::Image::from_rgb24(bytes, [n1 as u32, n2 as u32]),
     )?;
-    let named: Vec<&crate::reproduce::Reproduction> = report
-        .reproductions
-        .iter()
-        .filter(|r| r.method == report.summary.judged_method)
-        .collect();
+    let named: Vec<&crate::reproduce::Reproduction> = a.judged().map(|r| &r.reproduction).collect();
     let marks: Vec<[f32; 3]> = named
         .iter()
         .map(|r| match map.task {

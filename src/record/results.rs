@@ -40,11 +40,11 @@ pub fn desired_csv(d: &Desired) -> String {
 
 /// `reproductions.csv`: `context,method,t,goal1,goal2,goal3,theta1..theta4,x1..x3,cost`, x
 /// relative to the goal, cost H(t) of eq. 2.
-pub fn reproductions_csv(reps: &[Reproduction]) -> String {
+pub fn reproductions_csv<R: std::borrow::Borrow<Reproduction>>(reps: &[R]) -> String {
     let mut out = String::from(
         "context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost\n",
     );
-    for r in reps {
+    for r in reps.iter().map(R::borrow) {
         for k in 0..r.times.len() {
             write!(
                 out,

@@ -1,6 +1,7 @@
 use super::{
     CollisionChecker, Context, Desired, Method, ReachParams, SolverParams, reach, reproduce,
 };
+use crate::progress::Progress;
 use crate::robot::{Chain, Robot};
 use crate::scenario::Task;
 use crate::sim::SceneLayout;
@@ -125,8 +126,8 @@ pub fn cell_context(robot: &Robot, layout: &SceneLayout, coords: [f64; 2]) -> Co
 /// Chess: goal squares over the board, kept where the queen's start (two squares nearer the
 /// robot) and the knight and bishop (one square to either side) stay on the board. Sugar: head
 /// pan x tilt over the head's limits. Each cell also gets its reachability reference
-/// ([`reach`], started from the reproduction's last posture and theta_d(T)). `on_cell` is
-/// called as each cell finishes.
+/// ([`reach`], started from the reproduction's last posture and theta_d(T)). `progress`
+/// advances as each cell finishes.
 pub fn costmap(
     robot: &Robot,
     chain: &Chain,
@@ -134,7 +135,7 @@ pub fn costmap(
     layout: &SceneLayout,
     n: usize,
     solver: &SolverParams,
-    on_cell: &(dyn Fn() + Sync),
+    progress: &dyn Progress,
 ) -> CostMap {
     let (first, second) = match layout.task {
         Task::Chess => {
@@ -189,7 +190,7 @@ pub fn costmap(
                 &[*r.theta.last().expect("steps"), desired.theta[end]],
                 &ReachParams::default(),
             );
-            on_cell();
+            progress.advance();
             CostMapCell {
                 coords: c,
                 mean_cost: r.mean_cost,

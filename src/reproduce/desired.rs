@@ -1,3 +1,4 @@
+use crate::data::Modality;
 use crate::learn::TaskModel;
 use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3, Vector4};
 use thiserror::Error;
@@ -8,8 +9,8 @@ pub enum ReproduceError {
     /// A model has the wrong signals.
     #[error("model {which}: expected the signals [{expected}], found [{found}]")]
     Signals {
-        /// "theta" or "x".
-        which: &'static str,
+        /// The model's modality.
+        which: Modality,
         /// What was expected.
         expected: String,
         /// What the model has.
@@ -56,7 +57,8 @@ impl Desired {
         x: &TaskModel,
         steps: usize,
     ) -> Result<Self, ReproduceError> {
-        let check = |m: &TaskModel, which, expected: &[&str]| {
+        let check = |m: &TaskModel, which: Modality| {
+            let expected = which.columns();
             if m.signals() != expected {
                 return Err(ReproduceError::Signals {
                     which,
@@ -66,8 +68,8 @@ impl Desired {
             }
             Ok(())
         };
-        check(theta, "theta", &crate::teach::JOINT_COLUMNS)?;
-        check(x, "x", &crate::teach::HAND_COLUMNS)?;
+        check(theta, Modality::Theta)?;
+        check(x, Modality::X)?;
         if steps < 2 {
             return Err(ReproduceError::Steps);
         }

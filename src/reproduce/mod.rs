@@ -14,7 +14,7 @@ pub use collision::{Clearance, Collision, CollisionChecker};
 pub use costmap::{CostMap, CostMapCell, MethodOutcome, SOLVED_M, cell_context, costmap};
 pub use desired::{Desired, ReproduceError};
 pub use reach::{Reach, ReachParams, reach};
-pub use replay::{GraspPlan, PhysicsOutcome, replay, replay_distinct};
+pub use replay::{GraspPlan, PhysicsOutcome, Reproduced, replay, replay_distinct};
 pub use solver::{
     ClearanceParams, Context, DEMONSTRATED, Method, Reproduction, SolverParams, StepSolver, cost,
     reproduce,

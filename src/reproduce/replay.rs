@@ -1,4 +1,5 @@
 use super::{Context, Reproduction};
+use crate::progress::Progress;
 use crate::robot::Robot;
 use crate::scenario::Task;
 use crate::sim::{ObjectKind, SimError, World, WorldParams};
@@ -47,6 +48,21 @@ pub struct PhysicsOutcome {
     pub frames: Vec<crate::teach::Frame>,
 }
 
+/// A reproduction and, for the methods replayed in physics, how its replay went.
+#[derive(Debug, Clone)]
+pub struct Reproduced {
+    /// The kinematic reproduction.
+    pub reproduction: Reproduction,
+    /// Its physics replay (`None` for the baselines, or without `[reproduction] physics`).
+    pub physics: Option<PhysicsOutcome>,
+}
+
+impl std::borrow::Borrow<Reproduction> for Reproduced {
+    fn borrow(&self) -> &Reproduction {
+        &self.reproduction
+    }
+}
+
 /// Rate at which a replay keeps the world state for the recording (Hz), the vision system's.
 const FRAME_RATE_HZ: f64 = 15.0;
 
@@ -54,14 +70,14 @@ const FRAME_RATE_HZ: f64 = 15.0;
 /// outcomes in the order of `items` whatever the thread count. A replay is a deterministic
 /// function of the context and the joint trajectory, so an item whose context id and
 /// trajectory equal an earlier item's (the collision-aware reproduction wherever no clearance
-/// constraint binds) takes that replay's outcome instead of running it again. `on_item` is
-/// called once per item: as its replay finishes, or, for a twin, when the outcomes are in.
+/// constraint binds) takes that replay's outcome instead of running it again. `progress`
+/// advances once per item: as its replay finishes, or, for a twin, when the outcomes are in.
 pub fn replay_distinct(
     urdf: &Path,
     robot: &Robot,
     items: &[(usize, &Context, &Reproduction)],
     grasp: &GraspPlan,
-    on_item: &(dyn Fn() + Sync),
+    progress: &dyn Progress,
 ) -> Result<Vec<PhysicsOutcome>, SimError> {
     let twin: Vec<Option<usize>> = (0..items.len())
         .map(|i| (0..i).find(|&j| items[j].0 == items[i].0 && items[j].2.theta == items[i].2.theta))
@@ -72,7 +88,7 @@ pub fn replay_distinct(
         .map(|&i| {
             let (_, ctx, rep) = items[i];
             let outcome = replay(urdf, robot, ctx, rep, grasp)?;
-            on_item();
+            progress.advance();
             Ok(outcome)
         })
         .collect::<Result<_, SimError>>()?;
@@ -82,7 +98,7 @@ pub fn replay_distinct(
         .map(|i| {
             let j = match twin[i] {
                 Some(j) => {
-                    on_item();
+                    progress.advance();
                     j
                 }
                 None => i,

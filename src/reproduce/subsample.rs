@@ -5,6 +5,7 @@ use super::{
     CollisionChecker, CostMap, Desired, GraspPlan, Method, SolverParams, cell_context,
     replay_distinct, reproduce,
 };
+use crate::progress::Progress;
 use crate::robot::{Chain, Robot};
 use crate::sim::{SceneLayout, SimError};
 use rayon::prelude::*;
@@ -49,7 +50,7 @@ pub fn subsample_indices(n: usize, per_axis: usize) -> Vec<usize> {
 /// Replays, for each of `cells` (indices into `map.cells`, as [`subsample_cells`] gives
 /// them), each of `methods`' reproductions in physics ([`replay_distinct`]: a method whose
 /// trajectory equals an earlier one's in the same cell takes its outcome). Results in cell
-/// order, then method order, whatever the thread count; `on_replay` is called once per result.
+/// order, then method order, whatever the thread count; `progress` advances once per result.
 #[allow(clippy::too_many_arguments)]
 pub fn replay_subsample(
     urdf: &Path,
@@ -62,7 +63,7 @@ pub fn replay_subsample(
     methods: &[Method],
     solver: &SolverParams,
     grasp: &GraspPlan,
-    on_replay: &(dyn Fn() + Sync),
+    progress: &dyn Progress,
 ) -> Result<Vec<ReplayedCell>, SimError> {
     let contexts: Vec<_> = cells
         .iter()
@@ -91,7 +92,7 @@ pub fn replay_subsample(
         .zip(&reps)
         .map(|(&(k, _), r)| (k, &contexts[k], r))
         .collect();
-    let outcomes = replay_distinct(urdf, robot, &items, grasp, on_replay)?;
+    let outcomes = replay_distinct(urdf, robot, &items, grasp, progress)?;
     Ok(jobs
         .iter()
         .zip(outcomes)

@@ -12,6 +12,16 @@ pub enum Task {
     Sugar,
 }
 
+impl Task {
+    /// The other task: the one whose demonstration the recognition must reject.
+    pub fn other(self) -> Task {
+        match self {
+            Task::Chess => Task::Sugar,
+            Task::Sugar => Task::Chess,
+        }
+    }
+}
+
 /// The demonstrations the scripted teacher gives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

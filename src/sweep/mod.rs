@@ -92,15 +92,11 @@ pub fn run_seed(scenario: &Scenario, seed: u64, cells: Option<usize>) -> RunRow 
     let outcome = execute(&with_seed(scenario, seed), cells, &())
         .map(|report| {
             let s = &report.summary;
-            let taught = s
-                .demos
-                .iter()
-                .map(|d| d.redone)
-                .chain([report.held_out.summary.redone, report.other.summary.redone]);
+            let demos = &report.artifacts.demos;
             RunRecord {
                 states: [s.states.theta, s.states.x],
-                demonstrations: s.demos.len() + 2,
-                redone: taught.sum(),
+                demonstrations: demos.all().count(),
+                redone: demos.all().map(|d| d.summary.redone).sum(),
                 checks: s.checks.clone(),
                 contexts: s
                     .contexts

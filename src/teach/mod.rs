@@ -4,13 +4,12 @@
 //! downsampled to the 15 Hz of the vision system, which tracks the hand relative to the goal
 //! marker with about 10 mm accuracy.
 
+mod demo_set;
 mod motion;
 mod sensors;
 mod teacher;
 
+pub use demo_set::DemoSet;
 pub use motion::{MinimumJerk, Tremor};
 pub use sensors::{quantize_encoder, vision_sample};
-pub use teacher::{
-    ContactSpan, DemoSummary, Demonstration, Frame, HAND_COLUMNS, JOINT_COLUMNS, TeachError,
-    Teacher,
-};
+pub use teacher::{ContactSpan, DemoSummary, Demonstration, Frame, TeachError, Teacher};

@@ -1,5 +1,5 @@
 use super::{MinimumJerk, Tremor, quantize_encoder, vision_sample};
-use crate::data::Sequence;
+use crate::data::{Modality, Sequence};
 use crate::robot::{Chain, IkParams, Robot, RobotError, dls_step, solve_position};
 use crate::scenario::{Scenario, Task};
 use crate::seed;
@@ -182,28 +182,23 @@ pub struct Demonstration {
     pub summary: DemoSummary,
 }
 
-/// Signal names of the joint modality.
-pub const JOINT_COLUMNS: [&str; 4] = ["theta1", "theta2", "theta3", "theta4"];
-/// Signal names of the hand modality.
-pub const HAND_COLUMNS: [&str; 3] = ["x1", "x2", "x3"];
-
 impl Demonstration {
-    /// The joint modality with time normalised to [0, 1]: at the sensors' own samples when
-    /// `samples` is `None`, else interpolated to `samples` evenly spaced points.
-    pub fn joints_normalized(&self, samples: Option<usize>) -> Sequence {
-        normalized(&self.joints, samples)
+    /// The recording of modality `m` at the sensor rate, t in seconds.
+    pub fn signals(&self, m: Modality) -> &Sequence {
+        match m {
+            Modality::Theta => &self.joints,
+            Modality::X => &self.hand,
+        }
     }
 
-    /// The hand modality with time normalised to [0, 1] (see [`Self::joints_normalized`]).
-    pub fn hand_normalized(&self, samples: Option<usize>) -> Sequence {
-        normalized(&self.hand, samples)
-    }
-}
-
-fn normalized(seq: &Sequence, samples: Option<usize>) -> Sequence {
-    match samples {
-        None => seq.normalized_time(),
-        Some(t) => seq.resampled(t),
+    /// Modality `m` with time normalised to [0, 1]: at the sensors' own samples when `samples`
+    /// is `None`, else interpolated to `samples` evenly spaced points. What learning sees.
+    pub fn normalized(&self, m: Modality, samples: Option<usize>) -> Sequence {
+        let seq = self.signals(m);
+        match samples {
+            None => seq.normalized_time(),
+            Some(t) => seq.resampled(t),
+        }
     }
 }
 
@@ -315,6 +310,11 @@ impl Teacher {
             layout,
             base,
         })
+    }
+
+    /// The scenario it teaches.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
     }
 
     /// The demonstrated layout.

@@ -1,5 +1,6 @@
-use super::Summary;
-use crate::reproduce::Method;
+use super::{ContextEntry, Summary};
+use crate::data::Modality;
+use crate::reproduce::{DEMONSTRATED, Method};
 use crate::scenario::Checks;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -35,11 +36,39 @@ fn at_least(name: &str, value: f64, threshold: f64) -> Check {
     }
 }
 
-/// Evaluates every configured check against a run's figures.
+/// A check that `value` equals `required` (a count of zero, a boolean).
+fn equals<T: Serialize + PartialEq>(name: &str, value: T, required: T) -> Check {
+    Check {
+        name: name.into(),
+        passed: value == required,
+        value: json!(value),
+        threshold: json!(required),
+    }
+}
+
+/// Evaluates every configured check against a run's figures, in a fixed order: the states, the
+/// demonstrations, the recognition, the named contexts, the cost map, the baselines.
 pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
+    let mut out = states(c, s);
+    out.extend(demos(c, s));
+    out.extend(recognition(c, s));
+    out.extend(contexts(c, s));
+    out.extend(context_physics(c, s));
+    out.extend(map(c, s));
+    out.extend(baselines(c, s));
+    out
+}
+
+/// The reproductions of the judged method at the named contexts, in context order.
+fn judged(s: &Summary) -> impl Iterator<Item = &ContextEntry> {
+    s.contexts.iter().filter(|e| e.method == s.judged_method)
+}
+
+/// BIC's state counts within `[checks] states`, and the hand path's spread ratio.
+fn states(c: &Checks, s: &Summary) -> Vec<Check> {
     let mut out = Vec::new();
     if let Some([lo, hi]) = c.states {
-        for (m, k) in [("theta", s.states.theta), ("x", s.states.x)] {
+        for (m, k) in [(Modality::Theta, s.states.theta), (Modality::X, s.states.x)] {
             out.push(Check {
                 name: format!("states.{m}"),
                 value: json!(k),
@@ -55,62 +84,57 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
             t,
         ));
     }
-    if let Some(t) = c.demo_final_error_m {
-        let worst = s.demos.iter().map(|d| d.final_error_m).fold(0.0, f64::max);
-        out.push(at_most("demos.worst_final_error_m", worst, t));
-        let touched = s
-            .demos
-            .iter()
-            .filter(|d| d.obstacle_contact || d.obstacles_moved)
-            .count();
-        out.push(Check {
-            name: "demos.obstacles_touched".into(),
-            value: json!(touched),
-            threshold: json!(0),
-            passed: touched == 0,
-        });
-    }
-    if c.recognition == Some(true) {
-        // A demonstration belongs to the task when both of its modalities are accepted.
-        let decide = |expected: bool| {
-            let files: Vec<_> = s
-                .recognition
-                .iter()
-                .filter(|r| r.expected == expected)
-                .collect();
-            !files.is_empty() && files.iter().all(|r| r.accepted)
-        };
-        let (held_out, other) = (decide(true), decide(false));
-        out.push(Check {
-            name: "recognition.held_out_accepted".into(),
-            value: json!(held_out),
-            threshold: json!(true),
-            passed: held_out,
-        });
-        out.push(Check {
-            name: "recognition.other_task_accepted".into(),
-            value: json!(other),
-            threshold: json!(false),
-            passed: !other,
-        });
-    }
-    let metric = |name: &str| {
-        s.contexts
-            .iter()
-            .find(|e| e.name == name && e.method == s.judged_method)
+    out
+}
+
+/// Every demonstration met its task and touched no obstacle.
+fn demos(c: &Checks, s: &Summary) -> Vec<Check> {
+    let Some(t) = c.demo_final_error_m else {
+        return Vec::new();
     };
+    let worst = s.demos.iter().map(|d| d.final_error_m).fold(0.0, f64::max);
+    let touched = s
+        .demos
+        .iter()
+        .filter(|d| d.obstacle_contact || d.obstacles_moved)
+        .count();
+    vec![
+        at_most("demos.worst_final_error_m", worst, t),
+        equals("demos.obstacles_touched", touched, 0),
+    ]
+}
+
+/// The held-out demonstration accepted, the other task's rejected; a demonstration belongs to
+/// the task when both of its modalities are accepted.
+fn recognition(c: &Checks, s: &Summary) -> Vec<Check> {
+    if c.recognition != Some(true) {
+        return Vec::new();
+    }
+    let decide = |expected: bool| {
+        let files: Vec<_> = s
+            .recognition
+            .iter()
+            .filter(|r| r.expected == expected)
+            .collect();
+        !files.is_empty() && files.iter().all(|r| r.accepted)
+    };
+    vec![
+        equals("recognition.held_out_accepted", decide(true), true),
+        equals("recognition.other_task_accepted", decide(false), false),
+    ]
+}
+
+/// The judged method's cost at the demonstrated context, final errors and collisions at every
+/// named context.
+fn contexts(c: &Checks, s: &Summary) -> Vec<Check> {
+    let mut out = Vec::new();
     if let Some(t) = c.mean_cost_demonstrated
-        && let Some(e) = metric(crate::reproduce::DEMONSTRATED)
+        && let Some(e) = judged(s).find(|e| e.name == DEMONSTRATED)
     {
         out.push(at_most("demonstrated.mean_cost", e.mean_cost, t));
     }
-    let metrics: Vec<_> = s
-        .contexts
-        .iter()
-        .filter(|e| e.method == s.judged_method)
-        .collect();
     if let Some(t) = c.final_error_m {
-        for e in &metrics {
+        for e in judged(s) {
             out.push(at_most(
                 &format!("{}.final_error_m", e.name),
                 e.final_error,
@@ -119,58 +143,63 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
         }
     }
     if c.no_collision == Some(true) {
-        for e in &metrics {
-            out.push(Check {
-                name: format!("{}.collisions", e.name),
-                value: json!(e.collisions),
-                threshold: json!(0),
-                passed: e.collisions == 0,
-            });
+        for e in judged(s) {
+            out.push(equals(&format!("{}.collisions", e.name), e.collisions, 0));
         }
     }
-    for e in &metrics {
-        let limit = if e.name == crate::reproduce::DEMONSTRATED {
+    out
+}
+
+/// The physics replays at the named contexts: the object within its threshold of the goal
+/// (`physics_error_m` at the demonstrated context, `context_physics_error_m` elsewhere), and
+/// for a task with obstacles, none moved.
+fn context_physics(c: &Checks, s: &Summary) -> Vec<Check> {
+    let mut out = Vec::new();
+    for e in judged(s) {
+        let limit = if e.name == DEMONSTRATED {
             c.physics_error_m
         } else {
             c.context_physics_error_m
         };
-        if let Some(t) = limit
-            && let Some(p) = &e.physics
-        {
-            out.push(at_most(
-                &format!("{}.physics_error_m", e.name),
-                p.object_error_m,
-                t,
+        let (Some(t), Some(p)) = (limit, &e.physics) else {
+            continue;
+        };
+        out.push(at_most(
+            &format!("{}.physics_error_m", e.name),
+            p.object_error_m,
+            t,
+        ));
+        if s.task.has_obstacles() {
+            out.push(equals(
+                &format!("{}.physics_obstacles_moved", e.name),
+                p.obstacles_moved,
+                false,
             ));
-            if s.task != crate::scenario::Task::Chess {
-                continue;
-            }
-            out.push(Check {
-                name: format!("{}.physics_obstacles_moved", e.name),
-                value: json!(p.obstacles_moved),
-                threshold: json!(false),
-                passed: !p.obstacles_moved,
-            });
         }
     }
+    out
+}
+
+/// The cost map: its worst final error, the collision-aware reproduction's collisions, solved
+/// share of the reachable cells and physics pass rate.
+fn map(c: &Checks, s: &Summary) -> Vec<Check> {
+    let m = &s.costmap;
+    let mut out = Vec::new();
     if let Some(t) = c.map_worst_final_error_m {
         out.push(at_most(
             "costmap.worst_final_error_m",
-            s.costmap.worst_final_error,
+            m.worst_final_error,
             t,
         ));
     }
     if c.map_no_collision == Some(true) {
-        let n = s.costmap.avoid_cells_with_collisions;
-        out.push(Check {
-            name: "costmap.avoid_collisions".into(),
-            value: json!(n),
-            threshold: json!(0),
-            passed: n == 0,
-        });
+        out.push(equals(
+            "costmap.avoid_collisions",
+            m.avoid_cells_with_collisions,
+            0,
+        ));
     }
     if let Some(t) = c.map_solved_rate {
-        let m = &s.costmap;
         let rate = if m.reachable_cells == 0 {
             1.0
         } else {
@@ -179,25 +208,296 @@ pub fn evaluate(c: &Checks, s: &Summary) -> Vec<Check> {
         out.push(at_least("costmap.avoid_solved_rate", rate, t));
     }
     if let Some(t) = c.map_physics_rate
-        && let Some(p) = s.costmap.physics.iter().find(|p| p.method == Method::Avoid)
+        && let Some(p) = m.physics.iter().find(|p| p.method == Method::Avoid)
     {
         out.push(at_least("costmap.avoid_physics_rate", p.pass_rate, t));
     }
-    if c.metric_beats_baselines == Some(true) {
-        for e in &metrics {
+    out
+}
+
+/// At every named context, no baseline reproduces with a mean H at or below the judged
+/// method's.
+fn baselines(c: &Checks, s: &Summary) -> Vec<Check> {
+    if c.metric_beats_baselines != Some(true) {
+        return Vec::new();
+    }
+    judged(s)
+        .map(|e| {
             let worse = s
                 .contexts
                 .iter()
                 .filter(|b| b.name == e.name && b.method.is_baseline())
                 .filter(|b| b.mean_cost <= e.mean_cost)
                 .count();
-            out.push(Check {
-                name: format!("{}.baselines_not_worse", e.name),
-                value: json!(worse),
-                threshold: json!(0),
-                passed: worse == 0,
-            });
+            equals(&format!("{}.baselines_not_worse", e.name), worse, 0)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::{CostMapSummary, MapPhysics, RecognitionEntry, States};
+    use crate::reproduce::PhysicsOutcome;
+    use crate::scenario::Task;
+    use crate::teach::DemoSummary;
+
+    fn physics(object_error_m: f64, obstacles_moved: bool) -> PhysicsOutcome {
+        PhysicsOutcome {
+            grasped: true,
+            object_error_m,
+            obstacles_moved,
+            grasp_distance_m: 0.0,
+            grasp_miss_m: 0.0,
+            contact_steps: 0,
+            duration_s: 3.6,
+            frames: Vec::new(),
         }
     }
-    out
+
+    fn entry(
+        name: &str,
+        method: Method,
+        mean_cost: f64,
+        physics: Option<PhysicsOutcome>,
+    ) -> ContextEntry {
+        ContextEntry {
+            name: name.into(),
+            method,
+            mean_cost,
+            final_error: 0.01,
+            collisions: 0,
+            saturations: 0,
+            velocity_saturations: 0,
+            collided: Vec::new(),
+            physics,
+        }
+    }
+
+    fn recognized(accepted: bool, expected: bool, modality: Modality) -> RecognitionEntry {
+        RecognitionEntry {
+            file: format!("{modality}.csv"),
+            modality,
+            per_sample: 0.0,
+            accepted,
+            expected,
+        }
+    }
+
+    /// A run of `task` with two named contexts judged by `avoid`, a baseline at each.
+    fn summary(task: Task) -> Summary {
+        Summary {
+            scenario: "test".into(),
+            task,
+            seed: 1,
+            states: States {
+                theta: 4,
+                x: 16,
+                x_spread_ratio: 3.0,
+            },
+            recognition: vec![
+                recognized(true, true, Modality::Theta),
+                recognized(true, true, Modality::X),
+                recognized(false, false, Modality::Theta),
+                recognized(true, false, Modality::X),
+            ],
+            contexts: vec![
+                entry(
+                    DEMONSTRATED,
+                    Method::Avoid,
+                    1.0,
+                    Some(physics(0.012, false)),
+                ),
+                entry(DEMONSTRATED, Method::Joints, 2.0, None),
+                entry("left", Method::Avoid, 5.0, Some(physics(0.012, true))),
+                entry("left", Method::Joints, 5.0, None),
+            ],
+            costmap: CostMapSummary {
+                cells: 4,
+                seconds: 0.0,
+                worst_final_error: 0.05,
+                mean_cost_range: [1.0, 9.0],
+                cells_with_collisions: 0,
+                reachable_cells: 0,
+                reachable_cells_solved: 0,
+                avoid_cells_with_collisions: 2,
+                reachable_cells_solved_avoid: 0,
+                physics: vec![MapPhysics {
+                    method: Method::Avoid,
+                    replayed: 4,
+                    passed: 3,
+                    pass_rate: 0.75,
+                    threshold_m: 0.015,
+                    obstacles_moved: 0,
+                    worst_object_error_m: 0.02,
+                }],
+            },
+            checks: Vec::new(),
+            demos: vec![DemoSummary {
+                index: 1,
+                duration_s: 3.6,
+                samples: 55,
+                final_error_m: 0.004,
+                obstacle_contact: false,
+                obstacles_moved: true,
+                contacts: Vec::new(),
+                max_tracking_error_m: 0.0,
+                grasp_s: 1.8,
+                grasp_offset_m: [0.0; 3],
+                redone: 0,
+            }],
+            timings: Default::default(),
+            judged_method: Method::Avoid,
+        }
+    }
+
+    fn verdicts(c: &Checks, s: &Summary) -> Vec<(String, bool)> {
+        evaluate(c, s)
+            .into_iter()
+            .map(|c| (c.name, c.passed))
+            .collect()
+    }
+
+    fn named(v: &[(&str, bool)]) -> Vec<(String, bool)> {
+        v.iter().map(|(n, p)| (n.to_string(), *p)).collect()
+    }
+
+    #[test]
+    fn nothing_configured_nothing_checked() {
+        assert!(evaluate(&Checks::default(), &summary(Task::Chess)).is_empty());
+    }
+
+    #[test]
+    fn state_counts_are_judged_per_modality_against_the_range() {
+        let c = Checks {
+            states: Some([3, 15]),
+            min_x_spread_ratio: Some(2.0),
+            ..Checks::default()
+        };
+        let checks = evaluate(&c, &summary(Task::Chess));
+        assert_eq!(checks[0].threshold, json!([3, 15]));
+        assert_eq!(checks[2].threshold, json!({"at_least": 2.0}));
+        assert_eq!(
+            verdicts(&c, &summary(Task::Chess)),
+            named(&[
+                ("states.theta", true),
+                ("states.x", false),
+                ("states.x_spread_ratio", true)
+            ])
+        );
+    }
+
+    #[test]
+    fn a_demonstration_that_moved_an_obstacle_fails_the_demos() {
+        let c = Checks {
+            demo_final_error_m: Some(0.01),
+            ..Checks::default()
+        };
+        assert_eq!(
+            verdicts(&c, &summary(Task::Chess)),
+            named(&[
+                ("demos.worst_final_error_m", true),
+                ("demos.obstacles_touched", false)
+            ])
+        );
+    }
+
+    #[test]
+    fn a_demonstration_belongs_to_the_task_when_both_modalities_accept_it() {
+        let c = Checks {
+            recognition: Some(true),
+            ..Checks::default()
+        };
+        let mut s = summary(Task::Chess);
+        // The other task's joint angles are rejected: it does not belong, whatever x says.
+        assert_eq!(
+            verdicts(&c, &s),
+            named(&[
+                ("recognition.held_out_accepted", true),
+                ("recognition.other_task_accepted", true)
+            ])
+        );
+        s.recognition[1].accepted = false;
+        s.recognition[2].accepted = true;
+        assert_eq!(
+            verdicts(&c, &s),
+            named(&[
+                ("recognition.held_out_accepted", false),
+                ("recognition.other_task_accepted", false)
+            ])
+        );
+    }
+
+    #[test]
+    fn physics_thresholds_differ_at_the_demonstrated_context_and_obstacles_count_for_chess() {
+        let c = Checks {
+            physics_error_m: Some(0.01),
+            context_physics_error_m: Some(0.015),
+            ..Checks::default()
+        };
+        assert_eq!(
+            verdicts(&c, &summary(Task::Chess)),
+            named(&[
+                ("demonstrated.physics_error_m", false),
+                ("demonstrated.physics_obstacles_moved", true),
+                ("left.physics_error_m", true),
+                ("left.physics_obstacles_moved", false)
+            ])
+        );
+        // The sugar scene has no obstacles to move.
+        assert_eq!(
+            verdicts(&c, &summary(Task::Sugar)),
+            named(&[
+                ("demonstrated.physics_error_m", false),
+                ("left.physics_error_m", true)
+            ])
+        );
+    }
+
+    #[test]
+    fn only_the_judged_method_is_checked_at_the_contexts_and_baselines_must_cost_more() {
+        let c = Checks {
+            mean_cost_demonstrated: Some(1.5),
+            final_error_m: Some(0.02),
+            no_collision: Some(true),
+            metric_beats_baselines: Some(true),
+            ..Checks::default()
+        };
+        assert_eq!(
+            verdicts(&c, &summary(Task::Chess)),
+            named(&[
+                ("demonstrated.mean_cost", true),
+                ("demonstrated.final_error_m", true),
+                ("left.final_error_m", true),
+                ("demonstrated.collisions", true),
+                ("left.collisions", true),
+                ("demonstrated.baselines_not_worse", true),
+                // A baseline as cheap as the judged method counts against it.
+                ("left.baselines_not_worse", false)
+            ])
+        );
+    }
+
+    #[test]
+    fn the_map_checks_read_its_summary() {
+        let c = Checks {
+            map_worst_final_error_m: Some(0.04),
+            map_no_collision: Some(true),
+            map_solved_rate: Some(0.9),
+            map_physics_rate: Some(0.7),
+            ..Checks::default()
+        };
+        let checks = evaluate(&c, &summary(Task::Chess));
+        // No reachable cell: nothing to solve, the rate is 1.
+        assert_eq!(checks[2].value, json!(1.0));
+        assert_eq!(
+            verdicts(&c, &summary(Task::Chess)),
+            named(&[
+                ("costmap.worst_final_error_m", false),
+                ("costmap.avoid_collisions", false),
+                ("costmap.avoid_solved_rate", true),
+                ("costmap.avoid_physics_rate", true)
+            ])
+        );
+    }
 }

@@ -13,6 +13,12 @@ pub enum Task {
 }
 
 impl Task {
+    /// Whether the scene has obstacles the arm must leave in place (chess: the knight and the
+    /// bishop beside the goal square).
+    pub fn has_obstacles(self) -> bool {
+        self == Task::Chess
+    }
+
     /// The other task: the one whose demonstration the recognition must reject.
     pub fn other(self) -> Task {
         match self {

@@ -44,7 +44,9 @@ fn learn(c: &mut Criterion) {
         let params = LearnParams {
             restarts,
             ..LearnParams::default()
-        };
+        }
+        .check()
+        .expect("valid settings");
         let name = match restarts {
             5 => format!("{demos}x{rows}x{dim}"),
             r => format!("{demos}x{rows}x{dim}_restarts_{r}"),

@@ -19,11 +19,11 @@ pub struct LearnArgs {
     /// Fit exactly K states instead of a BIC sweep.
     #[arg(long, value_name = "K", conflicts_with = "max_states")]
     states: Option<usize>,
-    /// Largest K of the BIC sweep over 1..=K.
-    #[arg(long, value_name = "K", default_value_t = 15)]
+    /// Largest K of the BIC sweep over 1..=K (at most 15, the paper's range).
+    #[arg(long, value_name = "K", default_value_t = LearnParams::default().max_states)]
     max_states: usize,
     /// EM restarts per K (from different k-means++ seedings).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = LearnParams::default().restarts)]
     restarts: usize,
     /// k-means++ seedings behind each EM restart's initialisation; the lowest inertia is kept
     /// (scikit-learn's GaussianMixture uses 1).
@@ -33,10 +33,10 @@ pub struct LearnArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// `hmm`: GMM over the signals, time moments from HMM posteriors (the paper's); `joint`: GMM on [t, signals].
-    #[arg(long, value_enum, default_value_t = Encoding::Hmm)]
+    #[arg(long, value_name = "hmm|joint", default_value = "hmm")]
     encoding: Encoding,
     /// How GMR combines component covariances into Sigma(t): linear (the paper's), squared or total.
-    #[arg(long, value_enum, default_value_t = CovarianceRule::Linear)]
+    #[arg(long, value_name = "linear|squared|total", default_value = "linear")]
     covariance: CovarianceRule,
     /// Map each file's t linearly onto [0, 1] before learning.
     #[arg(long)]
@@ -52,17 +52,15 @@ pub struct LearnArgs {
     tol: f64,
 }
 
+/// The flag of a [`LearnParams`] field.
+fn flag(field: &str) -> String {
+    match field {
+        "tolerance" => "tol".into(),
+        f => f.replace('_', "-"),
+    }
+}
+
 pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
-    if !(a.tol.is_finite() && a.tol > 0.0) {
-        anyhow::bail!(
-            "--tol {}: expected a positive number, the mean log-likelihood gain per sample at which EM stops",
-            a.tol
-        );
-    }
-    if a.kmeans_restarts == 0 {
-        anyhow::bail!("--kmeans-restarts 0: expected at least 1 k-means++ seeding per EM restart");
-    }
-    let data = read_dataset(&a.demos, a.normalize_time)?;
     let params = LearnParams {
         max_states: a.max_states,
         states: a.states,
@@ -74,7 +72,10 @@ pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         min_std: a.min_std,
         tolerance: a.tol,
         ..LearnParams::default()
-    };
+    }
+    .check()
+    .map_err(|e| anyhow::anyhow!("--{} {}: expected {}", flag(e.name), e.value, e.expected))?;
+    let data = read_dataset(&a.demos, a.normalize_time)?;
     let bar = super::Bars::begun(
         "learn",
         Some(params.work_units(data.sequences.len())),

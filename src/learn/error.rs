@@ -36,7 +36,10 @@ pub enum LearnError {
         /// Signals D.
         dim: usize,
     },
-    /// A parameter is out of its range.
+    /// A setting out of its range.
+    #[error("invalid parameter {0}")]
+    Param(#[from] super::ParamError),
+    /// A parameter does not fit the data.
     #[error("invalid parameter `{name}`: {message}")]
     BadParameter {
         /// The parameter.

@@ -1,83 +1,14 @@
 use super::hmm::emission_table;
 use super::model::{GmrJson, HmmJson, sequence_log_likelihood};
 use super::{
-    BaumWelchParams, Candidate, CovarianceRule, GmmParams, GmrComponent, Hmm, LearnError,
-    MODEL_FORMAT, MixtureJson, Points, Recognition, Selection, SelectionParams, TaskModel,
+    BaumWelchParams, Candidate, CheckedParams, Encoding, GmmParams, GmrComponent, Hmm, LearnError,
+    LearnParams, MODEL_FORMAT, MixtureJson, Points, Recognition, Selection, SelectionParams,
+    TaskModel,
 };
 use crate::data::Dataset;
 use crate::progress::Progress;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-
-/// Where the time dimension enters the model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Encoding {
-    /// The paper's: GMM over the signals, HMM over its states, time moments of each state from
-    /// the HMM's forward-backward posteriors (default).
-    #[default]
-    Hmm,
-    /// GMM fitted directly on [t, signals]; its signal marginals are the HMM's emissions.
-    Joint,
-}
-
-/// Settings of [`fit_task`]; the defaults are the `imitate learn` defaults.
-#[derive(Debug, Clone)]
-pub struct LearnParams {
-    /// Largest K of the BIC sweep (default 15).
-    pub max_states: usize,
-    /// Fixed K instead of a sweep (default `None`).
-    pub states: Option<usize>,
-    /// EM restarts per K (default 5).
-    pub restarts: usize,
-    /// k-means++ seedings behind each EM restart's initialisation (default 3).
-    pub kmeans_restarts: usize,
-    /// Seed of every random stream (default 0).
-    pub seed: u64,
-    /// Encoding (default [`Encoding::Hmm`]).
-    pub encoding: Encoding,
-    /// GMR covariance rule (default [`CovarianceRule::Linear`]).
-    pub covariance: CovarianceRule,
-    /// Regularisation as a fraction of the mean per-signal variance (default 1e-4).
-    pub regularization_factor: f64,
-    /// EM and Baum-Welch tolerance on the mean log-likelihood gain per sample (default 1e-6).
-    pub tolerance: f64,
-    /// EM iteration cap (default 500).
-    pub max_iterations: usize,
-    /// Smallest standard deviation of each signal in every state (the covariance floor of
-    /// [`floor_covariance`](super::floor_covariance)): one value for every signal, one per
-    /// signal, or empty for none (default).
-    pub min_std: Vec<f64>,
-}
-
-impl LearnParams {
-    /// The units of progress [`fit_task`] reports on `sequences` demonstrations: one per
-    /// (K, restart) fit of the sweep, one per leave-one-out fold.
-    pub fn work_units(&self, sequences: usize) -> u64 {
-        let candidates = self.states.map_or(self.max_states, |_| 1);
-        let folds = if sequences >= 3 { sequences } else { 0 };
-        (candidates * self.restarts.max(1) + folds) as u64
-    }
-}
-
-impl Default for LearnParams {
-    fn default() -> Self {
-        Self {
-            max_states: 15,
-            states: None,
-            restarts: 5,
-            kmeans_restarts: 3,
-            seed: 0,
-            encoding: Encoding::Hmm,
-            covariance: CovarianceRule::Linear,
-            regularization_factor: 1e-4,
-            tolerance: 1e-6,
-            max_iterations: 500,
-            min_std: Vec::new(),
-        }
-    }
-}
 
 /// What [`fit_task`] returns: the model and what the sweep left out.
 #[derive(Debug, Clone)]
@@ -94,10 +25,10 @@ pub struct Learned {
 /// States are renumbered by increasing time mean, so state 0 is the first phase of the task.
 pub fn fit_task(
     data: &Dataset,
-    params: &LearnParams,
+    params: &CheckedParams,
     progress: &dyn Progress,
 ) -> Result<Learned, LearnError> {
-    check_params(params)?;
+    let params: &LearnParams = params;
     let min_std = signal_floor(&params.min_std, data.dim())?;
     let pooled = pool(data, params.encoding);
     for (column, v) in data.columns.iter().zip(signal_variances(data)) {
@@ -185,40 +116,12 @@ pub fn fit_task(
     })
 }
 
-fn check_params(p: &LearnParams) -> Result<(), LearnError> {
-    let bad = |name, message: &str| {
-        Err(LearnError::BadParameter {
-            name,
-            message: message.into(),
-        })
-    };
-    if p.max_states == 0 {
-        return bad("max_states", "must be at least 1");
-    }
-    if p.restarts == 0 {
-        return bad("restarts", "must be at least 1");
-    }
-    if p.kmeans_restarts == 0 {
-        return bad("kmeans_restarts", "must be at least 1");
-    }
-    if !(p.regularization_factor >= 0.0 && p.regularization_factor.is_finite()) {
-        return bad("regularization", "must be a non-negative number");
-    }
-    if p.tolerance.is_nan() || p.tolerance <= 0.0 {
-        return bad("tolerance", "must be positive");
-    }
-    Ok(())
-}
-
 /// The floor per signal: `min_std` broadcast from one value, or checked to have one per signal.
 fn signal_floor(min_std: &[f64], d: usize) -> Result<Vec<f64>, LearnError> {
     let bad = |message: String| LearnError::BadParameter {
         name: "min_std",
         message,
     };
-    if let Some(v) = min_std.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
-        return Err(bad(format!("{v} is not a non-negative number")));
-    }
     match min_std.len() {
         0 => Ok(Vec::new()),
         1 => Ok(vec![min_std[0]; d]),

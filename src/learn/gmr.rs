@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 ///   independent component estimates (Calinon's later papers);
 /// - `Total`: the law of total covariance, `sum_k beta_k (SigmaHat_k + x_k x_k^T) - x x^T`,
 ///   the exact covariance of the conditional mixture.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CovarianceRule {
     /// `sum_k beta_k SigmaHat_k`.
@@ -31,6 +31,16 @@ impl CovarianceRule {
             Self::Squared => "squared",
             Self::Total => "total",
         }
+    }
+}
+
+impl std::str::FromStr for CovarianceRule {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        [Self::Linear, Self::Squared, Self::Total]
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| format!("{s:?}: expected linear, squared or total"))
     }
 }
 

@@ -14,17 +14,21 @@ mod gmr;
 mod hmm;
 mod kmeans;
 mod model;
+mod params;
 mod points;
 mod select;
 
 pub use error::LearnError;
-pub use fit::{Encoding, LearnParams, Learned, fit_task};
+pub use fit::{Learned, fit_task};
 pub use gaussian::{Gaussian, log_sum_exp};
 pub use gmm::{Gmm, GmmFit, GmmParams, floor_covariance};
 pub use gmr::{CovarianceRule, Gmr, GmrComponent, Regression};
 pub use hmm::{BaumWelchParams, Hmm, HmmFit, Posteriors};
 pub use kmeans::{KMeans, KMeansParams};
 pub use model::{Candidate, MODEL_FORMAT, MixtureJson, Recognition, Recognized, TaskModel};
+pub use params::{
+    CheckedParams, Encoding, KMEANS_RESTARTS, LearnParams, ParamError, RESTARTS, STATES,
+};
 pub use points::Points;
 pub use select::{Selection, SelectionParams, free_parameters};
 

@@ -433,7 +433,9 @@ mod tests {
             states: Some(states),
             encoding: Encoding::Joint,
             ..LearnParams::default()
-        };
+        }
+        .check()
+        .unwrap();
         fit_task(data, &params, &()).unwrap().model
     }
 

@@ -4,8 +4,8 @@
 
 use super::PipelineError;
 use super::summary::RecognitionEntry;
-use crate::data::{Dataset, Modality, PerModality};
-use crate::learn::{LearnParams, TaskModel, fit_task};
+use crate::data::{Dataset, PerModality};
+use crate::learn::{TaskModel, fit_task};
 use crate::progress::Progress;
 use crate::reproduce::{
     CollisionChecker, Context, CostMap, Desired, GraspPlan, Method, ReplayedCell, Reproduced,
@@ -30,24 +30,6 @@ pub fn teach(teacher: &Teacher, progress: &dyn Progress) -> Result<DemoSet, Pipe
     Ok(demos)
 }
 
-/// The learning settings of `scenario` for modality `m` (its `[learning]` table).
-pub fn learn_params(scenario: &Scenario, m: Modality) -> LearnParams {
-    let l = &scenario.learning;
-    let min_std = match m {
-        Modality::Theta => l.min_std_theta,
-        Modality::X => l.min_std_x,
-    };
-    LearnParams {
-        max_states: l.max_states,
-        restarts: l.restarts,
-        seed: scenario.seed,
-        encoding: l.encoding,
-        covariance: l.covariance,
-        min_std: min_std.into_iter().collect(),
-        ..LearnParams::default()
-    }
-}
-
 /// Learning (paper III-A): one model per modality from the training demonstrations, time
 /// normalised as `[demonstrations] samples` says.
 pub fn learn(
@@ -56,7 +38,15 @@ pub fn learn(
     progress: &dyn Progress,
 ) -> Result<PerModality<TaskModel>, PipelineError> {
     let samples = scenario.demonstrations.samples;
-    let params = PerModality::from_fn(|m| learn_params(scenario, m));
+    let params = PerModality::try_from_fn(|m| {
+        scenario
+            .learn_params(m)
+            .check()
+            .map_err(|e| PipelineError::Learn {
+                modality: m,
+                source: e.into(),
+            })
+    })?;
     let n = demos.train.len();
     progress.begin(
         "learn",

@@ -1,4 +1,6 @@
 use super::ScenarioError;
+use crate::data::Modality;
+use crate::learn::LearnParams;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -199,12 +201,14 @@ pub struct Learning {
 }
 
 impl Default for Learning {
+    /// The learning core's defaults ([`LearnParams::default`]), no covariance floor.
     fn default() -> Self {
+        let d = LearnParams::default();
         Self {
-            max_states: 15,
-            restarts: 5,
-            encoding: crate::learn::Encoding::Hmm,
-            covariance: crate::learn::CovarianceRule::Linear,
+            max_states: d.max_states,
+            restarts: d.restarts,
+            encoding: d.encoding,
+            covariance: d.covariance,
             min_std_theta: None,
             min_std_x: None,
         }
@@ -414,7 +418,32 @@ fn line_of(text: &str, table: &str, key: &str) -> usize {
     0
 }
 
+impl Learning {
+    /// The covariance floor of modality `m` (`min_std_theta`, `min_std_x`).
+    pub fn min_std(&self, m: Modality) -> Option<f64> {
+        match m {
+            Modality::Theta => self.min_std_theta,
+            Modality::X => self.min_std_x,
+        }
+    }
+}
+
 impl Scenario {
+    /// The learning settings of modality `m`: the `[learning]` table, the scenario's seed, the
+    /// learning core's defaults for the rest.
+    pub fn learn_params(&self, m: Modality) -> LearnParams {
+        let l = &self.learning;
+        LearnParams {
+            max_states: l.max_states,
+            restarts: l.restarts,
+            seed: self.seed,
+            encoding: l.encoding,
+            covariance: l.covariance,
+            min_std: l.min_std(m).into_iter().collect(),
+            ..LearnParams::default()
+        }
+    }
+
     /// Reads, parses and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
@@ -586,30 +615,22 @@ impl Scenario {
                 "[pan, tilt] within the head's limits [-1.0472, 1.0472] x [-0.2618, 1.0472]",
             ));
         }
-        if !(1..=15).contains(&self.learning.max_states) {
-            return Err(err(
-                "learning",
-                "max_states",
-                self.learning.max_states.to_string(),
-                "between 1 and 15",
-            ));
-        }
-        if !(1..=50).contains(&self.learning.restarts) {
-            return Err(err(
-                "learning",
-                "restarts",
-                self.learning.restarts.to_string(),
-                "between 1 and 50",
-            ));
-        }
-        for (key, v) in [
-            ("min_std_theta", self.learning.min_std_theta),
-            ("min_std_x", self.learning.min_std_x),
-        ] {
-            if let Some(v) = v
+        // The robot's floors are in rad and m: at most 1 (the learning core takes any).
+        for m in Modality::ALL {
+            if let Some(v) = self.learning.min_std(m)
                 && !(v.is_finite() && (0.0..=1.0).contains(&v))
             {
-                return Err(err("learning", key, v.to_string(), "between 0 and 1"));
+                return Err(err(
+                    "learning",
+                    &format!("min_std_{m}"),
+                    v.to_string(),
+                    "between 0 and 1",
+                ));
+            }
+        }
+        for m in Modality::ALL {
+            if let Err(e) = self.learn_params(m).check() {
+                return Err(err("learning", e.name, e.value, &e.expected));
             }
         }
         if !(2..=10_000).contains(&self.reproduction.steps) {

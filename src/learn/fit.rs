@@ -2,8 +2,8 @@ use super::hmm::emission_table;
 use super::model::{GmrJson, HmmJson, sequence_log_likelihood};
 use super::{
     BaumWelchParams, Candidate, CheckedParams, Encoding, GmmParams, GmrComponent, Hmm, LearnError,
-    LearnParams, MODEL_FORMAT, MixtureJson, Points, Recognition, Selection, SelectionParams,
-    TaskModel,
+    LearnParams, MODEL_FORMAT, MixtureJson, ModelRecord, Points, Recognition, Selection,
+    SelectionParams, TaskModel,
 };
 use crate::data::Dataset;
 use crate::progress::Progress;
@@ -81,7 +81,7 @@ pub fn fit_task(
         &hmm,
         progress,
     );
-    let model = TaskModel {
+    let model = TaskModel::try_from(ModelRecord {
         format: MODEL_FORMAT.into(),
         columns: std::iter::once("t".to_string())
             .chain(data.columns.iter().cloned())
@@ -108,8 +108,7 @@ pub fn fit_task(
         regularization,
         min_std,
         recognition,
-    };
-    model.validate()?;
+    })?;
     Ok(Learned {
         model,
         skipped: selection.skipped,

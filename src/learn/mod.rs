@@ -25,7 +25,9 @@ pub use gmm::{Gmm, GmmFit, GmmParams, floor_covariance};
 pub use gmr::{CovarianceRule, Gmr, GmrComponent, Regression};
 pub use hmm::{BaumWelchParams, Hmm, HmmFit, Posteriors};
 pub use kmeans::{KMeans, KMeansParams};
-pub use model::{Candidate, MODEL_FORMAT, MixtureJson, Recognition, Recognized, TaskModel};
+pub use model::{
+    Candidate, MODEL_FORMAT, MixtureJson, ModelRecord, Recognition, Recognized, TaskModel,
+};
 pub use params::{
     CheckedParams, Encoding, KMEANS_RESTARTS, LearnParams, ParamError, RESTARTS, STATES,
 };

@@ -76,12 +76,10 @@ pub struct Recognized {
     pub accepted: bool,
 }
 
-/// A learned task model: the JSON model file of ARCHITECTURE.md, `"format": "imitate-model/1"`.
-///
-/// Built by [`fit_task`](super::fit_task) or loaded with [`TaskModel::from_json`], which checks
-/// every field; either way every covariance in it is positive definite.
+/// The JSON model file of ARCHITECTURE.md, `"format": "imitate-model/1"`, as a record: what
+/// a [`TaskModel`] is read from and written as. A record may be invalid; a model may not.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TaskModel {
+pub struct ModelRecord {
     /// Always [`MODEL_FORMAT`].
     pub format: String,
     /// `t` then the signal names.
@@ -215,29 +213,55 @@ impl GmrJson {
     }
 }
 
-impl TaskModel {
-    /// Parses and validates a model file's text.
-    pub fn from_json(text: &str) -> Result<Self, LearnError> {
-        let value: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
-        match value.get("format").and_then(|f| f.as_str()) {
-            Some(MODEL_FORMAT) => {}
-            Some(other) => return Err(bad("format", format!("`{other}` is not `{MODEL_FORMAT}`"))),
-            None => return Err(bad("format", format!("missing; expected `{MODEL_FORMAT}`"))),
-        }
-        let model: Self =
-            serde_json::from_value(value).map_err(|e| bad("(file)", e.to_string()))?;
-        model.validate()?;
-        Ok(model)
-    }
+/// A learned task model, valid by construction: made from a [`ModelRecord`] that passed every
+/// check (shapes, probabilities, positive definite covariances), with its emission mixture, HMM
+/// and regression built once. Built by [`fit_task`](super::fit_task) or loaded with
+/// [`TaskModel::from_json`]; reads as its record.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(try_from = "ModelRecord")]
+pub struct TaskModel {
+    record: ModelRecord,
+    emissions: Gmm,
+    hmm: Hmm,
+    regression: Gmr,
+}
 
-    /// The model as pretty JSON (numbers in shortest round-trip form).
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).expect("a model always serialises") + "\n"
+impl TryFrom<ModelRecord> for TaskModel {
+    type Error = LearnError;
+    fn try_from(record: ModelRecord) -> Result<Self, LearnError> {
+        let (emissions, hmm, regression) = record.build()?;
+        Ok(Self {
+            record,
+            emissions,
+            hmm,
+            regression,
+        })
     }
+}
 
-    /// Checks shapes, probabilities and positive definiteness.
-    pub fn validate(&self) -> Result<(), LearnError> {
+impl std::ops::Deref for TaskModel {
+    type Target = ModelRecord;
+    fn deref(&self) -> &ModelRecord {
+        &self.record
+    }
+}
+
+impl PartialEq for TaskModel {
+    fn eq(&self, other: &Self) -> bool {
+        self.record == other.record
+    }
+}
+
+impl Serialize for TaskModel {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.record.serialize(s)
+    }
+}
+
+impl ModelRecord {
+    /// Checks shapes, probabilities and positive definiteness, and builds the emission
+    /// mixture, the HMM and the regression the checked record describes.
+    fn build(&self) -> Result<(Gmm, Hmm, Gmr), LearnError> {
         let k = self.states;
         if k == 0 {
             return Err(bad("states", "must be at least 1"));
@@ -249,7 +273,7 @@ impl TaskModel {
             ));
         }
         let d = self.columns.len() - 1;
-        check_mixture(&self.gmm, k, d, "gmm")?;
+        let emissions = check_mixture(&self.gmm, k, d, "gmm")?;
         let gmr = MixtureJson {
             priors: self.gmr.priors.clone(),
             means: self.gmr.means.clone(),
@@ -301,7 +325,40 @@ impl TaskModel {
         if self.recognition.threshold_per_sample.is_nan() {
             return Err(bad("recognition.threshold_per_sample", "must be a number"));
         }
-        Ok(())
+        let joint = (0..k)
+            .map(|c| GmrComponent {
+                prior: self.gmr.priors[c],
+                mean: DVector::from_column_slice(&self.gmr.means[c]),
+                covariance: DMatrix::from_fn(d + 1, d + 1, |r, q| self.gmr.covariances[c][r][q]),
+            })
+            .collect();
+        let regression = Gmr::new(joint, 0, self.gmr.covariance).map_err(|e| bad("gmr", e))?;
+        Ok((
+            Gmm::new(self.gmm.priors.clone(), emissions),
+            Hmm::new(self.hmm.initial.clone(), self.hmm.transition.clone()),
+            regression,
+        ))
+    }
+}
+
+impl TaskModel {
+    /// Parses and validates a model file's text.
+    pub fn from_json(text: &str) -> Result<Self, LearnError> {
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| bad("(file)", format!("not valid JSON: {e}")))?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(MODEL_FORMAT) => {}
+            Some(other) => return Err(bad("format", format!("`{other}` is not `{MODEL_FORMAT}`"))),
+            None => return Err(bad("format", format!("missing; expected `{MODEL_FORMAT}`"))),
+        }
+        let record: ModelRecord =
+            serde_json::from_value(value).map_err(|e| bad("(file)", e.to_string()))?;
+        Self::try_from(record)
+    }
+
+    /// The model as pretty JSON (numbers in shortest round-trip form).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(&self.record).expect("a model always serialises") + "\n"
     }
 
     /// True when the BIC sweep tried more than one K and chose the largest: its curve has no
@@ -317,29 +374,18 @@ impl TaskModel {
     }
 
     /// The emission mixture.
-    pub fn gmm(&self) -> Gmm {
-        let comps = check_mixture(&self.gmm, self.states, self.columns.len() - 1, "gmm")
-            .expect("validated model");
-        Gmm::new(self.gmm.priors.clone(), comps)
+    pub fn emissions(&self) -> &Gmm {
+        &self.emissions
     }
 
     /// The HMM.
-    pub fn hmm(&self) -> Hmm {
-        Hmm::new(self.hmm.initial.clone(), self.hmm.transition.clone())
+    pub fn hmm_model(&self) -> &Hmm {
+        &self.hmm
     }
 
     /// The regression on time.
-    pub fn gmr(&self) -> Gmr {
-        let d = self.columns.len();
-        let comps = (0..self.states)
-            .map(|k| GmrComponent {
-                prior: self.gmr.priors[k],
-                mean: DVector::from_column_slice(&self.gmr.means[k]),
-                covariance: DMatrix::from_fn(d, d, |r, c| self.gmr.covariances[k][r][c]),
-            })
-            .collect();
-        Gmr::new(comps, 0, self.gmr.covariance)
-            .expect("validated model has positive time variances")
+    pub fn regression(&self) -> &Gmr {
+        &self.regression
     }
 
     /// Scores sequences by the forward algorithm and applies the acceptance threshold.
@@ -358,7 +404,7 @@ impl TaskModel {
                 expected: self.columns.clone(),
             });
         }
-        let ll = sequence_log_likelihood(&self.gmm(), &self.hmm(), seq);
+        let ll = sequence_log_likelihood(&self.emissions, &self.hmm, seq);
         let per_sample = ll / seq.len() as f64;
         Ok(Recognized {
             log_likelihood: ll,
@@ -369,8 +415,10 @@ impl TaskModel {
 
     /// GMR at each time: desired signals and Sigma(t).
     pub fn regress(&self, times: &[f64]) -> Vec<Regression> {
-        let gmr = self.gmr();
-        times.iter().map(|&t| gmr.condition(t)).collect()
+        times
+            .iter()
+            .map(|&t| self.regression.condition(t))
+            .collect()
     }
 
     /// How much looser the task is at its start than at its end: the mean of trace Sigma(t)

@@ -11,7 +11,7 @@
 use super::Artifacts;
 use super::cost_color_plain as cost_color;
 use crate::data::Modality;
-use crate::reproduce::Method;
+use crate::reproduce::{Method, Reproduction};
 use crate::scenario::Task;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -279,6 +279,8 @@ fn bic_figure(root: &Area, a: &Artifacts) -> DrawResult {
     Ok(())
 }
 
+/// Paper Figs. 8 and 9: the map of `method`'s mean H with its colour scale (log) and the named
+/// contexts, beside three example hand paths.
 fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
     let map = &a.costmap;
     let (top, body) = root.split_vertically(50);
@@ -300,6 +302,27 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
             (a.min(outcome(c).mean_cost), b.max(outcome(c).mean_cost))
         });
+    let metric: Vec<_> = a
+        .reproductions
+        .iter()
+        .map(|r| &r.reproduction)
+        .filter(|r| r.method == method)
+        .collect();
+    map_panel(&map_area, map, method, &metric, (lo, hi))?;
+    cost_scale(&scale_area, lo, hi)?;
+    example_paths(&right, map.task, &metric)
+}
+
+/// The map: a cell per context coloured by mean H, cells out of reach veiled, cells ending off
+/// or colliding marked, the named contexts circled and labelled.
+fn map_panel(
+    map_area: &Area,
+    map: &crate::reproduce::CostMap,
+    method: Method,
+    metric: &[&Reproduction],
+    (lo, hi): (f64, f64),
+) -> DrawResult {
+    let outcome = |c: &crate::reproduce::CostMapCell| c.outcome(method);
     let step = |v: &[f64]| {
         if v.len() > 1 {
             (v[1] - v[0]).abs()
@@ -314,7 +337,7 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
         Task::Chess => ("goal x (m, forward)", "goal y (m, left)"),
         Task::Sugar => ("head pan (rad)", "head tilt (rad, down)"),
     };
-    let mut chart = ChartBuilder::on(&map_area)
+    let mut chart = ChartBuilder::on(map_area)
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(70)
@@ -378,12 +401,6 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
         .draw()?;
-    let metric: Vec<_> = a
-        .reproductions
-        .iter()
-        .map(|r| &r.reproduction)
-        .filter(|r| r.method == method)
-        .collect();
     let mark = |r: &crate::reproduce::Reproduction| match map.task {
         Task::Chess => (r.goal.x, r.goal.y),
         Task::Sugar => (r.layout.head[0], r.layout.head[1]),
@@ -393,27 +410,46 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
             .iter()
             .map(|r| Circle::new(mark(r), 6, RED.stroke_width(2))),
     )?;
-    // Each label takes the first of right, left, above and below its marker that stays on the
-    // map and clear of the markers and of the labels placed before it.
     let area = chart.plotting_area().strip_coord_spec();
     let (bx, by) = chart.plotting_area().get_base_pixel();
     let (w, h) = area.dim_in_pixel();
-    let pixel = |r: &&crate::reproduce::Reproduction| {
-        let (x, y) = chart.backend_coord(&mark(r));
-        (x - bx, y - by)
-    };
-    let mut taken: Vec<[i32; 4]> = metric
+    let markers: Vec<(i32, i32)> = metric
         .iter()
         .map(|r| {
-            let (x, y) = pixel(r);
-            [x - 8, y - 8, x + 8, y + 8]
+            let (x, y) = chart.backend_coord(&mark(r));
+            (x - bx, y - by)
         })
+        .collect();
+    let widths: Vec<i32> = metric
+        .iter()
+        .map(|r| r.context.chars().count() as i32 * 8)
+        .collect();
+    for (r, at) in metric
+        .iter()
+        .zip(label_positions(&markers, &widths, (w as i32, h as i32)))
+    {
+        area.draw(&Text::new(
+            r.context.clone(),
+            at,
+            ("sans-serif", 14).into_font().color(&WHITE),
+        ))?;
+    }
+    Ok(())
+}
+
+/// Where each label (16 px high, `widths[i]` wide) of the markers at `markers` (pixels) goes:
+/// the first of right, left, above and below its marker that stays inside `(w, h)` and clear
+/// of every marker and of the labels placed before it (else right of it).
+fn label_positions(markers: &[(i32, i32)], widths: &[i32], (w, h): (i32, i32)) -> Vec<(i32, i32)> {
+    let th = 16;
+    let mut taken: Vec<[i32; 4]> = markers
+        .iter()
+        .map(|&(x, y)| [x - 8, y - 8, x + 8, y + 8])
         .collect();
     let overlaps =
         |a: &[i32; 4], b: &[i32; 4]| a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
-    for r in &metric {
-        let (x, y) = pixel(r);
-        let (tw, th) = (r.context.chars().count() as i32 * 8, 16);
+    let mut out = Vec::with_capacity(markers.len());
+    for (&(x, y), &tw) in markers.iter().zip(widths) {
         let candidates = [
             (x + 10, y - th / 2),
             (x - 10 - tw, y - th / 2),
@@ -425,8 +461,8 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
             let b = rect(*c);
             b[0] >= 0
                 && b[1] >= 0
-                && b[2] <= w as i32
-                && b[3] <= h as i32
+                && b[2] <= w
+                && b[3] <= h
                 && !taken.iter().any(|t| overlaps(t, &b))
         };
         let at = candidates
@@ -435,14 +471,15 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
             .find(fits)
             .unwrap_or(candidates[0]);
         taken.push(rect(at));
-        area.draw(&Text::new(
-            r.context.clone(),
-            at,
-            ("sans-serif", 14).into_font().color(&WHITE),
-        ))?;
+        out.push(at);
     }
+    out
+}
+
+/// The colour scale of the map: log10 of mean H from `lo` to `hi`.
+fn cost_scale(scale_area: &Area, lo: f64, hi: f64) -> DrawResult {
     // Colour scale (log).
-    let mut scale = ChartBuilder::on(&scale_area)
+    let mut scale = ChartBuilder::on(scale_area)
         .margin_top(15)
         .margin_bottom(60)
         .margin_right(10)
@@ -465,6 +502,12 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
         let [r, g, bl] = cost_color(10f64.powf(a), lo, hi);
         Rectangle::new([(0.0, a), (1.0, b)], RGBColor(r, g, bl).filled())
     }))?;
+    Ok(())
+}
+
+/// Up to three example hand paths of the named contexts (the demonstrated one left out): the
+/// reproduced x', x_d placed at the goal and f(theta_d).
+fn example_paths(right: &Area, task: Task, metric: &[&Reproduction]) -> DrawResult {
     // Three example paths.
     let examples: Vec<_> = metric
         .iter()
@@ -473,7 +516,7 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
         .collect();
     let panels = right.split_evenly((examples.len().max(1), 1));
     for (panel, r) in panels.iter().zip(&examples) {
-        let proj = |v: &nalgebra::Vector3<f64>| match map.task {
+        let proj = |v: &nalgebra::Vector3<f64>| match task {
             Task::Chess => (v.x, v.y),
             Task::Sugar => (v.x, v.z),
         };
@@ -504,7 +547,7 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
                 ("sans-serif", 15),
             )
             .build_cartesian_2d(ax0 - px..ax1 + px, ay0 - py..ay1 + py)?;
-        let (pxd, pyd) = match map.task {
+        let (pxd, pyd) = match task {
             Task::Chess => ("x (m)", "y (m)"),
             Task::Sugar => ("x (m)", "z (m)"),
         };
@@ -560,4 +603,29 @@ pub fn write_figures(dir: &Path, a: &Artifacts) -> Result<(), FigureError> {
     })?;
     figure(&dir.join("fig_bic.png"), |area| bic_figure(area, a))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::label_positions;
+
+    #[test]
+    fn a_label_goes_right_of_its_marker_unless_it_would_cover_something() {
+        // Alone in the middle: right of the marker, centred on it.
+        assert_eq!(
+            label_positions(&[(100, 100)], &[40], (400, 300)),
+            [(110, 92)]
+        );
+        // At the right edge: left of the marker.
+        assert_eq!(
+            label_positions(&[(390, 100)], &[40], (400, 300)),
+            [(340, 92)]
+        );
+        // A second marker just right of the first: the first label goes left, and the second,
+        // whose right is free, right.
+        assert_eq!(
+            label_positions(&[(100, 100), (125, 100)], &[40, 40], (400, 300)),
+            [(50, 92), (135, 92)]
+        );
+    }
 }

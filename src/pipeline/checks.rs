@@ -277,7 +277,6 @@ mod tests {
     fn recognized(accepted: bool, expected: bool, modality: Modality) -> RecognitionEntry {
         RecognitionEntry {
             file: format!("{modality}.csv"),
-            modality,
             per_sample: 0.0,
             accepted,
             expected,

@@ -102,7 +102,6 @@ pub fn recognize(
                 })?;
             out.push(RecognitionEntry {
                 file,
-                modality: m,
                 per_sample: r.per_sample.max(f64::MIN),
                 accepted: r.accepted,
                 expected,

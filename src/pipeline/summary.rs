@@ -1,7 +1,6 @@
 //! `summary.json`: every figure of a run, as pure functions of the stages' values.
 
 use super::Check;
-use crate::data::Modality;
 use crate::record::Artifacts;
 use crate::reproduce::{CostMap, Method, PhysicsOutcome, ReplayedCell, Reproduced};
 use crate::scenario::{Scenario, Task};
@@ -14,9 +13,6 @@ use std::collections::BTreeMap;
 pub struct RecognitionEntry {
     /// The file, relative to the results folder.
     pub file: String,
-    /// The modality the file holds.
-    #[serde(skip)]
-    pub modality: Modality,
     /// The forward algorithm's log-likelihood per sample.
     pub per_sample: f64,
     /// The model's decision.
@@ -149,8 +145,8 @@ pub fn summarize(
         .checks
         .context_physics_error_m
         .unwrap_or(MAP_PHYSICS_DEFAULT_M);
-    let mut costmap = costmap_summary(&a.costmap, &a.costmap_physics, threshold_m);
-    costmap.seconds = timings.get("costmap").copied().unwrap_or(0.0);
+    let seconds = timings.get("costmap").copied().unwrap_or(0.0);
+    let costmap = costmap_summary(&a.costmap, &a.costmap_physics, threshold_m, seconds);
     let mut summary = Summary {
         scenario: scenario.name.clone(),
         task: scenario.task,
@@ -195,12 +191,13 @@ pub fn context_entry(r: &Reproduced) -> ContextEntry {
     }
 }
 
-/// The cost map's figures, its physics replays judged against `threshold_m` (`seconds` is
-/// left 0: a wall time, not a figure of the map).
+/// The cost map's figures, its physics replays judged against `threshold_m`; `seconds` is the
+/// wall time it took.
 pub fn costmap_summary(
     map: &CostMap,
     replayed: &[ReplayedCell],
     threshold_m: f64,
+    seconds: f64,
 ) -> CostMapSummary {
     let count = |f: &dyn Fn(&crate::reproduce::CostMapCell) -> bool| {
         map.cells.iter().filter(|c| f(c)).count()
@@ -208,7 +205,7 @@ pub fn costmap_summary(
     let costs = map.cells.iter().map(|c| c.mean_cost);
     CostMapSummary {
         cells: map.cells.len(),
-        seconds: 0.0,
+        seconds,
         worst_final_error: map.cells.iter().map(|c| c.final_error).fold(0.0, f64::max),
         mean_cost_range: [
             costs.clone().fold(f64::INFINITY, f64::min),

@@ -67,7 +67,7 @@ fn map(c: &mut Criterion) {
         let robot = teacher.robot();
         let ctx = Context::new("demonstrated", teacher.layout().clone(), robot);
         let checker = CollisionChecker::new(robot, &ctx.layout);
-        let base = imitate::sim::base_pose();
+        let base = imitate::scene::base_pose();
         let end = desired.len() - 1;
         let q = desired.theta[end];
         let poses = robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));

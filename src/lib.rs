@@ -11,6 +11,7 @@ pub mod record;
 pub mod reproduce;
 pub mod robot;
 pub mod scenario;
+pub mod scene;
 pub mod seed;
 pub mod sim;
 pub mod sweep;

@@ -13,7 +13,7 @@ use crate::reproduce::{
 };
 use crate::robot::{Chain, Robot};
 use crate::scenario::Scenario;
-use crate::sim::SceneLayout;
+use crate::scene::SceneLayout;
 use crate::teach::{DemoSet, TeachError, Teacher};
 use rayon::prelude::*;
 use std::path::PathBuf;

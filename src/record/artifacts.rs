@@ -6,7 +6,7 @@ use crate::data::{DataError, PerModality};
 use crate::learn::TaskModel;
 use crate::reproduce::{CostMap, Desired, GraspPlan, Method, ReplayedCell, Reproduced};
 use crate::robot::Robot;
-use crate::sim::SceneLayout;
+use crate::scene::SceneLayout;
 use crate::teach::DemoSet;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

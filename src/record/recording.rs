@@ -26,7 +26,7 @@ use super::cost_color_plain as cost_color;
 use crate::data::Modality;
 use crate::robot::{Robot, Shape};
 use crate::scenario::Task;
-use crate::sim::{SceneLayout, base_pose, scene_shapes};
+use crate::scene::{SceneLayout, base_pose, scene_shapes};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::path::Path;
@@ -310,7 +310,7 @@ fn log_arm_shapes(
 fn log_hand_path(
     rec: &RecordingStream,
     prefix: &str,
-    frames: &[crate::teach::Frame],
+    frames: &[crate::sim::Frame],
     color: [u8; 3],
 ) -> Result<(), RecordingError> {
     let hand: Vec<[f32; 3]> = frames
@@ -341,7 +341,7 @@ fn log_strip(
 fn log_objects(
     rec: &RecordingStream,
     prefix: &str,
-    fr: &crate::teach::Frame,
+    fr: &crate::sim::Frame,
 ) -> Result<(), RecordingError> {
     for (name, p, r) in &fr.objects {
         let iso = Isometry3::from_parts(
@@ -360,7 +360,7 @@ fn log_object_shapes(
     rec: &RecordingStream,
     prefix: &str,
     layout: &SceneLayout,
-    fr: &crate::teach::Frame,
+    fr: &crate::sim::Frame,
 ) -> Result<(), RecordingError> {
     let shapes = scene_shapes(layout);
     for (name, _, _) in &fr.objects {

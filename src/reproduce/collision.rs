@@ -1,6 +1,6 @@
 use crate::robot::{Robot, Shape};
-use crate::sim::scene_shapes;
-use crate::sim::{ObjectKind, SceneLayout};
+use crate::scene::scene_shapes;
+use crate::scene::{ObjectKind, SceneLayout};
 use nalgebra::{Isometry3, Unit, Vector3, Vector4};
 // The f64 build of parry: the f32 one's GJK puts a 22 mm box and a 16 mm cylinder in contact
 // when they are 3.7 mm apart (and reports 7.5 mm for the same pair), enough to turn a clear
@@ -325,7 +325,7 @@ mod tests {
         pair: (&str, &str),
     ) -> Option<Clearance> {
         let poses = robot.link_poses(
-            &crate::sim::base_pose(),
+            &crate::scene::base_pose(),
             &layout.posture(robot, q.as_slice()),
         );
         checker
@@ -341,7 +341,7 @@ mod tests {
         let (robot, chain, layout) = setup();
         let checker = CollisionChecker::new(&robot, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let hand = (crate::sim::base_pose() * Point3::from(chain.position(q.as_slice()))).z;
+        let hand = (crate::scene::base_pose() * Point3::from(chain.position(q.as_slice()))).z;
         assert!(hand > layout.board_top(), "the posture is above the board");
         for pair in [("rarm_hand", "board"), ("rarm_forearm", "table")] {
             let c = distance(&robot, &layout, &checker, &q, pair).expect("pair within 0.2 m");
@@ -368,7 +368,7 @@ mod tests {
         let checker = CollisionChecker::new(&robot, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let poses = robot.link_poses(
-            &crate::sim::base_pose(),
+            &crate::scene::base_pose(),
             &layout.posture(&robot, q.as_slice()),
         );
         let all = checker.clearances(&poses, 0.2, &Vector4::zeros());

@@ -4,7 +4,7 @@ use super::{
 use crate::progress::Progress;
 use crate::robot::{Chain, Robot};
 use crate::scenario::Task;
-use crate::sim::SceneLayout;
+use crate::scene::SceneLayout;
 use rayon::prelude::*;
 
 /// One cell of a cost map.

@@ -27,12 +27,12 @@ pub use subsample::{ReplayedCell, replay_subsample, subsample_cells, subsample_i
 fn chess_scene() -> (
     crate::robot::Robot,
     crate::robot::Chain,
-    crate::sim::SceneLayout,
+    crate::scene::SceneLayout,
 ) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
     let s = crate::scenario::Scenario::from_file(std::path::Path::new(path)).unwrap();
     let robot = crate::robot::Robot::from_file(&s.robot_path()).unwrap();
     let chain = crate::robot::Chain::right_arm(&robot).unwrap();
-    let layout = crate::sim::SceneLayout::demonstrated(s.task, &s.scene);
+    let layout = crate::scene::SceneLayout::demonstrated(s.task, &s.scene);
     (robot, chain, layout)
 }

@@ -4,7 +4,7 @@
 
 use super::CollisionChecker;
 use crate::robot::{Chain, IkParams, Robot, dls_step};
-use crate::sim::SceneLayout;
+use crate::scene::SceneLayout;
 use nalgebra::{Point3, Vector3, Vector4};
 
 /// Settings of [`reach`].
@@ -77,7 +77,7 @@ pub fn reach(
     guesses: &[Vector4<f64>],
     p: &ReachParams,
 ) -> Reach {
-    let base = crate::sim::base_pose();
+    let base = crate::scene::base_pose();
     let target_base = (base.inverse() * Point3::from(*target)).coords;
     let ik = IkParams::default();
     let limits = chain.limits();
@@ -173,7 +173,7 @@ mod tests {
     fn a_point_the_arm_was_at_is_reachable_and_one_beyond_its_length_is_not() {
         let (robot, chain, layout) = setup();
         let checker = CollisionChecker::new(&robot, &layout);
-        let base = crate::sim::base_pose();
+        let base = crate::scene::base_pose();
         // A collision-free posture in front of the robot, above the board.
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let poses = robot.link_poses(&base, &layout.posture(&robot, q.as_slice()));

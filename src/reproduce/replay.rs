@@ -2,7 +2,9 @@ use super::{Context, Reproduction};
 use crate::progress::Progress;
 use crate::robot::Robot;
 use crate::scenario::Task;
-use crate::sim::{ObjectKind, SimError, World, WorldParams};
+use crate::scene::ObjectKind;
+use crate::sim::{Frame, SceneWatch, SimError, World, WorldParams};
+use nalgebra::{Vector3, Vector4};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
@@ -45,7 +47,7 @@ pub struct PhysicsOutcome {
     pub duration_s: f64,
     /// The world at 15 Hz through the replay and the settling after it (for the recording).
     #[serde(skip)]
-    pub frames: Vec<crate::teach::Frame>,
+    pub frames: Vec<Frame>,
 }
 
 /// A reproduction and, for the methods replayed in physics, how its replay went.
@@ -112,7 +114,7 @@ pub fn replay_distinct(
 }
 
 /// Runs `rep`'s joint trajectory in the rapier world of its context: the arm's motors follow
-/// theta'(t) linearly interpolated at 1000 Hz over `duration_s`; in the window
+/// theta'(t) linearly interpolated at the world's rate over `duration_s`; in the window
 /// [`grasp_at` - 0.15, `grasp_at` + 0.1] of normalised time around the demonstrations' mean grasp
 /// time, the gripper closes when the object is closest to where the demonstrators' grip held it
 /// (in the hand frame), if within the plan's capture range, and centres it there;
@@ -124,13 +126,13 @@ pub fn replay(
     rep: &Reproduction,
     grasp: &GraspPlan,
 ) -> Result<PhysicsOutcome, SimError> {
-    let (duration_s, grasp_at) = (grasp.duration_s, grasp.at);
+    let duration_s = grasp.duration_s;
     let q0 = rep.theta[0];
+    let mut gripper = Gripper::new(grasp);
     // The world's own check is on the hand-point distance; the plan's capture range is judged
-    // here, against the demonstrated grip.
-    let grip = grasp.offset_m.map(nalgebra::Vector3::from);
+    // by the gripper, against the demonstrated grip.
     let params = WorldParams {
-        grasp_tolerance_m: grasp.tolerance_m + grip.map_or(0.0, |g| g.norm()),
+        grasp_tolerance_m: grasp.tolerance_m + gripper.grip.map_or(0.0, |g| g.norm()),
         ..WorldParams::default()
     };
     let mut world = World::new(
@@ -140,99 +142,145 @@ pub fn replay(
         [q0[0], q0[1], q0[2], q0[3]],
         params,
     )?;
-    let object = match ctx.layout.task {
-        Task::Chess => ObjectKind::Queen,
-        Task::Sugar => ObjectKind::Sugar,
-    };
-    let obstacles: Vec<(ObjectKind, nalgebra::Vector3<f64>)> = world
-        .object_kinds()
-        .into_iter()
-        .filter(|k| matches!(k, ObjectKind::Knight | ObjectKind::Bishop))
-        .map(|k| (k, world.object_pose(k).expect("present").translation.vector))
-        .collect();
-    let steps = (duration_s * 1000.0).round().max(1.0) as usize;
-    let n = rep.theta.len();
+    let watch = SceneWatch::start(&world, &ctx.layout);
+    let object = watch.object();
+    let steps = (duration_s * world.rate_hz()).round().max(1.0) as usize;
+    let mut frames = FrameKeeper::new(&world);
     let mut contact_steps = 0;
-    let mut grasped = false;
-    let mut prev_distance = f64::INFINITY;
-    let mut frames = vec![crate::teach::Frame::capture(&world)];
-    let keep = |world: &World, frames: &mut Vec<crate::teach::Frame>| {
-        let due = (frames.len() as f64 * 1000.0 / FRAME_RATE_HZ).round();
-        if (world.time_s() * 1000.0).round() >= due {
-            frames.push(crate::teach::Frame::capture(world));
-        }
-    };
-    let mut closest = (f64::INFINITY, f64::NAN);
-    let mut at_grasp = (f64::NAN, f64::NAN);
     for s in 0..steps {
         let u = (s + 1) as f64 / steps as f64;
-        let pos = u * (n - 1) as f64;
-        let k = (pos.floor() as usize).min(n - 2);
-        let w = pos - k as f64;
-        let (a, b) = (rep.theta[k], rep.theta[k + 1]);
-        let q = a + (b - a) * w;
-        let qd = (b - a) * ((n - 1) as f64 / duration_s);
-        world.command_arm([q[0], q[1], q[2], q[3]], [qd[0], qd[1], qd[2], qd[3]]);
-        // The gripper closes as soon as the object is within reach, in the window around the
-        // demonstrated grasp time (the user's "close" of the paper's hard-coded gripper).
-        if !grasped && u >= grasp_at - 0.15 && u <= grasp_at + 0.1 {
-            let distance = (world
-                .object_pose(object)
-                .expect("present")
-                .translation
-                .vector
-                - world.hand_point())
-            .norm();
-            let d = match grip {
-                Some(g) => (world.offset_in_hand(object).expect("present") - g).norm(),
-                None => distance,
-            };
-            // At the closest approach: within reach and no longer getting closer (or at the
-            // window's end).
-            let last = u + 1.0 / steps as f64 > grasp_at + 0.1;
-            if d < closest.0 {
-                closest = (d, distance);
-            }
-            if d < grasp.tolerance_m && (d >= prev_distance || last) {
-                grasped = world.close_at(object, grip);
-                at_grasp = (d, distance);
-            }
-            prev_distance = d;
-        }
+        let (q, qd) = arm_command(&rep.theta, u, duration_s);
+        world.command_arm(q, qd);
+        gripper.consider(&mut world, object, u, 1.0 / steps as f64);
         let contacts = world.step();
-        contact_steps += u64::from(contacts.iter().any(|c| c.other != object.name()));
-        keep(&world, &mut frames);
+        contact_steps += u64::from(contacts.iter().any(|c| c.object != Some(object)));
+        frames.keep(&world);
     }
     if ctx.layout.task == Task::Chess {
         world.open();
     }
-    let last = rep.theta[n - 1];
-    for _ in 0..100 {
+    let last = rep.theta[rep.theta.len() - 1];
+    for _ in 0..SETTLE_STEPS {
         world.command_arm([last[0], last[1], last[2], last[3]], [0.0; 4]);
         world.step();
-        keep(&world, &mut frames);
+        frames.keep(&world);
     }
-    let p = world
-        .object_pose(object)
-        .expect("present")
-        .translation
-        .vector;
-    let object_error_m = match ctx.layout.task {
-        Task::Chess => ((p.x - ctx.goal.x).powi(2) + (p.y - ctx.goal.y).powi(2)).sqrt(),
-        Task::Sugar => (p - ctx.goal).norm(),
-    };
-    let obstacles_moved = obstacles.iter().any(|(k, p0)| {
-        (world.object_pose(*k).expect("present").translation.vector - p0).norm() > 0.001
-    });
-    let (grasp_miss_m, grasp_distance_m) = if grasped { at_grasp } else { closest };
+    let (grasp_miss_m, grasp_distance_m) = gripper.miss();
     Ok(PhysicsOutcome {
-        grasped,
-        object_error_m,
-        obstacles_moved,
+        grasped: gripper.grasped,
+        object_error_m: watch.object_error_m(&world, &ctx.goal),
+        obstacles_moved: watch.obstacles_moved(&world),
         grasp_distance_m,
         grasp_miss_m,
         contact_steps,
         duration_s,
-        frames,
+        frames: frames.frames,
     })
+}
+
+/// Physics steps the arm is held at its last posture after a replay, for the scene to settle.
+const SETTLE_STEPS: usize = 100;
+
+/// The arm's command at normalised time `u` of a replay lasting `duration_s`: the posture
+/// linearly interpolated in `theta` (the reproduction's samples, evenly spaced in time) and its
+/// velocity along that segment.
+fn arm_command(theta: &[Vector4<f64>], u: f64, duration_s: f64) -> ([f64; 4], [f64; 4]) {
+    let n = theta.len();
+    let pos = u * (n - 1) as f64;
+    let k = (pos.floor() as usize).min(n - 2);
+    let w = pos - k as f64;
+    let (a, b) = (theta[k], theta[k + 1]);
+    let q = a + (b - a) * w;
+    let qd = (b - a) * ((n - 1) as f64 / duration_s);
+    ([q[0], q[1], q[2], q[3]], [qd[0], qd[1], qd[2], qd[3]])
+}
+
+/// The replay's gripper: closes once, in the grasp window, at the closest approach of the
+/// object to the demonstrated grip within the capture range.
+struct Gripper {
+    /// Where the demonstrators held the object's centre in the hand frame.
+    grip: Option<Vector3<f64>>,
+    tolerance_m: f64,
+    /// The grasp window in normalised time.
+    window: [f64; 2],
+    grasped: bool,
+    prev_miss: f64,
+    /// (miss, hand distance) at the closest approach so far.
+    closest: (f64, f64),
+    /// (miss, hand distance) when the gripper closed.
+    at_grasp: (f64, f64),
+}
+
+impl Gripper {
+    fn new(grasp: &GraspPlan) -> Self {
+        Self {
+            grip: grasp.offset_m.map(Vector3::from),
+            tolerance_m: grasp.tolerance_m,
+            window: [grasp.at - 0.15, grasp.at + 0.1],
+            grasped: false,
+            prev_miss: f64::INFINITY,
+            closest: (f64::INFINITY, f64::NAN),
+            at_grasp: (f64::NAN, f64::NAN),
+        }
+    }
+
+    /// At normalised time `u` (steps of `du`): closes the gripper on `object` as soon as it is
+    /// within reach in the window around the demonstrated grasp time (the user's "close" of the
+    /// paper's hard-coded gripper), at the closest approach: within reach and no longer getting
+    /// closer (or at the window's end).
+    fn consider(&mut self, world: &mut World, object: ObjectKind, u: f64, du: f64) {
+        if self.grasped || u < self.window[0] || u > self.window[1] {
+            return;
+        }
+        let distance = (world
+            .object_pose(object)
+            .expect("present")
+            .translation
+            .vector
+            - world.hand_point())
+        .norm();
+        let miss = match self.grip {
+            Some(g) => (world.offset_in_hand(object).expect("present") - g).norm(),
+            None => distance,
+        };
+        let last = u + du > self.window[1];
+        if miss < self.closest.0 {
+            self.closest = (miss, distance);
+        }
+        if miss < self.tolerance_m && (miss >= self.prev_miss || last) {
+            self.grasped = world.close_at(object, self.grip);
+            self.at_grasp = (miss, distance);
+        }
+        self.prev_miss = miss;
+    }
+
+    /// (miss, hand distance) when the gripper closed, or at the closest approach if it did not.
+    fn miss(&self) -> (f64, f64) {
+        if self.grasped {
+            self.at_grasp
+        } else {
+            self.closest
+        }
+    }
+}
+
+/// Keeps the world state at [`FRAME_RATE_HZ`] for the recording.
+struct FrameKeeper {
+    frames: Vec<Frame>,
+}
+
+impl FrameKeeper {
+    fn new(world: &World) -> Self {
+        Self {
+            frames: vec![Frame::capture(world)],
+        }
+    }
+
+    /// Keeps `world`'s state if a frame is due.
+    fn keep(&mut self, world: &World) {
+        let due = (self.frames.len() as f64 * world.rate_hz() / FRAME_RATE_HZ).round();
+        if world.steps() as f64 >= due {
+            self.frames.push(Frame::capture(world));
+        }
+    }
 }

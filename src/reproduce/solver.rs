@@ -1,6 +1,6 @@
 use super::{Collision, CollisionChecker, Desired};
 use crate::robot::{Chain, Robot};
-use crate::sim::SceneLayout;
+use crate::scene::SceneLayout;
 use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Vector3, Vector4};
 use serde::Serialize;
 
@@ -415,7 +415,7 @@ pub fn reproduce(
     checker: &CollisionChecker,
     solver: &SolverParams,
 ) -> Reproduction {
-    let base = crate::sim::base_pose();
+    let base = crate::scene::base_pose();
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
     let world = |q: &Vector4<f64>| (base * Point3::from(chain.position(q.as_slice()))).coords;
@@ -716,7 +716,7 @@ mod tests {
         // every free joint and points out of the box along every held one (the KKT conditions),
         // and H is below the single step's and below theta_d's.
         let (_, chain) = hoap2_arm();
-        let base = crate::sim::base_pose();
+        let base = crate::scene::base_pose();
         let goal = Vector3::new(0.17, -0.10, 0.30);
         let prev = Vector4::new(0.9, -0.4, 0.1, -1.2);
         let wt = random_spd4(3) * 2.0;
@@ -782,7 +782,7 @@ mod tests {
         let (robot, chain, layout) = crate::reproduce::chess_scene();
         let ctx = Context::new("test", layout.clone(), &robot);
         let checker = CollisionChecker::new(&robot, &layout);
-        let base = crate::sim::base_pose();
+        let base = crate::scene::base_pose();
         let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let start = (base * Point3::from(chain.position(q0.as_slice()))).coords - ctx.goal;
         let n = 60;

@@ -7,7 +7,8 @@ use super::{
 };
 use crate::progress::Progress;
 use crate::robot::{Chain, Robot};
-use crate::sim::{SceneLayout, SimError};
+use crate::scene::SceneLayout;
+use crate::sim::SimError;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;

@@ -1,17 +1,10 @@
-use super::{ObjectKind, SceneLayout, SimError};
+use super::SimError;
 use crate::robot::{JointKind, RIGHT_ARM, Robot, Shape};
+use crate::scene::{ObjectKind, SceneLayout, base_pose, standing_posture};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::path::Path;
-
-/// Height of the waist (the robot's root) above the floor (m), from the HOAP-2 figures (robots/hoap2.urdf).
-pub const WAIST_HEIGHT_M: f64 = 0.29;
-
-/// The robot's root (the waist) in the world frame: standing on the floor, facing +x.
-pub fn base_pose() -> Isometry3<f64> {
-    Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M)
-}
 
 /// Settings of the simulated world.
 #[derive(Debug, Clone)]
@@ -46,25 +39,8 @@ pub struct Contact {
     pub link: String,
     /// What it touched: `table`, `board` or an object name.
     pub other: String,
-}
-
-/// The standing posture of the HOAP-2: straight legs, left arm down, right arm down (deg):
-/// [+90, -10, +10, -25] for joints 1..4 (the HOAP-2 figures (robots/hoap2.urdf)).
-pub fn standing_posture(robot: &Robot) -> Vec<f64> {
-    let d = std::f64::consts::PI / 180.0;
-    let mut q = robot.zero_positions();
-    for (i, j) in robot.joints.iter().enumerate() {
-        q[i] = match j.name.as_str() {
-            "rarm_joint_1" | "larm_joint_1" => 90.0 * d,
-            "rarm_joint_2" => -10.0 * d,
-            "larm_joint_2" => 10.0 * d,
-            "rarm_joint_3" => 10.0 * d,
-            "larm_joint_3" => -10.0 * d,
-            "rarm_joint_4" | "larm_joint_4" => -25.0 * d,
-            _ => 0.0,
-        };
-    }
-    q
+    /// The movable object it touched, if it was one.
+    pub object: Option<ObjectKind>,
 }
 
 /// An f64 nalgebra isometry as rapier's and parry3d's f32 pose.
@@ -298,7 +274,7 @@ impl World {
     }
 
     fn build_scene(&mut self, layout: &SceneLayout) {
-        for (name, pose, shape) in super::scene::scene_shapes(layout) {
+        for (name, pose, shape) in crate::scene::scene_shapes(layout) {
             let builder = match shape {
                 Shape::Box { half_extents: h } => {
                     ColliderBuilder::cuboid(h.x as f32, h.y as f32, h.z as f32)
@@ -364,6 +340,16 @@ impl World {
         self.steps as f64 * self.params.dt_s
     }
 
+    /// Physics steps per second (1 / [`WorldParams::dt_s`]).
+    pub fn rate_hz(&self) -> f64 {
+        1.0 / self.params.dt_s
+    }
+
+    /// The physics time step (s).
+    pub fn dt_s(&self) -> f64 {
+        self.params.dt_s
+    }
+
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.steps
@@ -410,13 +396,17 @@ impl World {
     pub fn arm_contacts(&self) -> Vec<Contact> {
         let mut out = Vec::new();
         let grasped = self.grasp.map(|g| g.0);
-        let others = self.scenery.iter().map(|(c, n)| (*c, n.clone())).chain(
-            self.objects
-                .iter()
-                .filter(|o| Some(o.0) != grasped)
-                .map(|o| (o.2, o.0.name().to_string())),
-        );
-        for (other, name) in others {
+        let others = self
+            .scenery
+            .iter()
+            .map(|(c, n)| (*c, n.clone(), None))
+            .chain(
+                self.objects
+                    .iter()
+                    .filter(|o| Some(o.0) != grasped)
+                    .map(|o| (o.2, o.0.name().to_string(), Some(o.0))),
+            );
+        for (other, name, object) in others {
             for (arm, link) in &self.arm_colliders {
                 // Manifolds also hold speculative points ahead of a moving body; a contact is a
                 // point that pushed (a normal impulse this step) or is within 0.1 mm of touching.
@@ -436,6 +426,7 @@ impl World {
                         time_s: self.time_s(),
                         link: link.clone(),
                         other: name.clone(),
+                        object,
                     });
                 }
             }

@@ -12,4 +12,4 @@ mod teacher;
 pub use demo_set::DemoSet;
 pub use motion::{MinimumJerk, Tremor};
 pub use sensors::{quantize_encoder, vision_sample};
-pub use teacher::{ContactSpan, DemoSummary, Demonstration, Frame, TeachError, Teacher};
+pub use teacher::{ContactSpan, DemoSummary, Demonstration, TeachError, Teacher};

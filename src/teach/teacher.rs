@@ -1,9 +1,10 @@
 use super::{MinimumJerk, Tremor, quantize_encoder, vision_sample};
 use crate::data::{Modality, Sequence};
 use crate::robot::{Chain, IkParams, Robot, RobotError, dls_step, solve_position};
-use crate::scenario::{Scenario, Task};
+use crate::scenario::{Scenario, Sensors, Task};
+use crate::scene::{ObjectKind, SceneLayout};
 use crate::seed;
-use crate::sim::{Contact, ObjectKind, SceneLayout, SimError, World, WorldParams};
+use crate::sim::{Contact, Frame, SceneWatch, SimError, World, WorldParams};
 use nalgebra::{Isometry3, Vector3};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -84,45 +85,6 @@ struct Grip {
     pre_offset: Vector3<f64>,
 }
 
-/// The world state at one vision sample, for recordings.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct Frame {
-    /// Time since the demonstration started (s).
-    pub t_s: f64,
-    /// True right-arm joint angles (rad).
-    pub arm: [f64; 4],
-    /// World pose of each object: name, [x, y, z], quaternion [x, y, z, w].
-    pub objects: Vec<(String, [f64; 3], [f64; 4])>,
-    /// True hand point in the world frame (m).
-    pub hand: [f64; 3],
-}
-
-impl Frame {
-    /// The state of `world` now: time, true arm angles, every object's pose, the hand point.
-    pub fn capture(world: &World) -> Self {
-        let h = world.hand_point();
-        let objects = world
-            .object_kinds()
-            .into_iter()
-            .map(|k| {
-                let p = world.object_pose(k).expect("present");
-                let r = p.rotation.quaternion();
-                (
-                    k.name().to_string(),
-                    [p.translation.x, p.translation.y, p.translation.z],
-                    [r.i, r.j, r.k, r.w],
-                )
-            })
-            .collect();
-        Self {
-            t_s: world.time_s(),
-            arm: world.arm_positions(),
-            objects,
-            hand: [h.x, h.y, h.z],
-        }
-    }
-}
-
 /// A contact during a demonstration, aggregated per (link, other) pair.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ContactSpan {
@@ -130,6 +92,9 @@ pub struct ContactSpan {
     pub link: String,
     /// What it touched.
     pub other: String,
+    /// The movable object it touched, if it was one.
+    #[serde(skip)]
+    pub object: Option<ObjectKind>,
     /// First time (s).
     pub first_s: f64,
     /// Physics steps in contact.
@@ -301,7 +266,7 @@ impl Teacher {
         let robot = Robot::from_file(&urdf)?;
         let chain = Chain::right_arm(&robot)?;
         let layout = SceneLayout::demonstrated(scenario.task, &scenario.scene);
-        let base = crate::sim::base_pose();
+        let base = crate::scene::base_pose();
         Ok(Self {
             scenario: scenario.clone(),
             urdf,
@@ -614,22 +579,89 @@ impl Teacher {
         ));
         let q0 = self.start_posture(&mut rng);
         let mut world = World::new(&self.urdf, &self.robot, &layout, q0, WorldParams::default())?;
-        let start = world.hand_point();
-        let phases = self.script(&layout, start, reach.as_deref(), &mut rng);
-        let tremor = Tremor::new(self.scenario.demonstrations.tremor_m, &mut rng);
-        let habit = Normal::new(
-            0.0,
-            self.scenario.demonstrations.posture_spread_rad.max(1e-12),
-        )
-        .expect("valid");
+        let phases = self.script(&layout, world.hand_point(), reach.as_deref(), &mut rng);
+        let mut hand = Hand::new(self, &world, &phases, q0, &mut rng);
+        let mut rec = Recorder::new(
+            &world,
+            &layout,
+            &self.robot,
+            &self.scenario.sensors,
+            seed::stream(self.scenario.seed, "vision", stream),
+        );
+        // The first phase's posture starts where the arm is.
+        let mut rest_prev: Vec<f64> = q0.to_vec();
+        for phase in &phases {
+            match phase.at_start {
+                Action::Close(kind) => rec.close(&mut world, kind, index)?,
+                Action::Open => world.open(),
+                Action::None => {}
+            }
+            // The posture the null space pulls towards moves smoothly (minimum-jerk in time) from
+            // the previous phase's to this one's, so that a change of posture (towards the mouth)
+            // is a smooth swing of the elbow, not a jump that throws the hand off its path.
+            let rest_to = hand.rest_posture(phase);
+            let steps = (phase.duration() / hand.dt).round() as u64;
+            for s in 0..steps {
+                rec.sample_if_due(&world);
+                let t_local = (s + 1) as f64 * hand.dt;
+                let blend = MinimumJerk::shape(t_local / phase.duration());
+                let rest: Vec<f64> = rest_prev
+                    .iter()
+                    .zip(&rest_to)
+                    .map(|(a, b)| a + (b - a) * blend)
+                    .collect();
+                let target = hand.target(&world, phase, t_local);
+                hand.move_towards(&mut world, &target, &rest);
+                rec.step(&mut world);
+                hand.track(&world, &target);
+            }
+            hand.t_phase_start += steps as f64 * hand.dt;
+            rest_prev = rest_to;
+            if phase.at_end == Action::Open {
+                world.open();
+            }
+        }
+        rec.hold_to_last_sample(&mut world, &hand.q_cmd);
+        Ok(rec.finish(&world, index, hand.max_tracking))
+    }
+}
+
+/// The demonstrator's hand on the arm: the script's target with its tremor, followed by damped
+/// least squares with a null-space pull towards the posture the demonstrator prefers.
+struct Hand<'a> {
+    teacher: &'a Teacher,
+    tremor: Tremor,
+    /// The humeral rotation the demonstrator prefers (rad, added to each rest posture).
+    habit: [f64; 4],
+    /// The whole script's duration (s).
+    total_s: f64,
+    /// The teacher's loop period: one physics step (s).
+    dt: f64,
+    ik: IkParams,
+    /// The commanded posture (rad).
+    q_cmd: Vec<f64>,
+    /// When the current phase started (s).
+    t_phase_start: f64,
+    /// Largest |hand - script target| so far (m).
+    max_tracking: f64,
+}
+
+impl<'a> Hand<'a> {
+    /// The hand for one attempt, its tremor and habit drawn from `rng`.
+    fn new(
+        teacher: &'a Teacher,
+        world: &World,
+        phases: &[Phase],
+        q0: [f64; 4],
+        rng: &mut ChaCha8Rng,
+    ) -> Self {
+        let d = &teacher.scenario.demonstrations;
+        let tremor = Tremor::new(d.tremor_m, rng);
+        let habit = Normal::new(0.0, d.posture_spread_rad.max(1e-12)).expect("valid");
         // The habit is the humeral rotation the demonstrator prefers: the arm's redundant
         // degree of freedom (elbow swivel about the shoulder-hand line).
-        let habit: [f64; 4] = [0.0, 0.0, habit.sample(&mut rng), 0.0];
-        let mut vision_rng = seed::stream(self.scenario.seed, "vision", stream);
-        let sensors = &self.scenario.sensors;
-        let marker = layout.goal_marker(&self.robot);
-        let total: f64 = phases.iter().map(Phase::duration).sum();
-        let dt = 0.001;
+        let habit: [f64; 4] = [0.0, 0.0, habit.sample(rng), 0.0];
+        let dt = world.dt_s();
         // Each call moves the posture by dt / (calls tau) of the way to the rest posture, and
         // no joint faster than its velocity limit.
         let ik = IkParams {
@@ -637,159 +669,202 @@ impl Teacher {
             step_s: dt / IK_CALLS_PER_STEP as f64,
             ..IkParams::default()
         };
-        let inv_base = self.base.inverse();
+        Self {
+            teacher,
+            tremor,
+            habit,
+            total_s: phases.iter().map(Phase::duration).sum(),
+            dt,
+            ik,
+            q_cmd: q0.to_vec(),
+            t_phase_start: 0.0,
+            max_tracking: 0.0,
+        }
+    }
 
-        let mut q_cmd = q0.to_vec();
-        let mut spans: Vec<ContactSpan> = Vec::new();
-        let mut log = SensorLog::default();
-        let mut max_tracking: f64 = 0.0;
-        let mut next_sample = 0usize;
-        let obstacles_start: Vec<(ObjectKind, Vector3<f64>)> = world
-            .object_kinds()
-            .into_iter()
-            .filter(|k| matches!(k, ObjectKind::Knight | ObjectKind::Bishop))
-            .map(|k| (k, world.object_pose(k).expect("present").translation.vector))
-            .collect();
-        let sample_step = |k: usize| ((k as f64) * 1000.0 / sensors.rate_hz).round() as u64;
-        let mut t_phase_start = 0.0;
-        let mut grasp_s = 0.0;
-        let mut grasp_offset = Vector3::zeros();
-        // The first phase's posture starts where the arm is.
-        let mut rest_prev: Vec<f64> = q0.to_vec();
-        for phase in &phases {
-            match phase.at_start {
-                Action::Close(kind) => {
-                    grasp_s = world.time_s();
-                    grasp_offset = world.offset_in_hand(kind).unwrap_or_default();
-                    if !world.close(kind) {
-                        let c = world.object_pose(kind).expect("present").translation.vector;
-                        return Err(TeachError::GraspFailed {
-                            index,
-                            object: kind.name(),
-                            distance_m: (c - world.hand_point()).norm(),
-                        });
-                    }
-                }
-                Action::Open => world.open(),
-                Action::None => {}
-            }
-            let steps = (phase.duration() / dt).round() as u64;
-            // The posture the null space pulls towards moves smoothly (minimum-jerk in time) from
-            // the previous phase's to this one's, so that a change of posture (towards the mouth)
-            // is a smooth swing of the elbow, not a jump that throws the hand off its path.
-            let rest_to: Vec<f64> = phase
-                .rest_deg
-                .iter()
-                .zip(&habit)
-                .map(|(d, h)| d.to_radians() + h)
-                .collect();
-            let rest_from = std::mem::take(&mut rest_prev);
-            for s in 0..steps {
-                if world.steps() == sample_step(next_sample) {
-                    log.sample(&world, &marker, sensors, &mut vision_rng);
-                    next_sample += 1;
-                }
-                let t_local = (s + 1) as f64 * dt;
-                let t_global = t_phase_start + t_local;
-                let target = match &phase.guide {
-                    Guide::Hand(m) => m.position(t_local),
-                    Guide::Object(m, kind) => {
-                        let obj = world
-                            .object_pose(*kind)
-                            .expect("present")
-                            .translation
-                            .vector;
-                        m.position(t_local) - (obj - world.hand_point())
-                    }
-                } + tremor.offset(t_global, total);
-                let target_base = inv_base * nalgebra::Point3::from(target);
-                let blend = MinimumJerk::shape(t_local / phase.duration());
-                let rest: Vec<f64> = rest_from
-                    .iter()
-                    .zip(&rest_to)
-                    .map(|(a, b)| a + (b - a) * blend)
-                    .collect();
-                let mut q_new = q_cmd.clone();
-                for _ in 0..IK_CALLS_PER_STEP {
-                    q_new = dls_step(&self.chain, &q_new, &target_base.coords, &rest, &ik);
-                }
-                let qd: Vec<f64> = q_new
-                    .iter()
-                    .zip(&q_cmd)
-                    .map(|(a, b)| (a - b) / dt)
-                    .collect();
-                q_cmd = q_new;
-                world.command_arm(
-                    [q_cmd[0], q_cmd[1], q_cmd[2], q_cmd[3]],
-                    [qd[0], qd[1], qd[2], qd[3]],
-                );
-                for c in world.step() {
-                    add_contact(&mut spans, c);
-                }
-                max_tracking = max_tracking.max((world.hand_point() - target).norm());
-            }
-            t_phase_start += steps as f64 * dt;
-            rest_prev = rest_to;
-            if phase.at_end == Action::Open {
-                world.open();
-            }
-        }
-        // Hold still until the next sensor instant so the last sample is the final state.
-        while world.steps() <= sample_step(next_sample) {
-            if world.steps() == sample_step(next_sample) {
-                log.sample(&world, &marker, sensors, &mut vision_rng);
-                break;
-            }
-            world.command_arm([q_cmd[0], q_cmd[1], q_cmd[2], q_cmd[3]], [0.0; 4]);
-            for c in world.step() {
-                add_contact(&mut spans, c);
-            }
-        }
-        let final_error_m = match self.scenario.task {
-            Task::Chess => {
-                let q = world
-                    .object_pose(ObjectKind::Queen)
+    /// The rest posture of `phase` with the demonstrator's habit (rad).
+    fn rest_posture(&self, phase: &Phase) -> Vec<f64> {
+        phase
+            .rest_deg
+            .iter()
+            .zip(&self.habit)
+            .map(|(d, h)| d.to_radians() + h)
+            .collect()
+    }
+
+    /// Where the hand point should be `t_local` into `phase` (world frame): on the phase's path,
+    /// or where it puts the held object on it, plus the tremor.
+    fn target(&self, world: &World, phase: &Phase, t_local: f64) -> Vector3<f64> {
+        let on_path = match &phase.guide {
+            Guide::Hand(m) => m.position(t_local),
+            Guide::Object(m, kind) => {
+                let obj = world
+                    .object_pose(*kind)
                     .expect("present")
                     .translation
                     .vector;
-                ((q.x - marker.x).powi(2) + (q.y - marker.y).powi(2)).sqrt()
+                m.position(t_local) - (obj - world.hand_point())
             }
-            Task::Sugar => (world
-                .object_pose(ObjectKind::Sugar)
-                .expect("present")
-                .translation
-                .vector
-                - marker)
-                .norm(),
         };
-        let obstacles_moved = obstacles_start.iter().any(|(k, p)| {
-            (world.object_pose(*k).expect("present").translation.vector - p).norm() > 0.001
-        });
-        let obstacle_contact = spans
+        on_path
+            + self
+                .tremor
+                .offset(self.t_phase_start + t_local, self.total_s)
+    }
+
+    /// One loop period: IK steps towards `target` near `rest`, commanded with the velocity
+    /// that gets there in one period.
+    fn move_towards(&mut self, world: &mut World, target: &Vector3<f64>, rest: &[f64]) {
+        let target_base = self.teacher.base.inverse() * nalgebra::Point3::from(*target);
+        let mut q_new = self.q_cmd.clone();
+        for _ in 0..IK_CALLS_PER_STEP {
+            q_new = dls_step(
+                &self.teacher.chain,
+                &q_new,
+                &target_base.coords,
+                rest,
+                &self.ik,
+            );
+        }
+        let qd: Vec<f64> = q_new
             .iter()
-            .any(|s| s.other == "knight" || s.other == "bishop");
+            .zip(&self.q_cmd)
+            .map(|(a, b)| (a - b) / self.dt)
+            .collect();
+        self.q_cmd = q_new;
+        let q = &self.q_cmd;
+        world.command_arm([q[0], q[1], q[2], q[3]], [qd[0], qd[1], qd[2], qd[3]]);
+    }
+
+    /// Notes how far the hand is from where the script wanted it.
+    fn track(&mut self, world: &World, target: &Vector3<f64>) {
+        self.max_tracking = self.max_tracking.max((world.hand_point() - target).norm());
+    }
+}
+
+/// What the sensors and the scene record during an attempt: the samples at the sensor rate,
+/// every contact, the grasp, and the scene's outcome.
+struct Recorder<'a> {
+    log: SensorLog,
+    spans: Vec<ContactSpan>,
+    next_sample: usize,
+    marker: Vector3<f64>,
+    sensors: &'a Sensors,
+    vision_rng: ChaCha8Rng,
+    /// Physics steps per second.
+    rate_hz: f64,
+    watch: SceneWatch,
+    grasp_s: f64,
+    grasp_offset: Vector3<f64>,
+}
+
+impl<'a> Recorder<'a> {
+    fn new(
+        world: &World,
+        layout: &SceneLayout,
+        robot: &Robot,
+        sensors: &'a Sensors,
+        vision_rng: ChaCha8Rng,
+    ) -> Self {
+        Self {
+            log: SensorLog::default(),
+            spans: Vec::new(),
+            next_sample: 0,
+            marker: layout.goal_marker(robot),
+            sensors,
+            vision_rng,
+            rate_hz: world.rate_hz(),
+            watch: SceneWatch::start(world, layout),
+            grasp_s: 0.0,
+            grasp_offset: Vector3::zeros(),
+        }
+    }
+
+    /// The physics step at which sensor sample `k` is taken.
+    fn sample_step(&self, k: usize) -> u64 {
+        ((k as f64) * self.rate_hz / self.sensors.rate_hz).round() as u64
+    }
+
+    /// Takes the sensors' sample if one is due at this step.
+    fn sample_if_due(&mut self, world: &World) {
+        if world.steps() == self.sample_step(self.next_sample) {
+            self.log
+                .sample(world, &self.marker, self.sensors, &mut self.vision_rng);
+            self.next_sample += 1;
+        }
+    }
+
+    /// Steps the world, keeping its contacts.
+    fn step(&mut self, world: &mut World) {
+        for c in world.step() {
+            add_contact(&mut self.spans, c);
+        }
+    }
+
+    /// Closes the gripper on `kind`, noting when and where it held the object.
+    fn close(
+        &mut self,
+        world: &mut World,
+        kind: ObjectKind,
+        index: usize,
+    ) -> Result<(), TeachError> {
+        self.grasp_s = world.time_s();
+        self.grasp_offset = world.offset_in_hand(kind).unwrap_or_default();
+        if world.close(kind) {
+            return Ok(());
+        }
+        let c = world.object_pose(kind).expect("present").translation.vector;
+        Err(TeachError::GraspFailed {
+            index,
+            object: kind.name(),
+            distance_m: (c - world.hand_point()).norm(),
+        })
+    }
+
+    /// Holds the arm still at `q` until the next sensor instant, so the last sample is the
+    /// final state.
+    fn hold_to_last_sample(&mut self, world: &mut World, q: &[f64]) {
+        while world.steps() <= self.sample_step(self.next_sample) {
+            if world.steps() == self.sample_step(self.next_sample) {
+                self.log
+                    .sample(world, &self.marker, self.sensors, &mut self.vision_rng);
+                break;
+            }
+            world.command_arm([q[0], q[1], q[2], q[3]], [0.0; 4]);
+            self.step(world);
+        }
+    }
+
+    /// Demonstration `index` as recorded, and what it achieved.
+    fn finish(self, world: &World, index: usize, max_tracking_error_m: f64) -> Demonstration {
+        let obstacle_contact = self
+            .spans
+            .iter()
+            .any(|s| s.object.is_some_and(ObjectKind::is_obstacle));
+        let log = self.log;
         let n = log.times.len();
         let summary = DemoSummary {
             index,
             duration_s: log.times[n - 1],
             samples: n,
-            final_error_m,
+            final_error_m: self.watch.object_error_m(world, &self.marker),
             obstacle_contact,
-            obstacles_moved,
-            contacts: spans,
-            max_tracking_error_m: max_tracking,
-            grasp_s,
-            grasp_offset_m: [grasp_offset.x, grasp_offset.y, grasp_offset.z],
+            obstacles_moved: self.watch.obstacles_moved(world),
+            contacts: self.spans,
+            max_tracking_error_m,
+            grasp_s: self.grasp_s,
+            grasp_offset_m: self.grasp_offset.into(),
             redone: 0,
         };
-        Ok(Demonstration {
+        let marker = self.marker;
+        Demonstration {
             index,
             joints: Sequence::new(format!("theta_{index}"), log.times.clone(), log.joints, 4),
             hand: Sequence::new(format!("x_{index}"), log.times, log.hand, 3),
             frames: log.frames,
             goal_marker: [marker.x, marker.y, marker.z],
             summary,
-        })
+        }
     }
 }
 
@@ -809,7 +884,7 @@ impl SensorLog {
         &mut self,
         world: &World,
         marker: &Vector3<f64>,
-        sensors: &crate::scenario::Sensors,
+        sensors: &Sensors,
         rng: &mut ChaCha8Rng,
     ) {
         let t = world.time_s();
@@ -835,6 +910,7 @@ fn add_contact(spans: &mut Vec<ContactSpan>, c: Contact) {
         None => spans.push(ContactSpan {
             link: c.link,
             other: c.other,
+            object: c.object,
             first_s: c.time_s,
             steps: 1,
         }),

@@ -1,6 +1,37 @@
+//! The scene as data: where the table, the board, the pieces, the sugar and the robot's waist
+//! are in each context, and the solid shapes the physics world and the collision checker are
+//! both built from. Pure geometry: no physics engine here (that is [`crate::sim`]).
+
 use crate::robot::Robot;
 use crate::scenario::{Scene, Task};
 use nalgebra::{Isometry3, Vector3};
+
+/// Height of the waist (the robot's root) above the floor (m), from the HOAP-2 figures (robots/hoap2.urdf).
+pub const WAIST_HEIGHT_M: f64 = 0.29;
+
+/// The robot's root (the waist) in the world frame: standing on the floor, facing +x.
+pub fn base_pose() -> Isometry3<f64> {
+    Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M)
+}
+
+/// The standing posture of the HOAP-2: straight legs, left arm down, right arm down (deg):
+/// [+90, -10, +10, -25] for joints 1..4 (the HOAP-2 figures (robots/hoap2.urdf)).
+pub fn standing_posture(robot: &Robot) -> Vec<f64> {
+    let d = std::f64::consts::PI / 180.0;
+    let mut q = robot.zero_positions();
+    for (i, j) in robot.joints.iter().enumerate() {
+        q[i] = match j.name.as_str() {
+            "rarm_joint_1" | "larm_joint_1" => 90.0 * d,
+            "rarm_joint_2" => -10.0 * d,
+            "larm_joint_2" => 10.0 * d,
+            "rarm_joint_3" => 10.0 * d,
+            "larm_joint_3" => -10.0 * d,
+            "rarm_joint_4" | "larm_joint_4" => -25.0 * d,
+            _ => 0.0,
+        };
+    }
+    q
+}
 
 /// The movable objects of the scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -24,6 +55,11 @@ impl ObjectKind {
             Self::Bishop => "bishop",
             Self::Sugar => "sugar",
         }
+    }
+
+    /// Whether the arm must leave it in place (the knight and the bishop beside the goal).
+    pub fn is_obstacle(self) -> bool {
+        matches!(self, Self::Knight | Self::Bishop)
     }
 }
 
@@ -188,7 +224,7 @@ impl SceneLayout {
             Task::Sugar => {
                 // The arm does not move the mouth: the standing posture's will do.
                 let q = self.posture(robot, &[]);
-                let base = super::base_pose();
+                let base = base_pose();
                 let poses = robot.link_poses(&base, &q);
                 robot
                     .link_index("mouth_marker")
@@ -200,7 +236,7 @@ impl SceneLayout {
     /// Every joint at the standing posture, the head at this layout's angles and the right arm
     /// at `arm` (the full joint vector for [`Robot::link_poses`]).
     pub fn posture(&self, robot: &Robot, arm: &[f64]) -> Vec<f64> {
-        let mut q = super::standing_posture(robot);
+        let mut q = standing_posture(robot);
         for (name, v) in [
             ("head_joint_1", self.head[0]),
             ("head_joint_2", self.head[1]),

@@ -67,10 +67,9 @@ fn map(c: &mut Criterion) {
         let robot = teacher.robot();
         let ctx = Context::new("demonstrated", teacher.layout().clone(), robot);
         let checker = CollisionChecker::new(robot, &ctx.layout);
-        let base = imitate::scene::base_pose();
         let end = desired.len() - 1;
         let q = desired.theta[end];
-        let poses = robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));
+        let poses = ctx.layout.link_poses(robot, q.as_slice());
         let mut group = c.benchmark_group("hot");
         group.bench_function(format!("{name}_collision_check"), |b| {
             b.iter(|| black_box(checker.check(0, &poses)).len())

@@ -4,7 +4,7 @@
 
 use crate::robot::Robot;
 use crate::scenario::{Scene, Task};
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 
 /// Height of the waist (the robot's root) above the floor (m), from the HOAP-2 figures (robots/hoap2.urdf).
 pub const WAIST_HEIGHT_M: f64 = 0.29;
@@ -12,6 +12,17 @@ pub const WAIST_HEIGHT_M: f64 = 0.29;
 /// The robot's root (the waist) in the world frame: standing on the floor, facing +x.
 pub fn base_pose() -> Isometry3<f64> {
     Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M)
+}
+
+/// A point given in the robot's base (waist) frame, as the arm chain gives the hand, in the
+/// world frame.
+pub fn to_world(p_base: &Vector3<f64>) -> Vector3<f64> {
+    (base_pose() * Point3::from(*p_base)).coords
+}
+
+/// A world-frame point in the robot's base (waist) frame, the arm chain's.
+pub fn to_base(p_world: &Vector3<f64>) -> Vector3<f64> {
+    (base_pose().inverse() * Point3::from(*p_world)).coords
 }
 
 /// The standing posture of the HOAP-2: straight legs, left arm down, right arm down (deg):
@@ -223,14 +234,17 @@ impl SceneLayout {
             Task::Chess => self.chess_goal(),
             Task::Sugar => {
                 // The arm does not move the mouth: the standing posture's will do.
-                let q = self.posture(robot, &[]);
-                let base = base_pose();
-                let poses = robot.link_poses(&base, &q);
+                let poses = self.link_poses(robot, &[]);
                 robot
                     .link_index("mouth_marker")
                     .map_or_else(|_| Vector3::zeros(), |i| poses[i].translation.vector)
             }
         }
+    }
+
+    /// The world pose of every robot link, standing in this layout with the right arm at `arm`.
+    pub fn link_poses(&self, robot: &Robot, arm: &[f64]) -> Vec<Isometry3<f64>> {
+        robot.link_poses(&base_pose(), &self.posture(robot, arm))
     }
 
     /// Every joint at the standing posture, the head at this layout's angles and the right arm

@@ -26,7 +26,7 @@ use super::cost_color_plain as cost_color;
 use crate::data::Modality;
 use crate::robot::{Robot, Shape};
 use crate::scenario::Task;
-use crate::scene::{SceneLayout, base_pose, scene_shapes};
+use crate::scene::{SceneLayout, scene_shapes};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::path::Path;
@@ -240,9 +240,7 @@ fn log_run(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
             log_shape(rec, &format!("world/{name}"), &p, &shape, color)?;
         }
     }
-    let base = base_pose();
-    let posture = layout.posture(robot, a.desired.theta[0].as_slice());
-    let poses = robot.link_poses(&base, &posture);
+    let poses = layout.link_poses(robot, a.desired.theta[0].as_slice());
     let arm: Vec<usize> = ARM
         .iter()
         .filter_map(|n| robot.link_index(n).ok())
@@ -263,9 +261,9 @@ fn log_run(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
             .with_colors([[255, 0, 0]])
             .with_labels(["goal"]),
     )?;
-    log_demos(rec, a, &base, &arm, &goal)?;
+    log_demos(rec, a, &arm, &goal)?;
     log_model(rec, a, &goal)?;
-    log_reproductions(rec, a, &base, &arm)?;
+    log_reproductions(rec, a, &arm)?;
     log_costmap(rec, a)?;
     Ok(())
 }
@@ -385,7 +383,6 @@ fn log_object_shapes(
 fn log_demos(
     rec: &RecordingStream,
     a: &Artifacts,
-    base: &Isometry3<f64>,
     arm: &[usize],
     goal: &Vector3<f64>,
 ) -> Result<(), RecordingError> {
@@ -405,8 +402,7 @@ fn log_demos(
         for (k, fr) in d.frames.iter().enumerate() {
             rec.set_duration_secs("sim_time", fr.t_s);
             rec.set_time_sequence("step", k as i64);
-            let q = layout.posture(robot, &fr.arm);
-            log_arm_pose(rec, &prefix, robot, &robot.link_poses(base, &q), arm)?;
+            log_arm_pose(rec, &prefix, robot, &layout.link_poses(robot, &fr.arm), arm)?;
             log_objects(rec, &prefix, fr)?;
             for (j, v) in fr.arm.iter().enumerate() {
                 rec.log(
@@ -472,7 +468,6 @@ fn log_model(
 fn log_reproductions(
     rec: &RecordingStream,
     a: &Artifacts,
-    base: &Isometry3<f64>,
     arm: &[usize],
 ) -> Result<(), RecordingError> {
     let robot = &a.robot;
@@ -525,12 +520,12 @@ fn log_reproductions(
             rec.set_time_sequence("step", k as i64);
             rec.set_duration_secs("sim_time", duration_s * k as f64 / (n - 1) as f64);
             rec.log(format!("{prefix}/cost"), &rerun::Scalars::new([r.cost[k]]))?;
-            let poses = robot.link_poses(base, &context_layout.posture(robot, q.as_slice()));
+            let poses = context_layout.link_poses(robot, q.as_slice());
             log_arm_pose(rec, &prefix, robot, &poses, arm)?;
         }
         rec.reset_time();
         if let Some(p) = &reproduced.physics {
-            log_replay(rec, &format!("{prefix}/physics"), p, robot, r, base, arm)?;
+            log_replay(rec, &format!("{prefix}/physics"), p, robot, r, arm)?;
         }
     }
     rec.reset_time();
@@ -545,7 +540,6 @@ fn log_replay(
     p: &crate::reproduce::PhysicsOutcome,
     robot: &Robot,
     r: &crate::reproduce::Reproduction,
-    base: &Isometry3<f64>,
     arm: &[usize],
 ) -> Result<(), RecordingError> {
     let color = [214, 39, 40];
@@ -556,7 +550,7 @@ fn log_replay(
     }
     for fr in &p.frames {
         rec.set_duration_secs("sim_time", fr.t_s);
-        let poses = robot.link_poses(base, &r.layout.posture(robot, &fr.arm));
+        let poses = r.layout.link_poses(robot, &fr.arm);
         log_arm_pose(rec, prefix, robot, &poses, arm)?;
         log_objects(rec, prefix, fr)?;
     }

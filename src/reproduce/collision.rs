@@ -314,7 +314,6 @@ fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vec<V
 mod tests {
     use super::*;
     use crate::reproduce::chess_scene as setup;
-    use nalgebra::Point3;
 
     /// The distance of one pair at posture q (m), from a query wide enough to find it.
     fn distance(
@@ -324,10 +323,7 @@ mod tests {
         q: &Vector4<f64>,
         pair: (&str, &str),
     ) -> Option<Clearance> {
-        let poses = robot.link_poses(
-            &crate::scene::base_pose(),
-            &layout.posture(robot, q.as_slice()),
-        );
+        let poses = layout.link_poses(robot, q.as_slice());
         checker
             .clearances(&poses, 0.2, &Vector4::zeros())
             .into_iter()
@@ -341,7 +337,7 @@ mod tests {
         let (robot, chain, layout) = setup();
         let checker = CollisionChecker::new(&robot, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let hand = (crate::scene::base_pose() * Point3::from(chain.position(q.as_slice()))).z;
+        let hand = crate::scene::to_world(&chain.position(q.as_slice())).z;
         assert!(hand > layout.board_top(), "the posture is above the board");
         for pair in [("rarm_hand", "board"), ("rarm_forearm", "table")] {
             let c = distance(&robot, &layout, &checker, &q, pair).expect("pair within 0.2 m");
@@ -367,10 +363,7 @@ mod tests {
         let (robot, _, layout) = setup();
         let checker = CollisionChecker::new(&robot, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let poses = robot.link_poses(
-            &crate::scene::base_pose(),
-            &layout.posture(&robot, q.as_slice()),
-        );
+        let poses = layout.link_poses(&robot, q.as_slice());
         let all = checker.clearances(&poses, 0.2, &Vector4::zeros());
         let board = all
             .iter()

@@ -4,8 +4,8 @@
 
 use super::CollisionChecker;
 use crate::robot::{Chain, IkParams, Robot, dls_step};
-use crate::scene::SceneLayout;
-use nalgebra::{Point3, Vector3, Vector4};
+use crate::scene::{SceneLayout, to_base};
+use nalgebra::{Vector3, Vector4};
 
 /// Settings of [`reach`].
 #[derive(Debug, Clone, PartialEq)]
@@ -77,8 +77,7 @@ pub fn reach(
     guesses: &[Vector4<f64>],
     p: &ReachParams,
 ) -> Reach {
-    let base = crate::scene::base_pose();
-    let target_base = (base.inverse() * Point3::from(*target)).coords;
+    let target_base = to_base(target);
     let ik = IkParams::default();
     let limits = chain.limits();
     let inner = |i: usize| {
@@ -96,7 +95,7 @@ pub fn reach(
             })
         }));
     let collides = |q: &Vector4<f64>| {
-        let poses = robot.link_poses(&base, &layout.posture(robot, q.as_slice()));
+        let poses = layout.link_poses(robot, q.as_slice());
         !checker.check(0, &poses).is_empty()
     };
     // Keeps `q` as the best posture if it is collision-free; true when it also reaches.
@@ -153,6 +152,7 @@ pub fn reach(
 mod tests {
     use super::*;
     use crate::reproduce::chess_scene as setup;
+    use crate::scene::to_world;
 
     #[test]
     fn halton_points_fill_the_cube_evenly() {
@@ -173,12 +173,11 @@ mod tests {
     fn a_point_the_arm_was_at_is_reachable_and_one_beyond_its_length_is_not() {
         let (robot, chain, layout) = setup();
         let checker = CollisionChecker::new(&robot, &layout);
-        let base = crate::scene::base_pose();
         // A collision-free posture in front of the robot, above the board.
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let poses = robot.link_poses(&base, &layout.posture(&robot, q.as_slice()));
+        let poses = layout.link_poses(&robot, q.as_slice());
         assert!(checker.check(0, &poses).is_empty());
-        let at = (base * Point3::from(chain.position(q.as_slice()))).coords;
+        let at = to_world(&chain.position(q.as_slice()));
         // From far-off starts only (no guess), the search finds a posture that puts the hand there.
         let r = reach(
             &robot,
@@ -190,12 +189,12 @@ mod tests {
             &ReachParams::default(),
         );
         assert!(r.reachable && r.error <= 0.005, "{r:?}");
-        let hand = (base * Point3::from(chain.position(r.posture.as_slice()))).coords;
+        let hand = to_world(&chain.position(r.posture.as_slice()));
         assert!((hand - at).norm() <= 0.005);
         // 0.5 m beyond the upper arm's frame is far beyond the arm (0.201 m from the shoulder
         // joint to the hand point, the joint a few centimetres from that frame): the best miss
         // is at least the difference, less that offset.
-        let shoulder = robot.link_poses(&base, &layout.posture(&robot, q.as_slice()))
+        let shoulder = layout.link_poses(&robot, q.as_slice())
             [robot.link_index("rarm_upper_arm").unwrap()]
         .translation
         .vector;

@@ -1,7 +1,7 @@
 use super::{Collision, CollisionChecker, Desired};
 use crate::robot::{Chain, Robot};
-use crate::scene::SceneLayout;
-use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Vector3, Vector4};
+use crate::scene::{SceneLayout, to_world};
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use serde::Serialize;
 
 /// How a reproduction chooses its joint trajectory.
@@ -236,7 +236,6 @@ impl Default for SolverParams {
 /// (eq. 2, x relative to the goal) over theta in the box `lo..hi` (absolute joint angles).
 struct StepProblem<'a> {
     chain: &'a Chain,
-    base: &'a Isometry3<f64>,
     goal: &'a Vector3<f64>,
     theta_d: Vector4<f64>,
     x_d: Vector3<f64>,
@@ -260,13 +259,13 @@ impl StepProblem<'_> {
     fn hand(&self, theta: &Vector4<f64>) -> (Vector3<f64>, nalgebra::Matrix3x4<f64>) {
         let (p, j3) = self.chain.position_jacobian(theta.as_slice());
         let j = nalgebra::Matrix3x4::from_iterator(j3.iter().copied());
-        ((self.base * Point3::from(p)).coords - self.goal, j)
+        (to_world(&p) - self.goal, j)
     }
 
     /// H at `theta` (the line search's hot path: the position alone, no Jacobian).
     fn cost(&self, theta: &Vector4<f64>) -> f64 {
         let p = self.chain.position(theta.as_slice());
-        let x = (self.base * Point3::from(p)).coords - self.goal;
+        let x = to_world(&p) - self.goal;
         metric(&(theta - self.theta_d), &(x - self.x_d), &self.wt, &self.wx)
     }
 
@@ -415,10 +414,9 @@ pub fn reproduce(
     checker: &CollisionChecker,
     solver: &SolverParams,
 ) -> Reproduction {
-    let base = crate::scene::base_pose();
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
-    let world = |q: &Vector4<f64>| (base * Point3::from(chain.position(q.as_slice()))).coords;
+    let world = |q: &Vector4<f64>| to_world(&chain.position(q.as_slice()));
     let n = desired.len();
     let max_step = match desired.step_s() {
         Some(dt) => Vector4::from_fn(|i, _| chain.max_velocity()[i] * dt),
@@ -433,7 +431,6 @@ pub fn reproduce(
         robot,
         checker,
         ctx,
-        base: &base,
         params: &solver.clearance,
         max_step,
         near: None,
@@ -451,7 +448,6 @@ pub fn reproduce(
             };
             let problem = StepProblem {
                 chain,
-                base: &base,
                 goal: &ctx.goal,
                 theta_d: desired.theta[k],
                 x_d: desired.x[k],
@@ -479,7 +475,7 @@ pub fn reproduce(
     let mut collisions = Vec::new();
     let mut collision_steps = 0;
     for (k, q) in theta.iter().enumerate() {
-        let poses = robot.link_poses(&base, &ctx.layout.posture(robot, q.as_slice()));
+        let poses = ctx.layout.link_poses(robot, q.as_slice());
         let c = checker.check(k, &poses);
         collision_steps += usize::from(!c.is_empty());
         collisions.extend(c);
@@ -531,7 +527,6 @@ struct ClearanceGuard<'a> {
     robot: &'a Robot,
     checker: &'a CollisionChecker,
     ctx: &'a Context,
-    base: &'a Isometry3<f64>,
     params: &'a ClearanceParams,
     max_step: Vector4<f64>,
     /// The near pairs at the posture the next step starts from, once known.
@@ -541,10 +536,7 @@ struct ClearanceGuard<'a> {
 impl ClearanceGuard<'_> {
     /// The near pairs at posture `q`.
     fn near_at(&self, q: &Vector4<f64>) -> Vec<super::Clearance> {
-        let poses = self.robot.link_poses(
-            self.base,
-            &self.ctx.layout.posture(self.robot, q.as_slice()),
-        );
+        let poses = self.ctx.layout.link_poses(self.robot, q.as_slice());
         self.checker
             .clearances(&poses, self.params.margin_m, &self.max_step)
     }
@@ -716,7 +708,6 @@ mod tests {
         // every free joint and points out of the box along every held one (the KKT conditions),
         // and H is below the single step's and below theta_d's.
         let (_, chain) = hoap2_arm();
-        let base = crate::scene::base_pose();
         let goal = Vector3::new(0.17, -0.10, 0.30);
         let prev = Vector4::new(0.9, -0.4, 0.1, -1.2);
         let wt = random_spd4(3) * 2.0;
@@ -724,7 +715,6 @@ mod tests {
         for max_step in [0.35f64, 0.05] {
             let problem = StepProblem {
                 chain: &chain,
-                base: &base,
                 goal: &goal,
                 theta_d: Vector4::new(0.7, -0.3, 0.0, -1.0),
                 x_d: Vector3::new(-0.02, 0.03, 0.04),
@@ -782,9 +772,8 @@ mod tests {
         let (robot, chain, layout) = crate::reproduce::chess_scene();
         let ctx = Context::new("test", layout.clone(), &robot);
         let checker = CollisionChecker::new(&robot, &layout);
-        let base = crate::scene::base_pose();
         let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let start = (base * Point3::from(chain.position(q0.as_slice()))).coords - ctx.goal;
+        let start = to_world(&chain.position(q0.as_slice())) - ctx.goal;
         let n = 60;
         let desired = Desired {
             times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
@@ -823,7 +812,7 @@ mod tests {
         let lowest = |r: &Reproduction| r.hand_world.iter().map(|h| h.z).fold(f64::MAX, f64::min);
         assert!(lowest(&avoid) > lowest(&metric) + 0.01);
         for q in &avoid.theta {
-            let poses = robot.link_poses(&base, &layout.posture(&robot, q.as_slice()));
+            let poses = layout.link_poses(&robot, q.as_slice());
             for c in checker.clearances(&poses, 0.02, &Vector4::zeros()) {
                 // The safeguard's floor: half the damper's safety distance.
                 let floor = 0.5 * params.clearance.clearance_m;

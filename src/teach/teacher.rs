@@ -2,10 +2,10 @@ use super::{MinimumJerk, Tremor, quantize_encoder, vision_sample};
 use crate::data::{Modality, Sequence};
 use crate::robot::{Chain, IkParams, Robot, RobotError, dls_step, solve_position};
 use crate::scenario::{Scenario, Sensors, Task};
-use crate::scene::{ObjectKind, SceneLayout};
+use crate::scene::{ObjectKind, SceneLayout, to_base, to_world};
 use crate::seed;
 use crate::sim::{Contact, Frame, SceneWatch, SimError, World, WorldParams};
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Vector3;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -256,7 +256,6 @@ pub struct Teacher {
     robot: Robot,
     chain: Chain,
     layout: SceneLayout,
-    base: Isometry3<f64>,
 }
 
 impl Teacher {
@@ -266,14 +265,12 @@ impl Teacher {
         let robot = Robot::from_file(&urdf)?;
         let chain = Chain::right_arm(&robot)?;
         let layout = SceneLayout::demonstrated(scenario.task, &scenario.scene);
-        let base = crate::scene::base_pose();
         Ok(Self {
             scenario: scenario.clone(),
             urdf,
             robot,
             chain,
             layout,
-            base,
         })
     }
 
@@ -321,7 +318,7 @@ impl Teacher {
                 let [lo, hi] = self.chain.limits()[k];
                 q[k] = (READY_DEG[k].to_radians() + spread.sample(rng)).clamp(lo + 0.05, hi - 0.05);
             }
-            let p = self.base * nalgebra::Point3::from(self.chain.position(&q));
+            let p = to_world(&self.chain.position(&q));
             if p.z > clear_z && p.x > 0.03 && p.y < 0.0 {
                 return q;
             }
@@ -387,7 +384,6 @@ impl Teacher {
     /// keep level. A demonstrator sets the task up where the robot can do it, and knows how the
     /// arm gets there.
     pub fn reach_postures(&self, layout: &SceneLayout) -> Option<Vec<[f64; 4]>> {
-        let inv_base = self.base.inverse();
         let ik = IkParams::default();
         let mut q = READY_DEG.map(f64::to_radians).to_vec();
         let mut holding: Option<Chain> = None;
@@ -399,7 +395,7 @@ impl Teacher {
                 _ => &self.chain,
             };
             let rest = rest_deg.map(f64::to_radians);
-            let target = (inv_base * nalgebra::Point3::from(point)).coords;
+            let target = to_base(&point);
             let (solved, left) = solve_position(chain, &q, &target, &rest, &ik, 3000);
             if left >= 5e-4 {
                 return None;
@@ -715,16 +711,10 @@ impl<'a> Hand<'a> {
     /// One loop period: IK steps towards `target` near `rest`, commanded with the velocity
     /// that gets there in one period.
     fn move_towards(&mut self, world: &mut World, target: &Vector3<f64>, rest: &[f64]) {
-        let target_base = self.teacher.base.inverse() * nalgebra::Point3::from(*target);
+        let target_base = to_base(target);
         let mut q_new = self.q_cmd.clone();
         for _ in 0..IK_CALLS_PER_STEP {
-            q_new = dls_step(
-                &self.teacher.chain,
-                &q_new,
-                &target_base.coords,
-                rest,
-                &self.ik,
-            );
+            q_new = dls_step(&self.teacher.chain, &q_new, &target_base, rest, &self.ik);
         }
         let qd: Vec<f64> = q_new
             .iter()

@@ -166,6 +166,24 @@ impl SceneLayout {
         l
     }
 
+    /// What a context of this task varies, the cost map's coordinates of this layout: the goal
+    /// square's centre (chess) or the head's pan and tilt (sugar).
+    pub fn context_coords(&self) -> [f64; 2] {
+        match self.task {
+            Task::Chess => self.goal,
+            Task::Sugar => self.head,
+        }
+    }
+
+    /// The same layout with what a context varies at `coords` ([`Self::context_coords`]): the
+    /// goal moved there (chess) or the head turned there (sugar).
+    pub fn with_context_coords(&self, coords: [f64; 2]) -> Self {
+        match self.task {
+            Task::Chess => self.with_goal(coords),
+            Task::Sugar => self.with_head(coords),
+        }
+    }
+
     /// The same layout with the head at `head` = [pan, tilt].
     pub fn with_head(&self, head: [f64; 2]) -> Self {
         Self {

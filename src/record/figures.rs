@@ -284,10 +284,7 @@ fn bic_figure(root: &Area, a: &Artifacts) -> DrawResult {
 fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
     let map = &a.costmap;
     let (top, body) = root.split_vertically(50);
-    let title = match map.task {
-        Task::Chess => "Cost H over goal positions on the board",
-        Task::Sugar => "Cost H over head orientations",
-    };
+    let title = map.task.map_title();
     let title = match method {
         Method::Avoid => format!("{title}, collision-aware"),
         _ => title.to_string(),
@@ -333,10 +330,7 @@ fn map_panel(
     let (s1, s2) = (step(&map.first) / 2.0, step(&map.second) / 2.0);
     let (x0, x1) = (map.first[0] - s1, map.first[map.first.len() - 1] + s1);
     let (y0, y1) = (map.second[0] - s2, map.second[map.second.len() - 1] + s2);
-    let (xd, yd) = match map.task {
-        Task::Chess => ("goal x (m, forward)", "goal y (m, left)"),
-        Task::Sugar => ("head pan (rad)", "head tilt (rad, down)"),
-    };
+    let [xd, yd] = map.task.map_axis_labels();
     let mut chart = ChartBuilder::on(map_area)
         .margin(15)
         .x_label_area_size(45)
@@ -401,9 +395,9 @@ fn map_panel(
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
         .draw()?;
-    let mark = |r: &crate::reproduce::Reproduction| match map.task {
-        Task::Chess => (r.goal.x, r.goal.y),
-        Task::Sugar => (r.layout.head[0], r.layout.head[1]),
+    let mark = |r: &crate::reproduce::Reproduction| {
+        let [a, b] = r.layout.context_coords();
+        (a, b)
     };
     chart.draw_series(
         metric
@@ -516,10 +510,7 @@ fn example_paths(right: &Area, task: Task, metric: &[&Reproduction]) -> DrawResu
         .collect();
     let panels = right.split_evenly((examples.len().max(1), 1));
     for (panel, r) in panels.iter().zip(&examples) {
-        let proj = |v: &nalgebra::Vector3<f64>| match task {
-            Task::Chess => (v.x, v.y),
-            Task::Sugar => (v.x, v.z),
-        };
+        let proj = |v: &nalgebra::Vector3<f64>| task.path_plane(v);
         let all: Vec<(f64, f64)> = r
             .hand_world
             .iter()
@@ -547,10 +538,7 @@ fn example_paths(right: &Area, task: Task, metric: &[&Reproduction]) -> DrawResu
                 ("sans-serif", 15),
             )
             .build_cartesian_2d(ax0 - px..ax1 + px, ay0 - py..ay1 + py)?;
-        let (pxd, pyd) = match task {
-            Task::Chess => ("x (m)", "y (m)"),
-            Task::Sugar => ("x (m)", "z (m)"),
-        };
+        let [pxd, pyd] = task.path_plane_labels();
         c.configure_mesh()
             .x_desc(pxd)
             .y_desc(pyd)

@@ -638,9 +638,9 @@ fn log_costmap(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingErro
     let named: Vec<&crate::reproduce::Reproduction> = a.judged().map(|r| &r.reproduction).collect();
     let marks: Vec<[f32; 3]> = named
         .iter()
-        .map(|r| match map.task {
-            Task::Chess => place(r.goal.x, r.goal.y),
-            Task::Sugar => place(r.layout.head[0], r.layout.head[1]),
+        .map(|r| {
+            let [a, b] = r.layout.context_coords();
+            place(a, b)
         })
         .collect();
     rec.log_static(

@@ -70,10 +70,7 @@ pub fn reproductions_csv<R: std::borrow::Borrow<Reproduction>>(reps: &[R]) -> St
 /// method: `goal1,goal2` (chess) or `pan,tilt` (sugar), then
 /// `method,grasped,object_error_m,obstacles_moved` (`grasped`, `obstacles_moved` 0/1).
 pub fn costmap_physics_csv(task: Task, cells: &[crate::reproduce::ReplayedCell]) -> String {
-    let mut out = String::from(match task {
-        Task::Chess => "goal1,goal2",
-        Task::Sugar => "pan,tilt",
-    });
+    let mut out = task.map_columns().join(",");
     out.push_str(",method,grasped,object_error_m,obstacles_moved\n");
     for c in cells {
         writeln!(
@@ -97,10 +94,7 @@ pub fn costmap_physics_csv(task: Task, cells: &[crate::reproduce::ReplayedCell])
 /// collides), then `avoid_mean_cost,avoid_final_error,avoid_collisions` (the collision-aware
 /// reproduction); one row per cell.
 pub fn costmap_csv(map: &CostMap) -> String {
-    let mut out = String::from(match map.task {
-        Task::Chess => "goal1,goal2",
-        Task::Sugar => "pan,tilt",
-    });
+    let mut out = map.task.map_columns().join(",");
     out.push_str(",mean_cost,final_error,collisions,saturations,reachable,reach_error");
     out.push_str(",avoid_mean_cost,avoid_final_error,avoid_collisions\n");
     for c in &map.cells {

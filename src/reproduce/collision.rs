@@ -1,6 +1,6 @@
 use crate::robot::{Robot, Shape};
+use crate::scene::SceneLayout;
 use crate::scene::scene_shapes;
-use crate::scene::{ObjectKind, SceneLayout};
 use nalgebra::{Isometry3, Unit, Vector3, Vector4};
 // The f64 build of parry: the f32 one's GJK puts a 22 mm box and a 16 mm cylinder in contact
 // when they are 3.7 mm apart (and reports 7.5 mm for the same pair), enough to turn a clear
@@ -122,10 +122,7 @@ impl CollisionChecker {
                 })
                 .collect::<Vec<_>>()
         };
-        let manipulated = match layout.task {
-            crate::scenario::Task::Chess => ObjectKind::Queen,
-            crate::scenario::Task::Sugar => ObjectKind::Sugar,
-        };
+        let manipulated = layout.task_object();
         let scene = scene_shapes(layout)
             .into_iter()
             .filter(|(name, _, _)| name != manipulated.name())

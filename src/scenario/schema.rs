@@ -21,6 +21,48 @@ impl Task {
         self == Task::Chess
     }
 
+    /// What a context varies, so the names of a cost map's two coordinates as CSV columns:
+    /// the goal square's centre (chess) or the head's pan and tilt (sugar).
+    pub fn map_columns(self) -> [&'static str; 2] {
+        match self {
+            Task::Chess => ["goal1", "goal2"],
+            Task::Sugar => ["pan", "tilt"],
+        }
+    }
+
+    /// The cost map's two coordinates as axis labels, with units.
+    pub fn map_axis_labels(self) -> [&'static str; 2] {
+        match self {
+            Task::Chess => ["goal x (m, forward)", "goal y (m, left)"],
+            Task::Sugar => ["head pan (rad)", "head tilt (rad, down)"],
+        }
+    }
+
+    /// What the cost map ranges over, as a title.
+    pub fn map_title(self) -> &'static str {
+        match self {
+            Task::Chess => "Cost H over goal positions on the board",
+            Task::Sugar => "Cost H over head orientations",
+        }
+    }
+
+    /// The plane a hand path of this task is drawn in (world frame): seen from above for chess
+    /// (x, y), from the side for sugar (x, z), with its axis labels.
+    pub fn path_plane(self, p: &nalgebra::Vector3<f64>) -> (f64, f64) {
+        match self {
+            Task::Chess => (p.x, p.y),
+            Task::Sugar => (p.x, p.z),
+        }
+    }
+
+    /// The axis labels of [`Self::path_plane`].
+    pub fn path_plane_labels(self) -> [&'static str; 2] {
+        match self {
+            Task::Chess => ["x (m)", "y (m)"],
+            Task::Sugar => ["x (m)", "z (m)"],
+        }
+    }
+
     /// The other task: the one whose demonstration the recognition must reject.
     pub fn other(self) -> Task {
         match self {

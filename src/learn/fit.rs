@@ -1,9 +1,9 @@
 use super::hmm::emission_table;
 use super::model::{GmrJson, HmmJson, sequence_log_likelihood};
 use super::{
-    BaumWelchParams, Candidate, CheckedParams, Encoding, GmmParams, GmrComponent, Hmm, LearnError,
-    LearnParams, MODEL_FORMAT, MixtureJson, ModelRecord, Points, Recognition, Selection,
-    SelectionParams, TaskModel,
+    BaumWelchParams, Candidate, CheckedGmmParams, CheckedParams, Encoding, GmmParams, GmrComponent,
+    Hmm, LearnError, LearnParams, MODEL_FORMAT, MixtureJson, ModelRecord, Points, Recognition,
+    Selection, SelectionParams, TaskModel,
 };
 use crate::data::Dataset;
 use crate::progress::Progress;
@@ -56,7 +56,8 @@ pub fn fit_task(
                 .collect(),
         },
         ..GmmParams::default()
-    };
+    }
+    .check()?;
     let selection_params = SelectionParams {
         max_states: params.max_states,
         states: params.states,
@@ -320,7 +321,7 @@ fn time_order(gmr: &[GmrComponent]) -> Vec<usize> {
 fn calibrate(
     data: &Dataset,
     params: &LearnParams,
-    gmm_params: &GmmParams,
+    gmm_params: &CheckedGmmParams,
     fitted: &super::Gmm,
     gmm: &super::Gmm,
     hmm: &Hmm,

@@ -1,4 +1,4 @@
-use super::{Gaussian, KMeans, KMeansParams, Points, em_pass, log_sum_exp};
+use super::{Gaussian, KMeans, KMeansParams, ParamError, Points, em_pass, log_sum_exp};
 use crate::seed;
 use nalgebra::{DMatrix, DVector};
 
@@ -38,6 +38,64 @@ impl Default for GmmParams {
             seed: 0,
             min_std: Vec::new(),
         }
+    }
+}
+
+impl GmmParams {
+    /// These settings, checked: at least one component, restart, k-means restart and EM
+    /// iteration, a positive finite tolerance, a finite non-negative regularisation and floor.
+    /// The checked settings alone can fit (linfa's `ParamGuard` pattern).
+    pub fn check(self) -> Result<CheckedGmmParams, ParamError> {
+        let fail = |name, value: String, expected: &str| {
+            Err(ParamError {
+                name,
+                value,
+                expected: expected.into(),
+            })
+        };
+        for (name, v) in [
+            ("states", self.states),
+            ("restarts", self.restarts),
+            ("kmeans_restarts", self.kmeans_restarts),
+            ("max_iterations", self.max_iterations),
+        ] {
+            if v == 0 {
+                return fail(name, "0".into(), "at least 1");
+            }
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return fail("tolerance", self.tolerance.to_string(), "a positive number");
+        }
+        let r = self.regularization;
+        if !(r.is_finite() && r >= 0.0) {
+            return fail("regularization", r.to_string(), "a non-negative number");
+        }
+        if let Some(v) = self.min_std.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return fail("min_std", v.to_string(), "a non-negative number");
+        }
+        Ok(CheckedGmmParams(self))
+    }
+}
+
+/// [`GmmParams`] that passed [`GmmParams::check`]: the only settings [`Gmm::fit`] takes.
+#[derive(Debug, Clone)]
+pub struct CheckedGmmParams(GmmParams);
+
+impl std::ops::Deref for CheckedGmmParams {
+    type Target = GmmParams;
+    fn deref(&self) -> &GmmParams {
+        &self.0
+    }
+}
+
+impl CheckedGmmParams {
+    /// The same settings for `states` components.
+    pub fn with_states(&self, states: usize) -> Result<Self, ParamError> {
+        GmmParams {
+            states,
+            ..self.0.clone()
+        }
+        .check()
     }
 }
 
@@ -136,9 +194,9 @@ impl Gmm {
     /// positive definite is repaired by diagonal jitter. k-means runs on z-scored columns so
     /// that signals of different units weigh alike. Restart r uses the random stream
     /// (`seed`, "gmm", K * 1000 + r), so the result does not depend on threads.
-    pub fn fit(points: &Points, params: &GmmParams) -> GmmFit {
+    pub fn fit(points: &Points, params: &CheckedGmmParams) -> GmmFit {
         let mut best: Option<GmmFit> = None;
-        for r in 0..params.restarts.max(1) {
+        for r in 0..params.restarts {
             let fit = Self::fit_once(points, params, r);
             if best
                 .as_ref()
@@ -151,7 +209,7 @@ impl Gmm {
     }
 
     /// One EM run from the k-means initialisation of restart `restart`.
-    pub fn fit_once(points: &Points, params: &GmmParams, restart: usize) -> GmmFit {
+    pub fn fit_once(points: &Points, params: &CheckedGmmParams, restart: usize) -> GmmFit {
         let k = params.states;
         let mut rng = seed::stream(params.seed, "gmm", (k * 1000 + restart) as u64);
         let km = KMeans::fit(
@@ -214,7 +272,7 @@ impl Gmm {
     ///
     /// Each iteration is one fused pass over the samples (the E step's log-likelihood and the
     /// M step's sums together, [`em_pass::pass`]); the inner loops allocate nothing.
-    pub fn em(points: &Points, init: Self, params: &GmmParams) -> GmmFit {
+    pub fn em(points: &Points, init: Self, params: &CheckedGmmParams) -> GmmFit {
         let (n, d, k) = (points.len(), points.dim(), init.states());
         let mut gmm = init;
         let blocks = em_pass::Blocks::new(points);
@@ -419,6 +477,55 @@ mod tests {
     }
 
     #[test]
+    fn each_gmm_setting_out_of_range_is_named() {
+        let bad = |p: GmmParams| p.check().unwrap_err().name;
+        let d = GmmParams::default;
+        assert!(d().check().is_ok());
+        assert_eq!(bad(GmmParams { states: 0, ..d() }), "states");
+        assert_eq!(bad(GmmParams { restarts: 0, ..d() }), "restarts");
+        assert_eq!(
+            bad(GmmParams {
+                kmeans_restarts: 0,
+                ..d()
+            }),
+            "kmeans_restarts"
+        );
+        assert_eq!(
+            bad(GmmParams {
+                max_iterations: 0,
+                ..d()
+            }),
+            "max_iterations"
+        );
+        for t in [0.0, -1.0, f64::NAN] {
+            assert_eq!(
+                bad(GmmParams {
+                    tolerance: t,
+                    ..d()
+                }),
+                "tolerance"
+            );
+        }
+        assert_eq!(
+            bad(GmmParams {
+                regularization: f64::INFINITY,
+                ..d()
+            }),
+            "regularization"
+        );
+        assert_eq!(
+            bad(GmmParams {
+                min_std: vec![0.1, -0.1],
+                ..d()
+            }),
+            "min_std"
+        );
+        let ok = d().check().unwrap();
+        assert_eq!(ok.with_states(4).unwrap().states, 4);
+        assert_eq!(ok.with_states(0).unwrap_err().name, "states");
+    }
+
+    #[test]
     fn one_component_log_likelihood_is_the_closed_form() {
         // K = 1, no regularisation: L = -N/2 (D ln 2 pi + ln|Sigma_ML| + D).
         let pts = blobs(200, 3);
@@ -427,7 +534,9 @@ mod tests {
             &GmmParams {
                 states: 1,
                 ..Default::default()
-            },
+            }
+            .check()
+            .unwrap(),
         );
         let (n, d) = (pts.len() as f64, 2.0);
         let m = pts.mean();
@@ -456,7 +565,9 @@ mod tests {
                 states: 2,
                 regularization: 1e-6,
                 ..Default::default()
-            },
+            }
+            .check()
+            .unwrap(),
         );
         let mut means: Vec<f64> = fit.gmm.components().iter().map(|c| c.mean()[0]).collect();
         means.sort_by(f64::total_cmp);
@@ -476,7 +587,9 @@ mod tests {
                 states: 4,
                 regularization: 1e-6,
                 ..Default::default()
-            },
+            }
+            .check()
+            .unwrap(),
         );
         assert!(fit.log_likelihood.is_finite());
         assert!(fit.gmm.priors().iter().all(|p| p.is_finite() && *p >= 0.0));

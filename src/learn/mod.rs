@@ -21,7 +21,7 @@ mod select;
 pub use error::LearnError;
 pub use fit::{Learned, fit_task};
 pub use gaussian::{Gaussian, log_sum_exp};
-pub use gmm::{Gmm, GmmFit, GmmParams, floor_covariance};
+pub use gmm::{CheckedGmmParams, Gmm, GmmFit, GmmParams, floor_covariance};
 pub use gmr::{CovarianceRule, Gmr, GmrComponent, Regression};
 pub use hmm::{BaumWelchParams, Hmm, HmmFit, Posteriors};
 pub use kmeans::{KMeans, KMeansParams};

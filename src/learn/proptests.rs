@@ -29,7 +29,7 @@ proptest! {
     #[test]
     fn em_log_likelihood_never_decreases(points in points_strategy(), k in 1usize..4, seed in 0u64..1000) {
         // Without regularisation EM is a monotone ascent on the likelihood.
-        let fit = Gmm::fit_once(&points, &GmmParams { states: k, seed, regularization: 0.0, ..Default::default() }, 0);
+        let fit = Gmm::fit_once(&points, &GmmParams { states: k, seed, regularization: 0.0, ..Default::default() }.check().unwrap(), 0);
         prop_assume!(fit.repairs == 0); // a re-seed or repair may legitimately step down
         for w in fit.trace.windows(2) {
             prop_assert!(w[1] >= w[0] - 1e-9 * w[0].abs().max(1.0), "{} -> {}", w[0], w[1]);
@@ -38,7 +38,7 @@ proptest! {
 
     #[test]
     fn responsibilities_sum_to_one(points in points_strategy(), k in 1usize..5, x in -10.0f64..10.0, y in -10.0f64..10.0) {
-        let fit = Gmm::fit_once(&points, &GmmParams { states: k, regularization: 1e-6, max_iterations: 20, ..Default::default() }, 0);
+        let fit = Gmm::fit_once(&points, &GmmParams { states: k, regularization: 1e-6, max_iterations: 20, ..Default::default() }.check().unwrap(), 0);
         let r = fit.gmm.responsibilities(&[x, y]);
         prop_assert!((r.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         prop_assert!(r.iter().all(|v| (0.0..=1.0).contains(v)));

@@ -1,4 +1,4 @@
-use super::{Gmm, GmmFit, GmmParams, LearnError, Points};
+use super::{CheckedGmmParams, Gmm, GmmFit, GmmParams, LearnError, Points};
 use crate::progress::Progress;
 use rayon::prelude::*;
 
@@ -16,7 +16,7 @@ pub struct SelectionParams {
     /// Fit this K only, no sweep (default `None`).
     pub states: Option<usize>,
     /// EM settings shared by every candidate; its `states` field is ignored.
-    pub gmm: GmmParams,
+    pub gmm: CheckedGmmParams,
 }
 
 impl Default for SelectionParams {
@@ -24,7 +24,9 @@ impl Default for SelectionParams {
         Self {
             max_states: 15,
             states: None,
-            gmm: GmmParams::default(),
+            gmm: GmmParams::default()
+                .check()
+                .expect("the default settings are valid"),
         }
     }
 }
@@ -96,7 +98,7 @@ impl Selection {
                 dim: d,
             });
         }
-        let restarts = params.gmm.restarts.max(1);
+        let restarts = params.gmm.restarts;
         let jobs: Vec<(usize, usize)> = fitted
             .iter()
             .flat_map(|&k| (0..restarts).map(move |r| (k, r)))
@@ -104,18 +106,11 @@ impl Selection {
         let runs: Vec<GmmFit> = jobs
             .par_iter()
             .map(|&(k, r)| {
-                let fit = Gmm::fit_once(
-                    points,
-                    &GmmParams {
-                        states: k,
-                        ..params.gmm.clone()
-                    },
-                    r,
-                );
+                let fit = Gmm::fit_once(points, &params.gmm.with_states(k)?, r);
                 progress.advance();
-                fit
+                Ok(fit)
             })
-            .collect();
+            .collect::<Result<_, LearnError>>()?;
         let ln_n = (n as f64).ln();
         let candidates: Vec<CandidateFit> = runs
             .chunks(restarts)

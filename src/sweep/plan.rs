@@ -88,6 +88,44 @@ pub struct BaseScenario {
     pub file: PathBuf,
     /// Its seeds.
     pub seeds: SeedRange,
+    /// Its TOML, the robot made an absolute path (the plan is run from anywhere): what the
+    /// overrides are applied to.
+    pub table: toml::Table,
+    /// `table` read by the scenario schema.
+    pub scenario: Scenario,
+}
+
+impl BaseScenario {
+    /// Reads `file` once: parsed by the schema first (so a broken base is reported as itself,
+    /// with its own line numbers), then as the table the overrides apply to.
+    fn read(file: PathBuf, seeds: SeedRange) -> Result<Self, PlanError> {
+        let text = std::fs::read_to_string(&file).map_err(|error| PlanError::Io {
+            path: file.clone(),
+            error,
+        })?;
+        let own = Scenario::from_str_at(&text, &file)?;
+        let mut table: toml::Table = toml::from_str(&text).map_err(|e| PlanError::SweepFile {
+            path: file.clone(),
+            message: e.to_string(),
+        })?;
+        let robot = std::fs::canonicalize(own.robot_path())
+            .or_else(|_| std::path::absolute(own.robot_path()))
+            .map_err(|error| PlanError::Io {
+                path: own.robot_path(),
+                error,
+            })?;
+        table.insert(
+            "robot".into(),
+            toml::Value::String(robot.to_string_lossy().into_owned()),
+        );
+        let scenario = Scenario::from_str_at(&toml::to_string(&table).expect("TOML"), &file)?;
+        Ok(Self {
+            file,
+            seeds,
+            table,
+            scenario,
+        })
+    }
 }
 
 /// A parsed, validated sweep file.
@@ -366,7 +404,7 @@ impl SweepFile {
                 "`scenarios` is empty: list at least one scenario file".into()
             ));
         }
-        let mut scenarios = Vec::new();
+        let mut entries = Vec::new();
         for (i, v) in raw.scenarios.iter().enumerate() {
             let (file, seeds) = entry(v).map_err(|m| {
                 bad(format!(
@@ -387,10 +425,7 @@ impl SweepFile {
                     ))
                 })?,
             };
-            scenarios.push(BaseScenario {
-                file: folder.join(file),
-                seeds,
-            });
+            entries.push((folder.join(file), seeds));
         }
         let cells = match raw.cells {
             None => None,
@@ -429,6 +464,10 @@ impl SweepFile {
                 )));
             }
         }
+        let scenarios = entries
+            .into_iter()
+            .map(|(file, seeds)| BaseScenario::read(file, seeds))
+            .collect::<Result<_, _>>()?;
         let file = Self {
             path: path.into(),
             scenarios,
@@ -444,42 +483,15 @@ impl SweepFile {
     /// Every override alone, then every combination, on every base scenario.
     fn validate(&self) -> Result<(), PlanError> {
         for base in &self.scenarios {
-            let table = self.base_table(&base.file)?;
-            Scenario::from_str_at(&toml::to_string(&table).expect("TOML"), &base.file)?;
             for (key, value) in self.set.iter().cloned().chain(
                 self.grid
                     .iter()
                     .flat_map(|(k, vs)| vs.iter().map(move |v| (k.clone(), v.clone()))),
             ) {
-                self.resolve(&base.file, &table, &[(key, value)])?;
+                self.resolve(&base.file, &base.table, &[(key, value)])?;
             }
         }
         Ok(())
-    }
-
-    fn base_table(&self, file: &Path) -> Result<toml::Table, PlanError> {
-        let text = std::fs::read_to_string(file).map_err(|error| PlanError::Io {
-            path: file.into(),
-            error,
-        })?;
-        // Parsed by the schema first, so a broken base is reported as itself.
-        let scenario = Scenario::from_str_at(&text, file)?;
-        let mut table: toml::Table = toml::from_str(&text).map_err(|e| PlanError::SweepFile {
-            path: file.into(),
-            message: e.to_string(),
-        })?;
-        // The robot as an absolute path: the plan is run from anywhere.
-        let robot = std::fs::canonicalize(scenario.robot_path())
-            .or_else(|_| std::path::absolute(scenario.robot_path()))
-            .map_err(|error| PlanError::Io {
-                path: scenario.robot_path(),
-                error,
-            })?;
-        table.insert(
-            "robot".into(),
-            toml::Value::String(robot.to_string_lossy().into_owned()),
-        );
-        Ok(table)
     }
 
     /// `base` with the overrides applied, validated by the scenario schema.
@@ -542,9 +554,7 @@ impl SweepFile {
         let mut runs = Vec::new();
         let mut seen: BTreeMap<String, usize> = BTreeMap::new();
         for base in &self.scenarios {
-            let table = self.base_table(&base.file)?;
-            let robot = Scenario::from_str_at(&toml::to_string(&table).expect("TOML"), &base.file)?
-                .robot_path();
+            let robot = base.scenario.robot_path();
             if !robot.is_file() {
                 return Err(PlanError::SweepFile {
                     path: base.file.clone(),
@@ -559,9 +569,9 @@ impl SweepFile {
                     .chain(combo.iter().cloned())
                     .collect();
                 let scenario = if overrides.is_empty() {
-                    Scenario::from_str_at(&toml::to_string(&table).expect("TOML"), &base.file)?
+                    base.scenario.clone()
                 } else {
-                    self.resolve(&base.file, &table, &overrides)?
+                    self.resolve(&base.file, &base.table, &overrides)?
                 };
                 let settings: BTreeMap<String, serde_json::Value> = combo
                     .iter()

@@ -3,6 +3,7 @@
 
 mod error;
 mod schema;
+mod validate;
 
 pub use error::ScenarioError;
 pub use schema::{

@@ -1,0 +1,371 @@
+//! The scenario's ranges, checked table by table once it is parsed; every error names the
+//! file, the field's path, its line and what was expected.
+
+use super::ScenarioError;
+use super::schema::{
+    Checks, CostMapConfig, Demonstrations, Reproduction, Scenario, Scene, Sensors, Task,
+};
+use crate::data::Modality;
+use std::path::Path;
+
+/// The scenario text being validated, to name a field and its line in an error.
+struct Fields<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Fields<'_> {
+    /// `table.key` (`key` at top level for an empty table) = `value` is out of range.
+    fn err(&self, table: &str, key: &str, value: String, expected: &str) -> ScenarioError {
+        ScenarioError::OutOfRange {
+            path: self.path.into(),
+            line: line_of(self.text, table, key),
+            field: if table.is_empty() {
+                key.to_string()
+            } else {
+                format!("{table}.{key}")
+            },
+            value,
+            expected: expected.into(),
+        }
+    }
+}
+
+/// The 1-based line of `key` inside `[table]` (or at top level for an empty table), or 0.
+fn line_of(text: &str, table: &str, key: &str) -> usize {
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            current = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+        } else if current == table
+            && let Some((k, _)) = l.split_once('=')
+            && k.trim() == key
+        {
+            return i + 1;
+        }
+    }
+    0
+}
+
+impl Scenario {
+    /// Checks every table's ranges, in file order; the first field out of range is the error.
+    pub(super) fn validate(&self, text: &str) -> Result<(), ScenarioError> {
+        let f = Fields {
+            path: &self.source,
+            text,
+        };
+        if self.name.is_empty() || self.name.contains(['/', '\\']) || self.name.starts_with('.') {
+            return Err(f.err(
+                "",
+                "name",
+                format!("{:?}", self.name),
+                "a non-empty folder name without slashes",
+            ));
+        }
+        self.demonstrations.validate(&f)?;
+        self.sensors.validate(&f)?;
+        self.scene.validate(&f)?;
+        self.validate_learning(&f)?;
+        self.reproduction.validate(&f)?;
+        self.checks.validate(&f)?;
+        self.costmap.validate(&f)?;
+        self.validate_contexts(&f)
+    }
+
+    /// The covariance floors (in rad and m: at most 1, though the learning core takes any) and
+    /// the learning settings, by the learning core's own check.
+    fn validate_learning(&self, f: &Fields) -> Result<(), ScenarioError> {
+        for m in Modality::ALL {
+            if let Some(v) = self.learning.min_std(m)
+                && !(v.is_finite() && (0.0..=1.0).contains(&v))
+            {
+                return Err(f.err(
+                    "learning",
+                    &format!("min_std_{m}"),
+                    v.to_string(),
+                    "between 0 and 1",
+                ));
+            }
+        }
+        for m in Modality::ALL {
+            if let Err(e) = self.learn_params(m).check() {
+                return Err(f.err("learning", e.name, e.value, &e.expected));
+            }
+        }
+        Ok(())
+    }
+
+    /// Each named context moves what its task varies: the goal (chess) or the head (sugar).
+    fn validate_contexts(&self, f: &Fields) -> Result<(), ScenarioError> {
+        for (i, c) in self.contexts.iter().enumerate() {
+            let (ok, want) = match self.task {
+                Task::Chess => (
+                    c.goal.is_some() && c.head.is_none(),
+                    "a chess context needs `goal = [x, y]` and no `head`",
+                ),
+                Task::Sugar => (
+                    c.head.is_some() && c.goal.is_none(),
+                    "a sugar context needs `head = [pan, tilt]` and no `goal`",
+                ),
+            };
+            if !ok {
+                return Err(ScenarioError::OutOfRange {
+                    path: f.path.into(),
+                    line: f
+                        .text
+                        .lines()
+                        .position(|l| l.contains(&format!("\"{}\"", c.name)))
+                        .map_or(0, |p| p + 1),
+                    field: format!("contexts[{i}]"),
+                    value: c.name.clone(),
+                    expected: want.into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Demonstrations {
+    fn validate(&self, f: &Fields) -> Result<(), ScenarioError> {
+        let err = |key: &str, value: String, expected: &str| {
+            f.err("demonstrations", key, value, expected)
+        };
+        if !(2..=100).contains(&self.count) {
+            return Err(err("count", self.count.to_string(), "between 2 and 100"));
+        }
+        if let Some(samples) = self.samples.filter(|t| !(10..=10_000).contains(t)) {
+            return Err(err("samples", samples.to_string(), "between 10 and 10000"));
+        }
+        for (key, v, max) in [
+            ("start_spread_rad", self.start_spread_rad, 1.0),
+            ("posture_spread_rad", self.posture_spread_rad, 1.0),
+            ("goal_spread_m", self.goal_spread_m, 0.05),
+            ("head_spread_rad", self.head_spread_rad, 0.3),
+            ("approach_jitter_m", self.approach_jitter_m, 0.1),
+            ("grasp_jitter_m", self.grasp_jitter_m, 0.01),
+            ("tremor_m", self.tremor_m, 0.01),
+            ("duration_spread", self.duration_spread, 0.5),
+            ("success_error_m", self.success_error_m, 0.1),
+        ] {
+            if !(v >= 0.0 && v <= max) {
+                return Err(err(key, v.to_string(), &format!("between 0 and {max}")));
+            }
+        }
+        if self.max_redos > 20 {
+            return Err(err(
+                "max_redos",
+                self.max_redos.to_string(),
+                "between 0 and 20",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Sensors {
+    fn validate(&self, f: &Fields) -> Result<(), ScenarioError> {
+        let err = |key: &str, value: f64, expected: &str| {
+            f.err("sensors", key, value.to_string(), expected)
+        };
+        let pulses = self.encoder_pulses_per_degree;
+        if !(pulses > 0.0 && pulses.is_finite()) {
+            return Err(err(
+                "encoder_pulses_per_degree",
+                pulses,
+                "a positive number",
+            ));
+        }
+        if !(self.rate_hz >= 1.0 && self.rate_hz <= 1000.0) {
+            return Err(err(
+                "rate_hz",
+                self.rate_hz,
+                "between 1 and 1000 (the encoders run at 1000 Hz)",
+            ));
+        }
+        if !(self.vision_noise_m >= 0.0 && self.vision_noise_m <= 0.1) {
+            return Err(err(
+                "vision_noise_m",
+                self.vision_noise_m,
+                "between 0 and 0.1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Scene {
+    // The head's range below is the HOAP-2's, as hoap2.md gives it (1.0472 is 60 degrees, not
+    // pi/3 to the last digit); the URDF's own limits apply again where the head is moved.
+    #[allow(clippy::approx_constant)]
+    fn validate(&self, f: &Fields) -> Result<(), ScenarioError> {
+        let err = |key: &str, value: String, expected: &str| f.err("scene", key, value, expected);
+        if !(self.table_height_m >= 0.15 && self.table_height_m <= 0.36) {
+            return Err(err(
+                "table_height_m",
+                self.table_height_m.to_string(),
+                "between 0.15 and 0.36 (the robot's waist is at 0.29)",
+            ));
+        }
+        if !(self.square_m >= 0.015 && self.square_m <= 0.06) {
+            return Err(err(
+                "square_m",
+                self.square_m.to_string(),
+                "between 0.015 and 0.06",
+            ));
+        }
+        for (key, v) in [
+            ("goal", self.goal),
+            ("sugar", self.sugar),
+            ("queen_offset", self.queen_offset),
+        ] {
+            if v.iter().any(|x| !x.is_finite() || x.abs() > 0.5) {
+                return Err(err(
+                    key,
+                    format!("{v:?}"),
+                    "[x, y] within 0.5 m of the robot",
+                ));
+            }
+        }
+        let [pan, tilt] = self.head;
+        if !(-1.0472..=1.0472).contains(&pan) || !(-0.2618..=1.0472).contains(&tilt) {
+            return Err(err(
+                "head",
+                format!("{:?}", self.head),
+                "[pan, tilt] within the head's limits [-1.0472, 1.0472] x [-0.2618, 1.0472]",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Reproduction {
+    fn validate(&self, f: &Fields) -> Result<(), ScenarioError> {
+        let err =
+            |key: &str, value: String, expected: &str| f.err("reproduction", key, value, expected);
+        if !(2..=10_000).contains(&self.steps) {
+            return Err(err("steps", self.steps.to_string(), "between 2 and 10000"));
+        }
+        if !(1..=1000).contains(&self.iterations) {
+            return Err(err(
+                "iterations",
+                self.iterations.to_string(),
+                "between 1 and 1000",
+            ));
+        }
+        let g = self.grasp_tolerance_m;
+        if !(g > 0.0 && g <= 0.1) {
+            return Err(err("grasp_tolerance_m", g.to_string(), "between 0 and 0.1"));
+        }
+        if self.method.is_baseline() {
+            return Err(err(
+                "method",
+                format!("\"{}\"", self.method.name()),
+                "\"avoid\" or \"metric\" (the baselines are always run beside them)",
+            ));
+        }
+        let m = self.margin_m;
+        if !(m.is_finite() && m > 0.0 && m <= 0.2) {
+            return Err(err(
+                "margin_m",
+                m.to_string(),
+                "a distance between 0 and 0.2 m",
+            ));
+        }
+        let c = self.clearance_m;
+        if !(c.is_finite() && c >= 0.0 && c < m) {
+            return Err(err(
+                "clearance_m",
+                c.to_string(),
+                "a distance of at least 0, below `margin_m`",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Checks {
+    fn validate(&self, f: &Fields) -> Result<(), ScenarioError> {
+        if let Some([lo, hi]) = self.states
+            && (lo > hi || lo == 0)
+        {
+            return Err(f.err(
+                "checks",
+                "states",
+                format!("[{lo}, {hi}]"),
+                "[min, max] with 1 <= min <= max",
+            ));
+        }
+        if let Some(r) = self
+            .min_x_spread_ratio
+            .filter(|r| !(r.is_finite() && *r > 0.0))
+        {
+            return Err(f.err(
+                "checks",
+                "min_x_spread_ratio",
+                r.to_string(),
+                "a positive number",
+            ));
+        }
+        for (field, table, key, r) in self.rates() {
+            if !(0.0..=1.0).contains(&r) {
+                return Err(ScenarioError::OutOfRange {
+                    path: f.path.into(),
+                    line: line_of(f.text, table, &key),
+                    field: format!("checks.{field}"),
+                    value: r.to_string(),
+                    expected: "a rate between 0 and 1".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Every rate the table gives: (field under `checks`, table, key as written in the file,
+    /// rate).
+    fn rates(&self) -> impl Iterator<Item = (String, &'static str, String, f64)> + '_ {
+        let one = |k: &str, r: Option<f64>| r.map(|r| (k.to_string(), "checks", k.to_string(), r));
+        one("min_pass_rate", self.min_pass_rate)
+            .into_iter()
+            .chain(self.min_pass_rates.iter().map(|(k, r)| {
+                (
+                    format!("min_pass_rates.\"{k}\""),
+                    "checks.min_pass_rates",
+                    format!("\"{k}\""),
+                    *r,
+                )
+            }))
+            .chain(
+                [
+                    ("max_redo_rate", self.max_redo_rate),
+                    ("map_solved_rate", self.map_solved_rate),
+                    ("map_physics_rate", self.map_physics_rate),
+                ]
+                .into_iter()
+                .filter_map(move |(k, r)| one(k, r)),
+            )
+    }
+}
+
+impl CostMapConfig {
+    fn validate(&self, f: &Fields) -> Result<(), ScenarioError> {
+        if self.physics_cells == 1 || self.physics_cells > 201 {
+            return Err(f.err(
+                "costmap",
+                "physics_cells",
+                self.physics_cells.to_string(),
+                "0 (none) or between 2 and 201",
+            ));
+        }
+        if !(2..=201).contains(&self.cells) {
+            return Err(f.err(
+                "costmap",
+                "cells",
+                self.cells.to_string(),
+                "between 2 and 201",
+            ));
+        }
+        Ok(())
+    }
+}

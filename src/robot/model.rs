@@ -145,151 +145,39 @@ impl Robot {
         Self::from_urdf(&urdf, source_name)
     }
 
-    /// From an already parsed URDF.
+    /// From an already parsed URDF: its links with their shapes and colours, its joints
+    /// (revolute or fixed) ordered parents before children from the single root.
     pub fn from_urdf(urdf: &urdf_rs::Robot, source_name: &str) -> Result<Self, RobotError> {
-        let unsupported = |element, name: &str, message: String| RobotError::Unsupported {
-            source_name: source_name.into(),
-            element,
-            name: name.into(),
-            message,
-        };
-        let structure = |message: String| RobotError::Structure {
-            source_name: source_name.into(),
-            message,
-        };
-        let mut links = Vec::with_capacity(urdf.links.len());
-        for l in &urdf.links {
-            let geometry = |g: &urdf_rs::Geometry,
-                            origin: &urdf_rs::Pose|
-             -> Result<Option<Geometry>, RobotError> {
-                let shape = match g {
-                    urdf_rs::Geometry::Box { size } => {
-                        if size.iter().all(|s| *s == 0.0) {
-                            return Ok(None);
-                        }
-                        Shape::Box {
-                            half_extents: Vector3::new(size[0], size[1], size[2]) / 2.0,
-                        }
-                    }
-                    urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
-                        radius: *radius,
-                        half_length: length / 2.0,
-                    },
-                    urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-                    other => {
-                        return Err(unsupported(
-                            "link",
-                            &l.name,
-                            format!(
-                                "geometry {other:?} is not supported; use box, cylinder or sphere"
-                            ),
-                        ));
-                    }
-                };
-                Ok(Some(Geometry {
-                    origin: pose(origin),
-                    shape,
-                }))
-            };
-            let collisions = l
-                .collision
-                .iter()
-                .map(|c| geometry(&c.geometry, &c.origin))
-                .collect::<Result<Vec<_>, _>>()?;
-            let visuals = l
-                .visual
-                .iter()
-                .map(|v| geometry(&v.geometry, &v.origin))
-                .collect::<Result<Vec<_>, _>>()?;
-            let color = l
-                .visual
-                .iter()
-                .find_map(|v| v.material.as_ref().and_then(|m| m.color.as_ref()))
-                .or_else(|| {
-                    let name = l
-                        .visual
-                        .iter()
-                        .find_map(|v| v.material.as_ref().map(|m| m.name.clone()))?;
-                    urdf.materials
-                        .iter()
-                        .find(|m| m.name == name)
-                        .and_then(|m| m.color.as_ref())
-                })
-                .map_or([0.7, 0.7, 0.7, 1.0], |c| c.rgba.0);
-            links.push(Link {
-                name: l.name.clone(),
-                mass: l.inertial.mass.value,
-                collisions: collisions.into_iter().flatten().collect(),
-                visuals: visuals.into_iter().flatten().collect(),
-                color,
-            });
-        }
+        let links = urdf
+            .links
+            .iter()
+            .map(|l| link_from_urdf(l, &urdf.materials, source_name))
+            .collect::<Result<Vec<_>, _>>()?;
         let index = |name: &str| links.iter().position(|l| l.name == name);
         let mut parent_joint: Vec<Option<usize>> = vec![None; links.len()];
         let mut unsorted = Vec::with_capacity(urdf.joints.len());
         for j in &urdf.joints {
-            let kind = match j.joint_type {
-                urdf_rs::JointType::Revolute => {
-                    let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-                    let axis = Unit::try_new(a, 1e-12).ok_or_else(|| {
-                        unsupported("joint", &j.name, "zero rotation axis".into())
-                    })?;
-                    if j.limit.lower.is_nan()
-                        || j.limit.upper.is_nan()
-                        || j.limit.lower > j.limit.upper
-                    {
-                        return Err(unsupported(
-                            "joint",
-                            &j.name,
-                            format!(
-                                "limit lower {} above upper {}",
-                                j.limit.lower, j.limit.upper
-                            ),
-                        ));
-                    }
-                    if j.limit.velocity.is_nan() || j.limit.velocity < 0.0 {
-                        return Err(unsupported(
-                            "joint",
-                            &j.name,
-                            format!("limit velocity {} is negative", j.limit.velocity),
-                        ));
-                    }
-                    JointKind::Revolute {
-                        axis,
-                        limits: [j.limit.lower, j.limit.upper],
-                        max_velocity: if j.limit.velocity > 0.0 {
-                            j.limit.velocity
-                        } else {
-                            f64::INFINITY
-                        },
-                    }
-                }
-                urdf_rs::JointType::Fixed => JointKind::Fixed,
-                ref other => {
-                    return Err(unsupported(
-                        "joint",
-                        &j.name,
-                        format!("type {other:?} is not supported; use revolute or fixed"),
-                    ));
-                }
-            };
+            let kind = joint_kind(j, source_name)?;
             let parent = index(&j.parent.link).ok_or_else(|| {
-                structure(format!(
-                    "joint `{}`: unknown parent link `{}`",
-                    j.name, j.parent.link
-                ))
+                structure(
+                    source_name,
+                    format!(
+                        "joint `{}`: unknown parent link `{}`",
+                        j.name, j.parent.link
+                    ),
+                )
             })?;
             let child = index(&j.child.link).ok_or_else(|| {
-                structure(format!(
-                    "joint `{}`: unknown child link `{}`",
-                    j.name, j.child.link
-                ))
+                structure(
+                    source_name,
+                    format!("joint `{}`: unknown child link `{}`", j.name, j.child.link),
+                )
             })?;
             if parent_joint[child].is_some() {
-                return Err(structure(format!(
-                    "link `{}` has two parent joints",
-                    j.child.link
-                )));
+                return Err(structure(
+                    source_name,
+                    format!("link `{}` has two parent joints", j.child.link),
+                ));
             }
             parent_joint[child] = Some(unsorted.len());
             unsorted.push(Joint {
@@ -305,26 +193,18 @@ impl Robot {
             .collect();
         if roots.len() != 1 {
             let names: Vec<&str> = roots.iter().map(|&i| links[i].name.as_str()).collect();
-            return Err(structure(format!(
-                "expected one root link, found {}: {names:?}",
-                roots.len()
-            )));
-        }
-        let root = roots[0];
-        // Breadth-first from the root: parents before children; unreachable joints mean a cycle.
-        let mut joints = Vec::with_capacity(unsorted.len());
-        let mut frontier = vec![root];
-        while let Some(link) = frontier.pop() {
-            for j in unsorted.iter().filter(|j| j.parent == link) {
-                frontier.push(j.child);
-                joints.push(j.clone());
-            }
-        }
-        if joints.len() != unsorted.len() {
             return Err(structure(
-                "the joints form a cycle or a detached part".into(),
+                source_name,
+                format!("expected one root link, found {}: {names:?}", roots.len()),
             ));
         }
+        let root = roots[0];
+        let joints = parents_first(root, &unsorted).ok_or_else(|| {
+            structure(
+                source_name,
+                "the joints form a cycle or a detached part".into(),
+            )
+        })?;
         let mut parent_joint = vec![None; links.len()];
         for (i, j) in joints.iter().enumerate() {
             parent_joint[j.child] = Some(i);
@@ -397,4 +277,150 @@ impl Robot {
             .filter(|j| matches!(j.kind, JointKind::Revolute { .. }))
             .count()
     }
+}
+
+/// A part of the robot file the model does not support.
+fn unsupported(
+    source_name: &str,
+    element: &'static str,
+    name: &str,
+    message: String,
+) -> RobotError {
+    RobotError::Unsupported {
+        source_name: source_name.into(),
+        element,
+        name: name.into(),
+        message,
+    }
+}
+
+/// The robot file's links and joints do not form one tree.
+fn structure(source_name: &str, message: String) -> RobotError {
+    RobotError::Structure {
+        source_name: source_name.into(),
+        message,
+    }
+}
+
+/// One URDF link: its collision and visual shapes (box, cylinder or sphere; an all-zero box is
+/// none) and its colour (its own material's, or the named material's, or grey).
+fn link_from_urdf(
+    l: &urdf_rs::Link,
+    materials: &[urdf_rs::Material],
+    source_name: &str,
+) -> Result<Link, RobotError> {
+    let geometry =
+        |g: &urdf_rs::Geometry, origin: &urdf_rs::Pose| -> Result<Option<Geometry>, RobotError> {
+            let shape = match g {
+                urdf_rs::Geometry::Box { size } => {
+                    if size.iter().all(|s| *s == 0.0) {
+                        return Ok(None);
+                    }
+                    Shape::Box {
+                        half_extents: Vector3::new(size[0], size[1], size[2]) / 2.0,
+                    }
+                }
+                urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+                    radius: *radius,
+                    half_length: length / 2.0,
+                },
+                urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
+                other => {
+                    return Err(unsupported(
+                        source_name,
+                        "link",
+                        &l.name,
+                        format!("geometry {other:?} is not supported; use box, cylinder or sphere"),
+                    ));
+                }
+            };
+            Ok(Some(Geometry {
+                origin: pose(origin),
+                shape,
+            }))
+        };
+    let collisions = l
+        .collision
+        .iter()
+        .map(|c| geometry(&c.geometry, &c.origin))
+        .collect::<Result<Vec<_>, _>>()?;
+    let visuals = l
+        .visual
+        .iter()
+        .map(|v| geometry(&v.geometry, &v.origin))
+        .collect::<Result<Vec<_>, _>>()?;
+    let color = l
+        .visual
+        .iter()
+        .find_map(|v| v.material.as_ref().and_then(|m| m.color.as_ref()))
+        .or_else(|| {
+            let name = l
+                .visual
+                .iter()
+                .find_map(|v| v.material.as_ref().map(|m| m.name.clone()))?;
+            materials
+                .iter()
+                .find(|m| m.name == name)
+                .and_then(|m| m.color.as_ref())
+        })
+        .map_or([0.7, 0.7, 0.7, 1.0], |c| c.rgba.0);
+    Ok(Link {
+        name: l.name.clone(),
+        mass: l.inertial.mass.value,
+        collisions: collisions.into_iter().flatten().collect(),
+        visuals: visuals.into_iter().flatten().collect(),
+        color,
+    })
+}
+
+/// A URDF joint's kind: revolute (a unit axis, ordered limits, a non-negative velocity limit,
+/// 0 meaning none) or fixed.
+fn joint_kind(j: &urdf_rs::Joint, source_name: &str) -> Result<JointKind, RobotError> {
+    let fail = |message: String| unsupported(source_name, "joint", &j.name, message);
+    match j.joint_type {
+        urdf_rs::JointType::Revolute => {
+            let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+            let axis = Unit::try_new(a, 1e-12).ok_or_else(|| fail("zero rotation axis".into()))?;
+            let limit = &j.limit;
+            if limit.lower.is_nan() || limit.upper.is_nan() || limit.lower > limit.upper {
+                return Err(fail(format!(
+                    "limit lower {} above upper {}",
+                    limit.lower, limit.upper
+                )));
+            }
+            if limit.velocity.is_nan() || limit.velocity < 0.0 {
+                return Err(fail(format!(
+                    "limit velocity {} is negative",
+                    limit.velocity
+                )));
+            }
+            Ok(JointKind::Revolute {
+                axis,
+                limits: [limit.lower, limit.upper],
+                max_velocity: if limit.velocity > 0.0 {
+                    limit.velocity
+                } else {
+                    f64::INFINITY
+                },
+            })
+        }
+        urdf_rs::JointType::Fixed => Ok(JointKind::Fixed),
+        ref other => Err(fail(format!(
+            "type {other:?} is not supported; use revolute or fixed"
+        ))),
+    }
+}
+
+/// The joints walked out from `root`, each after the joint of its parent link; `None` when some joint is
+/// not reached (a cycle or a detached part).
+fn parents_first(root: usize, unsorted: &[Joint]) -> Option<Vec<Joint>> {
+    let mut joints = Vec::with_capacity(unsorted.len());
+    let mut frontier = vec![root];
+    while let Some(link) = frontier.pop() {
+        for j in unsorted.iter().filter(|j| j.parent == link) {
+            frontier.push(j.child);
+            joints.push(j.clone());
+        }
+    }
+    (joints.len() == unsorted.len()).then_some(joints)
 }

@@ -105,113 +105,43 @@ impl World {
         arm_start: [f64; 4],
         params: WorldParams,
     ) -> Result<Self, SimError> {
-        let base = base_pose();
-        // Bodies must never fall asleep: a sleeping arm ignores new motor targets.
-        let options = UrdfLoaderOptions {
-            make_roots_fixed: true,
-            shift: to_pose(&base),
-            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
-            ..Default::default()
-        };
-        let (urdf_robot, urdf) =
-            UrdfRobot::from_file(urdf_path, options, None).map_err(|e| SimError::Urdf {
-                path: urdf_path.display().to_string(),
-                message: format!("{e:#}"),
-            })?;
+        let (mut urdf_robot, urdf) = load_urdf(urdf_path)?;
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
         physics.integration_parameters.dt = params.dt_s as f32;
-        let find_joint = |n: &str| {
-            robot.joint_index(n).map_err(|_| SimError::Missing {
-                what: "joint",
-                name: n.into(),
-            })
-        };
-        let find_link = |n: &str| {
-            robot.link_index(n).map_err(|_| SimError::Missing {
-                what: "link",
-                name: n.into(),
-            })
-        };
         let arm = [
-            find_joint(RIGHT_ARM[0])?,
-            find_joint(RIGHT_ARM[1])?,
-            find_joint(RIGHT_ARM[2])?,
-            find_joint(RIGHT_ARM[3])?,
+            find_joint(robot, RIGHT_ARM[0])?,
+            find_joint(robot, RIGHT_ARM[1])?,
+            find_joint(robot, RIGHT_ARM[2])?,
+            find_joint(robot, RIGHT_ARM[3])?,
         ];
-        let mut targets = standing_posture(robot);
-        for (name, v) in [
-            ("head_joint_1", layout.head[0]),
-            ("head_joint_2", layout.head[1]),
-        ] {
-            targets[find_joint(name)?] = v;
-        }
-        for (k, &j) in arm.iter().enumerate() {
-            targets[j] = arm_start[k];
-        }
-        // Every joint but the four driven ones is held at its posture for the whole run (legs,
-        // waist, left arm, gripper, and the head at the context's pan/tilt): they become fixed
-        // joints with the posture angle baked into the joint frame. The multibody then has 4
-        // degrees of freedom instead of 25, which makes its mass matrix 40x cheaper to update.
-        let mut urdf_robot = urdf_robot;
-        for j in &mut urdf_robot.joints {
-            let i = robot.joint_index(&urdf.joints[j.urdf_joint_index].name)?;
-            if !arm.contains(&i) && matches!(robot.joints[i].kind, JointKind::Revolute { .. }) {
-                let frame1 = j.joint.local_frame1
-                    * Pose::from_rotation(Rotation::from_rotation_x(targets[i] as f32));
-                j.joint.local_frame1 = frame1;
-                j.joint.locked_axes = JointAxesMask::LOCKED_FIXED_AXES;
-                j.joint.limit_axes = JointAxesMask::empty();
-            }
-        }
-        let link_names: Vec<String> = urdf_robot
-            .links
-            .iter()
-            .map(|l| urdf.links[l.urdf_link_index].name.clone())
-            .collect();
-        let joint_names: Vec<String> = urdf_robot
-            .joints
-            .iter()
-            .map(|j| urdf.joints[j.urdf_joint_index].name.clone())
-            .collect();
-        let handles = urdf_robot.insert_using_multibody_joints(
-            &mut physics.bodies,
-            &mut physics.colliders,
-            &mut physics.multibody_joints,
-            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-        );
-        let mut link_bodies = vec![None; robot.links.len()];
-        let mut link_colliders: Vec<Vec<ColliderHandle>> = vec![Vec::new(); robot.links.len()];
-        for (name, h) in link_names.iter().zip(&handles.links) {
-            let i = robot.link_index(name)?;
-            link_bodies[i] = Some(h.body);
-            link_colliders[i] = h.colliders.iter().map(|c| c.handle).collect();
-        }
-        let mut joint_handles = vec![None; robot.joints.len()];
-        for (name, h) in joint_names.iter().zip(&handles.joints) {
-            joint_handles[robot.joint_index(name)?] = h.joint;
-        }
-        let hand_link = find_link("rarm_hand")?;
-        let hand_point_link = find_link("rarm_hand_point")?;
+        let targets = start_targets(robot, layout, &arm, arm_start)?;
+        hold_undriven_joints(&mut urdf_robot, &urdf, robot, &arm, &targets)?;
+        let inserted = insert_robot(&mut physics, urdf_robot, &urdf, robot)?;
+        let hand_link = find_link(robot, "rarm_hand")?;
+        let hand_point_link = find_link(robot, "rarm_hand_point")?;
         let hand_point = robot.joints[robot
             .parent_joint(hand_point_link)
             .expect("hand point has a parent joint")]
         .origin;
-        let mouth_link = find_link("mouth_marker")?;
+        let mouth_link = find_link(robot, "mouth_marker")?;
         let arm_colliders = ["rarm_link1", "rarm_upper_arm", "rarm_forearm", "rarm_hand"]
             .iter()
-            .map(|n| find_link(n).map(|i| (i, *n)))
+            .map(|n| find_link(robot, n).map(|i| (i, *n)))
             .collect::<Result<Vec<_>, _>>()?
             .into_iter()
-            .flat_map(|(i, n)| link_colliders[i].iter().map(move |c| (*c, n.to_string())))
+            .flat_map(|(i, n)| {
+                inserted.link_colliders[i]
+                    .iter()
+                    .map(move |c| (*c, n.to_string()))
+            })
             .collect();
-
         let mut world = Self {
             physics,
             robot: robot.clone(),
-            base,
-            link_bodies,
-            joint_handles,
+            base: base_pose(),
+            link_bodies: inserted.link_bodies,
+            joint_handles: inserted.joint_handles,
             arm,
             targets,
             hand_link,
@@ -567,4 +497,130 @@ impl World {
     pub fn grasped(&self) -> Option<ObjectKind> {
         self.grasp.map(|g| g.0)
     }
+}
+
+/// The robot's joint `name`, or the error naming it.
+fn find_joint(robot: &Robot, name: &str) -> Result<usize, SimError> {
+    robot.joint_index(name).map_err(|_| SimError::Missing {
+        what: "joint",
+        name: name.into(),
+    })
+}
+
+/// The robot's link `name`, or the error naming it.
+fn find_link(robot: &Robot, name: &str) -> Result<usize, SimError> {
+    robot.link_index(name).map_err(|_| SimError::Missing {
+        what: "link",
+        name: name.into(),
+    })
+}
+
+/// The robot file loaded by rapier3d-urdf, its root fixed at the waist pose; bodies never fall
+/// asleep (a sleeping arm ignores new motor targets).
+fn load_urdf(urdf_path: &Path) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> {
+    let options = UrdfLoaderOptions {
+        make_roots_fixed: true,
+        shift: to_pose(&base_pose()),
+        rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+        ..Default::default()
+    };
+    UrdfRobot::from_file(urdf_path, options, None).map_err(|e| SimError::Urdf {
+        path: urdf_path.display().to_string(),
+        message: format!("{e:#}"),
+    })
+}
+
+/// Every joint's target at the start: the standing posture, the head at the layout's pan and
+/// tilt, the right arm (joints `arm`) at `arm_start`.
+fn start_targets(
+    robot: &Robot,
+    layout: &SceneLayout,
+    arm: &[usize; 4],
+    arm_start: [f64; 4],
+) -> Result<Vec<f64>, SimError> {
+    let mut targets = standing_posture(robot);
+    for (name, v) in [
+        ("head_joint_1", layout.head[0]),
+        ("head_joint_2", layout.head[1]),
+    ] {
+        targets[find_joint(robot, name)?] = v;
+    }
+    for (k, &j) in arm.iter().enumerate() {
+        targets[j] = arm_start[k];
+    }
+    Ok(targets)
+}
+
+/// Every joint but the four driven ones is held at its posture for the whole run (legs, waist,
+/// left arm, gripper, and the head at the context's pan/tilt): they become fixed joints with the
+/// posture angle baked into the joint frame. The multibody then has 4 degrees of freedom instead
+/// of 25, which makes its mass matrix 40x cheaper to update.
+fn hold_undriven_joints(
+    urdf_robot: &mut UrdfRobot,
+    urdf: &urdf_rs::Robot,
+    robot: &Robot,
+    arm: &[usize; 4],
+    targets: &[f64],
+) -> Result<(), SimError> {
+    for j in &mut urdf_robot.joints {
+        let i = robot.joint_index(&urdf.joints[j.urdf_joint_index].name)?;
+        if !arm.contains(&i) && matches!(robot.joints[i].kind, JointKind::Revolute { .. }) {
+            let frame1 = j.joint.local_frame1
+                * Pose::from_rotation(Rotation::from_rotation_x(targets[i] as f32));
+            j.joint.local_frame1 = frame1;
+            j.joint.locked_axes = JointAxesMask::LOCKED_FIXED_AXES;
+            j.joint.limit_axes = JointAxesMask::empty();
+        }
+    }
+    Ok(())
+}
+
+/// Where the robot's parts went in the physics world, by the robot model's link and joint
+/// indices.
+struct InsertedRobot {
+    link_bodies: Vec<Option<RigidBodyHandle>>,
+    link_colliders: Vec<Vec<ColliderHandle>>,
+    joint_handles: Vec<Option<MultibodyJointHandle>>,
+}
+
+/// Inserts the robot as one multibody (no self-contacts) and maps its handles to the robot
+/// model's indices.
+fn insert_robot(
+    physics: &mut PhysicsWorld,
+    urdf_robot: UrdfRobot,
+    urdf: &urdf_rs::Robot,
+    robot: &Robot,
+) -> Result<InsertedRobot, SimError> {
+    let link_names: Vec<String> = urdf_robot
+        .links
+        .iter()
+        .map(|l| urdf.links[l.urdf_link_index].name.clone())
+        .collect();
+    let joint_names: Vec<String> = urdf_robot
+        .joints
+        .iter()
+        .map(|j| urdf.joints[j.urdf_joint_index].name.clone())
+        .collect();
+    let handles = urdf_robot.insert_using_multibody_joints(
+        &mut physics.bodies,
+        &mut physics.colliders,
+        &mut physics.multibody_joints,
+        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+    );
+    let mut link_bodies = vec![None; robot.links.len()];
+    let mut link_colliders: Vec<Vec<ColliderHandle>> = vec![Vec::new(); robot.links.len()];
+    for (name, h) in link_names.iter().zip(&handles.links) {
+        let i = robot.link_index(name)?;
+        link_bodies[i] = Some(h.body);
+        link_colliders[i] = h.colliders.iter().map(|c| c.handle).collect();
+    }
+    let mut joint_handles = vec![None; robot.joints.len()];
+    for (name, h) in joint_names.iter().zip(&handles.joints) {
+        joint_handles[robot.joint_index(name)?] = h.joint;
+    }
+    Ok(InsertedRobot {
+        link_bodies,
+        link_colliders,
+        joint_handles,
+    })
 }

@@ -100,7 +100,6 @@ fn ellipse(x: f64, y: f64, a: f64, b: f64, c: f64) -> Vec<(f64, f64)> {
 fn demos_figure(root: &Area, a: &Artifacts, modality: Modality) -> DrawResult {
     let model = &a.models[modality];
     let names = model.signals();
-    let unit = modality.unit();
     let title = match modality {
         Modality::Theta => "Joint angles: demonstrations, GMR and states",
         Modality::X => "Hand path: demonstrations, GMR and states",
@@ -124,93 +123,125 @@ fn demos_figure(root: &Area, a: &Artifacts, modality: Modality) -> DrawResult {
                 (0..s.len()).map(|n| (s.times[n], s.row(n)[j])).collect()
             })
             .collect();
-        let (mut lo, mut hi) = series
-            .iter()
-            .flatten()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                (a.min(p.1), b.max(p.1))
-            });
-        let pad = 0.1 * (hi - lo).max(1e-6);
-        lo -= pad;
-        hi += pad;
-        let mut chart = ChartBuilder::on(panel)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .caption(name.as_str(), ("sans-serif", 20))
-            .build_cartesian_2d(0.0..1.0, lo..hi)?;
+        let signal = Signal {
+            index: j,
+            name,
+            unit: modality.unit(),
+        };
+        signal_panel(panel, &signal, model, &series, &times, &regression)?;
+    }
+    Ok(())
+}
+
+/// A chart on the bitmap with f64 axes.
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// One signal of a modality: its column among the model's signals, name and unit.
+struct Signal<'a> {
+    index: usize,
+    name: &'a str,
+    unit: &'a str,
+}
+
+/// The panel of one signal: the states as 1-sigma ellipses, the GMR band, the demonstrations
+/// `series` dashed, the GMR mean; the legend on the first panel.
+fn signal_panel(
+    panel: &Area,
+    signal: &Signal,
+    model: &crate::learn::TaskModel,
+    series: &[Vec<(f64, f64)>],
+    times: &[f64],
+    regression: &[crate::learn::Regression],
+) -> DrawResult {
+    let j = signal.index;
+    let (mut lo, mut hi) = series
+        .iter()
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    let pad = 0.1 * (hi - lo).max(1e-6);
+    lo -= pad;
+    hi += pad;
+    let mut chart = ChartBuilder::on(panel)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .caption(signal.name, ("sans-serif", 20))
+        .build_cartesian_2d(0.0..1.0, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("t (normalised time)")
+        .y_desc(format!("{} ({})", signal.name, signal.unit))
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    draw_states(&mut chart, model, j)?;
+    let sd = |r: &crate::learn::Regression| r.covariance[(j, j)].max(0.0).sqrt();
+    let upper = times
+        .iter()
+        .zip(regression)
+        .map(|(t, r)| (*t, r.mean[j] + sd(r)));
+    let lower: Vec<(f64, f64)> = times
+        .iter()
+        .zip(regression)
+        .map(|(t, r)| (*t, r.mean[j] - sd(r)))
+        .collect();
+    let band: Vec<(f64, f64)> = upper.chain(lower.iter().rev().copied()).collect();
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            band,
+            BLACK.mix(0.12).filled(),
+        )))?
+        .label("GMR +/- 1 sigma")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLACK.mix(0.2).filled()));
+    for (i, s) in series.iter().enumerate() {
+        let color = DEMO_COLORS[i % DEMO_COLORS.len()];
         chart
-            .configure_mesh()
-            .x_desc("t (normalised time)")
-            .y_desc(format!("{name} ({unit})"))
-            .label_style(("sans-serif", 14))
+            .draw_series(DashedLineSeries::new(
+                s.iter().copied(),
+                4,
+                3,
+                color.stroke_width(1),
+            ))?
+            .label(format!("demo {}", i + 1))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    let mean: Vec<(f64, f64)> = times
+        .iter()
+        .zip(regression)
+        .map(|(t, r)| (*t, r.mean[j]))
+        .collect();
+    chart
+        .draw_series(LineSeries::new(mean, BLACK.stroke_width(3)))?
+        .label("GMR mean")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+    if j == 0 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
             .draw()?;
-        // States: the (t, signal) block of each GMR component, 1 sigma.
-        for (k, (m, c)) in model
-            .gmr
-            .means
-            .iter()
-            .zip(&model.gmr.covariances)
-            .enumerate()
-        {
-            let pts = ellipse(m[0], m[j + 1], c[0][0], c[0][j + 1], c[j + 1][j + 1]);
-            let color = DEMO_COLORS[k % DEMO_COLORS.len()];
-            chart.draw_series(std::iter::once(Polygon::new(pts, color.mix(0.15).filled())))?;
-        }
-        // 1-sigma band of the regression.
-        let upper: Vec<(f64, f64)> = times
-            .iter()
-            .zip(&regression)
-            .map(|(t, r)| (*t, r.mean[j] + r.covariance[(j, j)].max(0.0).sqrt()))
-            .collect();
-        let lower: Vec<(f64, f64)> = times
-            .iter()
-            .zip(&regression)
-            .map(|(t, r)| (*t, r.mean[j] - r.covariance[(j, j)].max(0.0).sqrt()))
-            .collect();
-        let band: Vec<(f64, f64)> = upper
-            .iter()
-            .copied()
-            .chain(lower.iter().rev().copied())
-            .collect();
-        chart
-            .draw_series(std::iter::once(Polygon::new(
-                band,
-                BLACK.mix(0.12).filled(),
-            )))?
-            .label("GMR +/- 1 sigma")
-            .legend(|(x, y)| {
-                Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLACK.mix(0.2).filled())
-            });
-        for (i, s) in series.iter().enumerate() {
-            let color = DEMO_COLORS[i % DEMO_COLORS.len()];
-            chart
-                .draw_series(DashedLineSeries::new(
-                    s.iter().copied(),
-                    4,
-                    3,
-                    color.stroke_width(1),
-                ))?
-                .label(format!("demo {}", i + 1))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-        }
-        let mean: Vec<(f64, f64)> = times
-            .iter()
-            .zip(&regression)
-            .map(|(t, r)| (*t, r.mean[j]))
-            .collect();
-        chart
-            .draw_series(LineSeries::new(mean, BLACK.stroke_width(3)))?
-            .label("GMR mean")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
-        if j == 0 {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 13))
-                .draw()?;
-        }
+    }
+    Ok(())
+}
+
+/// The states: the (t, signal `j`) block of each GMR component, 1 sigma.
+fn draw_states(chart: &mut Chart, model: &crate::learn::TaskModel, j: usize) -> DrawResult {
+    for (k, (m, c)) in model
+        .gmr
+        .means
+        .iter()
+        .zip(&model.gmr.covariances)
+        .enumerate()
+    {
+        let pts = ellipse(m[0], m[j + 1], c[0][0], c[0][j + 1], c[j + 1][j + 1]);
+        let color = DEMO_COLORS[k % DEMO_COLORS.len()];
+        chart.draw_series(std::iter::once(Polygon::new(pts, color.mix(0.15).filled())))?;
     }
     Ok(())
 }
@@ -319,7 +350,6 @@ fn map_panel(
     metric: &[&Reproduction],
     (lo, hi): (f64, f64),
 ) -> DrawResult {
-    let outcome = |c: &crate::reproduce::CostMapCell| c.outcome(method);
     let step = |v: &[f64]| {
         if v.len() > 1 {
             (v[1] - v[0]).abs()
@@ -343,6 +373,28 @@ fn map_panel(
         .y_desc(yd)
         .label_style(("sans-serif", 14))
         .draw()?;
+    draw_cells(&mut chart, map, method, (s1, s2), (lo, hi))?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    mark_contexts(&mut chart, metric)
+}
+
+/// The map's cells (half sizes `s1` x `s2`) coloured by `method`'s mean H on the log scale from
+/// `lo` to `hi`; cells out of reach veiled, reachable cells ending more than 10 mm off dotted,
+/// colliding cells crossed.
+fn draw_cells(
+    chart: &mut Chart,
+    map: &crate::reproduce::CostMap,
+    method: Method,
+    (s1, s2): (f64, f64),
+    (lo, hi): (f64, f64),
+) -> DrawResult {
+    let outcome = |c: &crate::reproduce::CostMapCell| c.outcome(method);
     let cell = |c: &crate::reproduce::CostMapCell| {
         [
             (c.coords[0] - s1, c.coords[1] - s2),
@@ -388,13 +440,11 @@ fn map_panel(
         )?
         .label("the arm collides")
         .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()?;
+    Ok(())
+}
+
+/// The named contexts' reproductions circled on the map and labelled where the labels fit.
+fn mark_contexts(chart: &mut Chart, metric: &[&Reproduction]) -> DrawResult {
     let mark = |r: &crate::reproduce::Reproduction| {
         let [a, b] = r.layout.context_coords();
         (a, b)

@@ -247,19 +247,47 @@ pub fn summarise(
     rows: Vec<RunRow>,
 ) -> SweepReport {
     let c = &scenario.checks;
-    let n = rows.len();
     let completed: Vec<&RunRecord> = rows
         .iter()
         .filter_map(|r| r.outcome.as_ref().ok())
         .collect();
     // Check names in the order the runs give them.
     let names = first_appearances(completed.iter().flat_map(|r| &r.checks).map(|c| &c.name));
-    let failed_seeds = |fails: &dyn Fn(&RunRow) -> bool| -> Vec<u64> {
-        rows.iter().filter(|r| fails(r)).map(|r| r.seed).collect()
-    };
     let mut checks = Vec::with_capacity(names.len() + 2);
-    let errored = failed_seeds(&|r| r.outcome.is_err());
-    checks.push(CheckRate {
+    checks.push(completion_rate(&rows, c));
+    checks.extend(
+        names
+            .iter()
+            .map(|name| check_rate(name, &rows, &completed, c)),
+    );
+    checks.extend(c.max_redo_rate.map(|max| redo_rate(max, &rows, &completed)));
+    let contexts = context_spreads(&completed);
+    SweepReport {
+        scenario: scenario.name.clone(),
+        task: scenario.task,
+        seeds,
+        cells,
+        rows,
+        checks,
+        contexts,
+        thresholds: ErrorThresholds {
+            final_error_m: c.final_error_m,
+            physics_error_m: c.physics_error_m,
+            context_physics_error_m: c.context_physics_error_m,
+        },
+    }
+}
+
+/// The seeds of the rows `fails` picks.
+fn failed_seeds(rows: &[RunRow], fails: impl Fn(&RunRow) -> bool) -> Vec<u64> {
+    rows.iter().filter(|r| fails(r)).map(|r| r.seed).collect()
+}
+
+/// How many runs completed (no error).
+fn completion_rate(rows: &[RunRow], c: &crate::scenario::Checks) -> CheckRate {
+    let n = rows.len();
+    let errored = failed_seeds(rows, |r| r.outcome.is_err());
+    CheckRate {
         check: COMPLETED.into(),
         runs: n,
         passed: n - errored.len(),
@@ -269,53 +297,66 @@ pub fn summarise(
         worst: None,
         threshold: json!(true),
         failed_seeds: errored,
+    }
+}
+
+/// Check `name` over every run: a run that errored, or lacks the check, fails it.
+fn check_rate(
+    name: &str,
+    rows: &[RunRow],
+    completed: &[&RunRecord],
+    c: &crate::scenario::Checks,
+) -> CheckRate {
+    let found: Vec<&Check> = completed
+        .iter()
+        .filter_map(|r| r.checks.iter().find(|ch| ch.name == name))
+        .collect();
+    let values: Vec<Value> = found.iter().map(|ch| ch.value.clone()).collect();
+    let threshold = found.first().map_or(Value::Null, |ch| ch.threshold.clone());
+    let numbers: Vec<f64> = values.iter().filter_map(numeric).collect();
+    let failed = failed_seeds(rows, |r| match &r.outcome {
+        Ok(rec) => rec.checks.iter().any(|ch| ch.name == name && !ch.passed),
+        Err(_) => true,
     });
-    for name in &names {
-        let found: Vec<&Check> = completed
-            .iter()
-            .filter_map(|r| r.checks.iter().find(|ch| &ch.name == name))
-            .collect();
-        let values: Vec<Value> = found.iter().map(|ch| ch.value.clone()).collect();
-        let threshold = found.first().map_or(Value::Null, |ch| ch.threshold.clone());
-        let numbers: Vec<f64> = values.iter().filter_map(numeric).collect();
-        let failed = failed_seeds(&|r| match &r.outcome {
-            Ok(rec) => rec.checks.iter().any(|ch| &ch.name == name && !ch.passed),
-            Err(_) => true,
-        });
-        let passed = found.iter().filter(|ch| ch.passed).count();
-        checks.push(CheckRate {
-            check: name.clone(),
-            runs: n,
-            passed,
-            pass_rate: rate(passed, n),
-            required_rate: c.required_rate(name),
-            spread: if threshold.is_boolean() {
-                None
-            } else {
-                Spread::of(&numbers)
-            },
-            worst: worst(&values, &threshold),
-            threshold,
-            failed_seeds: failed,
-        });
+    let passed = found.iter().filter(|ch| ch.passed).count();
+    CheckRate {
+        check: name.to_string(),
+        runs: rows.len(),
+        passed,
+        pass_rate: rate(passed, rows.len()),
+        required_rate: c.required_rate(name),
+        spread: if threshold.is_boolean() {
+            None
+        } else {
+            Spread::of(&numbers)
+        },
+        worst: worst(&values, &threshold),
+        threshold,
+        failed_seeds: failed,
     }
-    if let Some(max) = c.max_redo_rate {
-        let taught: usize = completed.iter().map(|r| r.demonstrations).sum();
-        let redone: usize = completed.iter().map(|r| r.redone).sum();
-        let not_redone = taught.saturating_sub(redone);
-        checks.push(CheckRate {
-            check: REDO_RATE.into(),
-            runs: taught,
-            passed: not_redone,
-            pass_rate: rate(not_redone, taught),
-            required_rate: 1.0 - max,
-            spread: None,
-            worst: Some(json!(redone)),
-            threshold: json!(max),
-            failed_seeds: failed_seeds(&|r| r.outcome.as_ref().is_ok_and(|rec| rec.redone > 0)),
-        });
+}
+
+/// The share of demonstrations the teacher did not redo, against `1 - max` redone.
+fn redo_rate(max: f64, rows: &[RunRow], completed: &[&RunRecord]) -> CheckRate {
+    let taught: usize = completed.iter().map(|r| r.demonstrations).sum();
+    let redone: usize = completed.iter().map(|r| r.redone).sum();
+    let not_redone = taught.saturating_sub(redone);
+    CheckRate {
+        check: REDO_RATE.into(),
+        runs: taught,
+        passed: not_redone,
+        pass_rate: rate(not_redone, taught),
+        required_rate: 1.0 - max,
+        spread: None,
+        worst: Some(json!(redone)),
+        threshold: json!(max),
+        failed_seeds: failed_seeds(rows, |r| r.outcome.as_ref().is_ok_and(|rec| rec.redone > 0)),
     }
-    let contexts = first_appearances(completed.iter().flat_map(|r| &r.contexts).map(|e| &e.name))
+}
+
+/// Each named context's final and physics errors over the completed runs.
+fn context_spreads(completed: &[&RunRecord]) -> Vec<ContextSpread> {
+    first_appearances(completed.iter().flat_map(|r| &r.contexts).map(|e| &e.name))
         .into_iter()
         .map(|name| {
             let found: Vec<&ContextErrors> = completed
@@ -332,21 +373,7 @@ pub fn summarise(
                 physics_values,
             }
         })
-        .collect();
-    SweepReport {
-        scenario: scenario.name.clone(),
-        task: scenario.task,
-        seeds,
-        cells,
-        rows,
-        checks,
-        contexts,
-        thresholds: ErrorThresholds {
-            final_error_m: c.final_error_m,
-            physics_error_m: c.physics_error_m,
-            context_physics_error_m: c.context_physics_error_m,
-        },
-    }
+        .collect()
 }
 
 /// The distinct names, in the order they first appear.

@@ -1,7 +1,7 @@
 use clap::Args;
 use imitate::progress::Progress;
 use imitate::scenario::Scenario;
-use imitate::sweep::{SeedRange, run_seeds, summarise, write_sweep};
+use imitate::sweep::{SeedRange, SweepReport, run_seeds, summarise, write_sweep};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -79,6 +79,25 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     write_sweep(&out, &report)
         .map_err(|e| anyhow::anyhow!("{}: cannot write the sweep folder: {e}", out.display()))?;
 
+    print_report(&report, seconds);
+    if let Some(s) = report.rows.iter().find(|r| !r.passed()) {
+        println!(
+            "  look at one: imitate run {} --seed {}",
+            scenario_path.display(),
+            s.seed
+        );
+    }
+    println!("results in {}", out.display());
+    Ok(if report.passed() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// The sweep's verdict on the terminal: one line of totals, then each check's pass rate against
+/// its required rate, its spread and worst value, and the seeds that failed it.
+fn print_report(report: &SweepReport, seconds: f64) {
     println!(
         "sweep {} seeds {} ({} runs, {:.1} s each on average, {:.0} s in all): {} completed, every check passed in {}",
         report.scenario,
@@ -124,17 +143,4 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    if let Some(s) = report.rows.iter().find(|r| !r.passed()) {
-        println!(
-            "  look at one: imitate run {} --seed {}",
-            scenario_path.display(),
-            s.seed
-        );
-    }
-    println!("results in {}", out.display());
-    Ok(if report.passed() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
 }

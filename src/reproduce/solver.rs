@@ -435,35 +435,17 @@ pub fn reproduce(
         max_step,
         near: None,
     });
+    let steps = Steps {
+        chain,
+        desired,
+        ctx,
+        method,
+        solver,
+        max_step,
+    };
     for k in 1..n {
         let prev = theta[k - 1];
-        let bounds = step_bounds(&prev, limits, &max_step);
-        let next = if method == Method::Joints {
-            let want = desired.theta[k] - prev;
-            prev + Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]))
-        } else {
-            let (wt, wx) = match method {
-                Method::Hand => (Matrix4::identity() * 1e-6, Matrix3::identity()),
-                _ => (desired.w_theta[k], desired.w_x[k]),
-            };
-            let problem = StepProblem {
-                chain,
-                goal: &ctx.goal,
-                theta_d: desired.theta[k],
-                x_d: desired.x[k],
-                wt,
-                wx,
-                box_: std::array::from_fn(|i| [prev[i] + bounds[i][0], prev[i] + bounds[i][1]]),
-                halfspaces: guard
-                    .as_mut()
-                    .map_or_else(Vec::new, |g| g.halfspaces(&prev)),
-            };
-            let next = problem.solve(prev, solver);
-            match guard.as_mut() {
-                Some(g) => g.accept(prev, next),
-                None => next,
-            }
-        };
+        let next = steps.next(k, prev, &mut guard);
         let (at_limit, at_speed) = held_joints(&prev, &next, limits, &max_step);
         saturations += at_limit;
         velocity_saturations += at_speed;
@@ -472,14 +454,7 @@ pub fn reproduce(
     let hand_world: Vec<Vector3<f64>> = theta.iter().map(world).collect();
     let x: Vec<Vector3<f64>> = hand_world.iter().map(|h| h - ctx.goal).collect();
     let cost: Vec<f64> = (0..n).map(|k| cost(&theta[k], &x[k], desired, k)).collect();
-    let mut collisions = Vec::new();
-    let mut collision_steps = 0;
-    for (k, q) in theta.iter().enumerate() {
-        let poses = ctx.layout.link_poses(robot, q.as_slice());
-        let c = checker.check(k, &poses);
-        collision_steps += usize::from(!c.is_empty());
-        collisions.extend(c);
-    }
+    let (collisions, collision_steps) = check_collisions(robot, checker, ctx, &theta);
     Reproduction {
         context: ctx.name.clone(),
         method,
@@ -499,6 +474,75 @@ pub fn reproduce(
         hand_world,
         layout: ctx.layout.clone(),
     }
+}
+
+/// What every time step of one reproduction shares.
+struct Steps<'a> {
+    chain: &'a Chain,
+    desired: &'a Desired,
+    ctx: &'a Context,
+    method: Method,
+    solver: &'a SolverParams,
+    /// The largest step of each joint (its speed limit times the time step).
+    max_step: Vector4<f64>,
+}
+
+impl Steps<'_> {
+    /// Time step `k`'s posture from `prev`: the method's constrained minimum inside the joint
+    /// and speed limits (and, for [`Method::Avoid`], the clearance constraints of `guard`), or
+    /// for [`Method::Joints`] theta_d(t) clamped to them.
+    fn next(
+        &self,
+        k: usize,
+        prev: Vector4<f64>,
+        guard: &mut Option<ClearanceGuard>,
+    ) -> Vector4<f64> {
+        let (desired, method) = (self.desired, self.method);
+        let bounds = step_bounds(&prev, self.chain.limits(), &self.max_step);
+        if method == Method::Joints {
+            let want = desired.theta[k] - prev;
+            return prev + Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]));
+        }
+        let (wt, wx) = match method {
+            Method::Hand => (Matrix4::identity() * 1e-6, Matrix3::identity()),
+            _ => (desired.w_theta[k], desired.w_x[k]),
+        };
+        let problem = StepProblem {
+            chain: self.chain,
+            goal: &self.ctx.goal,
+            theta_d: desired.theta[k],
+            x_d: desired.x[k],
+            wt,
+            wx,
+            box_: std::array::from_fn(|i| [prev[i] + bounds[i][0], prev[i] + bounds[i][1]]),
+            halfspaces: guard
+                .as_mut()
+                .map_or_else(Vec::new, |g| g.halfspaces(&prev)),
+        };
+        let next = problem.solve(prev, self.solver);
+        match guard.as_mut() {
+            Some(g) => g.accept(prev, next),
+            None => next,
+        }
+    }
+}
+
+/// Every collision of the arm along `theta` in `ctx`, and the number of steps with one.
+fn check_collisions(
+    robot: &Robot,
+    checker: &CollisionChecker,
+    ctx: &Context,
+    theta: &[Vector4<f64>],
+) -> (Vec<super::Collision>, usize) {
+    let mut collisions = Vec::new();
+    let mut collision_steps = 0;
+    for (k, q) in theta.iter().enumerate() {
+        let poses = ctx.layout.link_poses(robot, q.as_slice());
+        let c = checker.check(k, &poses);
+        collision_steps += usize::from(!c.is_empty());
+        collisions.extend(c);
+    }
+    (collisions, collision_steps)
 }
 
 /// How many joints a step from `prev` to `next` leaves at a position limit, and how many (of

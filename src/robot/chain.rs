@@ -39,16 +39,8 @@ impl Chain {
             to: to.into(),
             message,
         };
-        let mut path = Vec::new();
-        let mut link = tip;
-        while link != base {
-            let j = robot
-                .parent_joint(link)
-                .ok_or_else(|| no_chain(format!("`{from}` is not an ancestor of `{to}`")))?;
-            path.push(j);
-            link = robot.joints[j].parent;
-        }
-        path.reverse();
+        let path = joint_path(robot, base, tip)
+            .ok_or_else(|| no_chain(format!("`{from}` is not an ancestor of `{to}`")))?;
         let mut limits = vec![[0.0; 2]; controlled.len()];
         let mut max_velocity = vec![f64::INFINITY; controlled.len()];
         let mut found = vec![false; controlled.len()];
@@ -93,25 +85,7 @@ impl Chain {
                 controlled[i]
             )));
         }
-        // Merge consecutive fixed steps into the next step's origin for speed.
-        let mut merged: Vec<Step> = Vec::with_capacity(steps.len());
-        let mut pending = Isometry3::identity();
-        for s in steps {
-            match s.rotation {
-                None => pending *= s.origin,
-                Some(_) => {
-                    merged.push(Step {
-                        origin: pending * s.origin,
-                        rotation: s.rotation,
-                    });
-                    pending = Isometry3::identity();
-                }
-            }
-        }
-        merged.push(Step {
-            origin: pending,
-            rotation: None,
-        });
+        let merged = merge_fixed(steps);
         Ok(Self {
             steps: merged,
             limits,
@@ -206,4 +180,42 @@ impl Chain {
             .zip(&self.limits)
             .all(|(v, [lo, hi])| *v >= lo - tol && *v <= hi + tol)
     }
+}
+
+/// The joints from link `base` down to link `tip`, in that order; `None` if `base` is not an
+/// ancestor of `tip`.
+fn joint_path(robot: &Robot, base: usize, tip: usize) -> Option<Vec<usize>> {
+    let mut path = Vec::new();
+    let mut link = tip;
+    while link != base {
+        let j = robot.parent_joint(link)?;
+        path.push(j);
+        link = robot.joints[j].parent;
+    }
+    path.reverse();
+    Some(path)
+}
+
+/// The steps with each run of fixed steps merged into the next rotating step's origin (and
+/// the last run into a final fixed step), for speed.
+fn merge_fixed(steps: Vec<Step>) -> Vec<Step> {
+    let mut merged: Vec<Step> = Vec::with_capacity(steps.len());
+    let mut pending = Isometry3::identity();
+    for s in steps {
+        match s.rotation {
+            None => pending *= s.origin,
+            Some(_) => {
+                merged.push(Step {
+                    origin: pending * s.origin,
+                    rotation: s.rotation,
+                });
+                pending = Isometry3::identity();
+            }
+        }
+    }
+    merged.push(Step {
+        origin: pending,
+        rotation: None,
+    });
+    merged
 }

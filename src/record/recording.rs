@@ -558,89 +558,36 @@ fn log_replay(
     Ok(())
 }
 
+/// The judged method's cost map in the 3-D view (a box per cell where the cell's context is)
+/// and as an image, and the named contexts marked on it.
 fn log_costmap(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
-    let (map, layout) = (&a.costmap, &a.layout);
-    // The judged method's map, as the checks see it.
-    let mean_cost = |c: &crate::reproduce::CostMapCell| c.outcome(a.judged_method).mean_cost;
-    let (lo, hi) = map
-        .cells
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
-            (a.min(mean_cost(c)), b.max(mean_cost(c)))
-        });
-    let (n1, n2) = (map.first.len(), map.second.len());
-    let step = |v: &[f64]| {
-        if v.len() > 1 {
-            (v[1] - v[0]).abs()
-        } else {
-            0.01
-        }
-    };
-    let place = |a: f64, b: f64| -> [f32; 3] {
-        match map.task {
-            Task::Chess => [f(a), f(b), f(layout.board_top() + 0.0005)],
-            // The pan-tilt plane, drawn 0.12 m in front of the face: 0.05 m per radian.
-            Task::Sugar => [0.15, f(0.05 * a), f(0.45 - 0.05 * b)],
-        }
-    };
-    let half = match map.task {
-        Task::Chess => [
-            f(step(&map.first) / 2.0),
-            f(step(&map.second) / 2.0),
-            0.0002,
-        ],
-        Task::Sugar => [
-            0.0002,
-            f(0.05 * step(&map.first) / 2.0),
-            f(0.05 * step(&map.second) / 2.0),
-        ],
-    };
+    let map = &a.costmap;
+    let colors = cell_colors(map, a.judged_method);
+    let placement = MapPlacement::new(map, a.layout.board_top());
     let centers: Vec<[f32; 3]> = map
         .cells
         .iter()
-        .map(|c| place(c.coords[0], c.coords[1]))
-        .collect();
-    // Cells the reachability reference finds out of reach are veiled, as in fig_costmap.png.
-    let colors: Vec<[u8; 3]> = map
-        .cells
-        .iter()
-        .map(|c| {
-            let rgb = cost_color(mean_cost(c), lo, hi);
-            if c.reachable {
-                rgb
-            } else {
-                let w = super::OUT_OF_REACH_VEIL;
-                rgb.map(|v| ((1.0 - w) * f64::from(v) + w * 255.0).round() as u8)
-            }
-        })
+        .map(|c| placement.place(c.coords[0], c.coords[1]))
         .collect();
     rec.log_static(
         "costmap/grid",
         &rerun::Boxes3D::from_centers_and_half_sizes(
             centers,
-            std::iter::repeat_n(half, map.cells.len()),
+            std::iter::repeat_n(placement.half, map.cells.len()),
         )
         .with_colors(colors.clone()),
     )?;
-    // The image: rows are the second coordinate (top = largest), columns the first.
-    let mut bytes = vec![0u8; n1 * n2 * 3];
-    for i in 0..n1 {
-        for j in 0..n2 {
-            let c = colors[i * n2 + j];
-            let row = n2 - 1 - j;
-            bytes[(row * n1 + i) * 3..(row * n1 + i) * 3 + 3].copy_from_slice(&c);
-        }
-    }
+    let (n1, n2) = (map.first.len(), map.second.len());
     rec.log_static(
         "costmap/image",
-        &rerun::Image::from_rgb24(bytes, [n1 as u32, n2 as u32]),
+        &rerun::Image::from_rgb24(map_image(&colors, n1, n2), [n1 as u32, n2 as u32]),
     )?;
     let named: Vec<&crate::reproduce::Reproduction> = a.judged().map(|r| &r.reproduction).collect();
     let marks: Vec<[f32; 3]> = named
         .iter()
         .map(|r| {
             let [a, b] = r.layout.context_coords();
-            place(a, b)
+            placement.place(a, b)
         })
         .collect();
     rec.log_static(
@@ -651,4 +598,88 @@ fn log_costmap(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingErro
             .with_labels(named.iter().map(|r| r.context.clone())),
     )?;
     Ok(())
+}
+
+/// Each cell's colour: `method`'s mean H on the map's log scale, the cells the reachability
+/// reference finds out of reach veiled as in fig_costmap.png.
+fn cell_colors(map: &crate::reproduce::CostMap, method: crate::reproduce::Method) -> Vec<[u8; 3]> {
+    let mean_cost = |c: &crate::reproduce::CostMapCell| c.outcome(method).mean_cost;
+    let (lo, hi) = map
+        .cells
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+            (a.min(mean_cost(c)), b.max(mean_cost(c)))
+        });
+    map.cells
+        .iter()
+        .map(|c| {
+            let rgb = cost_color(mean_cost(c), lo, hi);
+            if c.reachable {
+                rgb
+            } else {
+                let w = super::OUT_OF_REACH_VEIL;
+                rgb.map(|v| ((1.0 - w) * f64::from(v) + w * 255.0).round() as u8)
+            }
+        })
+        .collect()
+}
+
+/// The cells' colours as an RGB image: rows are the second coordinate (top = largest), columns
+/// the first.
+fn map_image(colors: &[[u8; 3]], n1: usize, n2: usize) -> Vec<u8> {
+    let mut bytes = vec![0u8; n1 * n2 * 3];
+    for i in 0..n1 {
+        for j in 0..n2 {
+            let c = colors[i * n2 + j];
+            let row = n2 - 1 - j;
+            bytes[(row * n1 + i) * 3..(row * n1 + i) * 3 + 3].copy_from_slice(&c);
+        }
+    }
+    bytes
+}
+
+/// Where the map's cells are drawn in the world: chess, on the board where each goal is;
+/// sugar, the pan-tilt plane 0.12 m in front of the face at 0.05 m per radian.
+struct MapPlacement {
+    task: Task,
+    board_top: f64,
+    /// A cell's box half sizes.
+    half: [f32; 3],
+}
+
+impl MapPlacement {
+    fn new(map: &crate::reproduce::CostMap, board_top: f64) -> Self {
+        let step = |v: &[f64]| {
+            if v.len() > 1 {
+                (v[1] - v[0]).abs()
+            } else {
+                0.01
+            }
+        };
+        let half = match map.task {
+            Task::Chess => [
+                f(step(&map.first) / 2.0),
+                f(step(&map.second) / 2.0),
+                0.0002,
+            ],
+            Task::Sugar => [
+                0.0002,
+                f(0.05 * step(&map.first) / 2.0),
+                f(0.05 * step(&map.second) / 2.0),
+            ],
+        };
+        Self {
+            task: map.task,
+            board_top,
+            half,
+        }
+    }
+
+    /// The centre of the cell at map coordinates (`a`, `b`).
+    fn place(&self, a: f64, b: f64) -> [f32; 3] {
+        match self.task {
+            Task::Chess => [f(a), f(b), f(self.board_top + 0.0005)],
+            Task::Sugar => [0.15, f(0.05 * a), f(0.45 - 0.05 * b)],
+        }
+    }
 }

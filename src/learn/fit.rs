@@ -40,24 +40,7 @@ pub fn fit_task(
     }
     let var = pooled.variance();
     let regularization = params.regularization_factor * var.iter().sum::<f64>() / var.len() as f64;
-    let gmm_params = GmmParams {
-        restarts: params.restarts,
-        kmeans_restarts: params.kmeans_restarts,
-        max_iterations: params.max_iterations,
-        tolerance: params.tolerance,
-        regularization,
-        seed: params.seed,
-        // The time column of the joint encoding has no floor.
-        min_std: match (params.encoding, min_std.is_empty()) {
-            (_, true) => Vec::new(),
-            (Encoding::Hmm, false) => min_std.clone(),
-            (Encoding::Joint, false) => std::iter::once(0.0)
-                .chain(min_std.iter().copied())
-                .collect(),
-        },
-        ..GmmParams::default()
-    }
-    .check()?;
+    let gmm_params = em_settings(params, regularization, &min_std)?;
     let selection_params = SelectionParams {
         max_states: params.max_states,
         states: params.states,
@@ -96,16 +79,7 @@ pub fn fit_task(
             transition: hmm.transition(),
         },
         gmr: GmrJson::from_components(&gmr, params.covariance),
-        selection: selection
-            .candidates
-            .iter()
-            .map(|c| Candidate {
-                states: c.states,
-                log_likelihood: c.fit.log_likelihood,
-                parameters: c.parameters,
-                bic: c.bic,
-            })
-            .collect(),
+        selection: candidates(&selection),
         regularization,
         min_std,
         recognition,
@@ -114,6 +88,46 @@ pub fn fit_task(
         model,
         skipped: selection.skipped,
     })
+}
+
+/// The EM settings every candidate K shares: the learning settings, the regularisation and
+/// the covariance floor (none on the time column of the joint encoding).
+fn em_settings(
+    params: &LearnParams,
+    regularization: f64,
+    min_std: &[f64],
+) -> Result<CheckedGmmParams, LearnError> {
+    Ok(GmmParams {
+        restarts: params.restarts,
+        kmeans_restarts: params.kmeans_restarts,
+        max_iterations: params.max_iterations,
+        tolerance: params.tolerance,
+        regularization,
+        seed: params.seed,
+        min_std: match (params.encoding, min_std.is_empty()) {
+            (_, true) => Vec::new(),
+            (Encoding::Hmm, false) => min_std.to_vec(),
+            (Encoding::Joint, false) => std::iter::once(0.0)
+                .chain(min_std.iter().copied())
+                .collect(),
+        },
+        ..GmmParams::default()
+    }
+    .check()?)
+}
+
+/// The BIC sweep's candidates as the model file records them.
+fn candidates(selection: &Selection) -> Vec<Candidate> {
+    selection
+        .candidates
+        .iter()
+        .map(|c| Candidate {
+            states: c.states,
+            log_likelihood: c.fit.log_likelihood,
+            parameters: c.parameters,
+            bic: c.bic,
+        })
+        .collect()
 }
 
 /// The floor per signal: `min_std` broadcast from one value, or checked to have one per signal.

@@ -32,26 +32,7 @@ fn parse_sequence(path: &Path, text: &str) -> Result<(Vec<String>, Sequence), Da
         .iter()
         .map(str::to_owned)
         .collect();
-    match header.first() {
-        Some(first) if first == "t" => {}
-        first => {
-            return Err(DataError::NoTimeColumn {
-                path: p(),
-                found: first.cloned().unwrap_or_default(),
-            });
-        }
-    }
-    if header.len() < 2 {
-        return Err(DataError::NoSignals { path: p() });
-    }
-    for (i, name) in header.iter().enumerate() {
-        if header[..i].contains(name) {
-            return Err(DataError::DuplicateColumn {
-                path: p(),
-                column: name.clone(),
-            });
-        }
-    }
+    check_header(path, &header)?;
     let dim = header.len() - 1;
     let mut times = Vec::new();
     let mut values = Vec::new();
@@ -102,6 +83,32 @@ fn parse_sequence(path: &Path, text: &str) -> Result<(Vec<String>, Sequence), Da
     }
     let name = path.display().to_string();
     Ok((header, Sequence::new(name, times, values, dim)))
+}
+
+/// A demonstration's header: `t` first, at least one signal, no column twice.
+fn check_header(path: &Path, header: &[String]) -> Result<(), DataError> {
+    let p = || PathBuf::from(path);
+    match header.first() {
+        Some(first) if first == "t" => {}
+        first => {
+            return Err(DataError::NoTimeColumn {
+                path: p(),
+                found: first.cloned().unwrap_or_default(),
+            });
+        }
+    }
+    if header.len() < 2 {
+        return Err(DataError::NoSignals { path: p() });
+    }
+    for (i, name) in header.iter().enumerate() {
+        if header[..i].contains(name) {
+            return Err(DataError::DuplicateColumn {
+                path: p(),
+                column: name.clone(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Reads demonstrations that must share one header; with `normalize_time` each file's `t` is

@@ -155,6 +155,62 @@ struct SweepToml {
     grid: Option<toml::Table>,
 }
 
+/// The sweep file's base scenarios (absolute, against `folder`) with their seeds (their own,
+/// or the file's `seeds`); the message of the first that is wrong.
+fn base_entries(
+    raw: &SweepToml,
+    folder: &Path,
+    text: &str,
+) -> Result<Vec<(PathBuf, SeedRange)>, String> {
+    let line = |key: &str| line_of_key(text, key);
+    let default_seeds = raw
+        .seeds
+        .as_ref()
+        .map(seeds_from)
+        .transpose()
+        .map_err(|m| format!("line {}: `seeds` = {m}", line("seeds")))?;
+    if raw.scenarios.is_empty() {
+        return Err("`scenarios` is empty: list at least one scenario file".into());
+    }
+    let mut entries = Vec::new();
+    for (i, v) in raw.scenarios.iter().enumerate() {
+        let (file, seeds) = entry(v).map_err(|m| {
+            format!(
+                "line {}: `scenarios` entry {}: {m}",
+                line("scenarios"),
+                i + 1
+            )
+        })?;
+        let seeds = match seeds {
+            Some(v) => {
+                seeds_from(v).map_err(|m| format!("`seeds` of scenario {}: {m}", file.display()))?
+            }
+            None => default_seeds.ok_or_else(|| {
+                format!(
+                    "no seeds for scenario {}: give `seeds = \"A..B\"` at the top or in its entry",
+                    file.display()
+                )
+            })?,
+        };
+        entries.push((folder.join(&file), seeds));
+    }
+    Ok(entries)
+}
+
+/// The `[grid]` table's keys and value lists; an empty table is an error.
+fn grid_of(g: &toml::Table, text: &str) -> Result<Vec<(String, Vec<toml::Value>)>, String> {
+    if g.is_empty() {
+        let at = text
+            .lines()
+            .position(|l| l.trim() == "[grid]")
+            .map_or(0, |i| i + 1);
+        return Err(format!(
+            "line {at}: `[grid]` is empty: give at least one key with a list of values, or leave the table out"
+        ));
+    }
+    grid_lists(g)
+}
+
 /// A `scenarios` entry: a file name, or `{ file = "...", seeds = "A..B" }`.
 fn entry(v: &toml::Value) -> Result<(PathBuf, Option<&toml::Value>), String> {
     let expected = "expected a scenario file name or { file = \"x.toml\", seeds = \"A..B\" }";
@@ -393,40 +449,7 @@ impl SweepFile {
                 }
             })?;
         let line = |key: &str| line_of_key(&text, key);
-        let default_seeds = raw
-            .seeds
-            .as_ref()
-            .map(seeds_from)
-            .transpose()
-            .map_err(|m| bad(format!("line {}: `seeds` = {m}", line("seeds"))))?;
-        if raw.scenarios.is_empty() {
-            return Err(bad(
-                "`scenarios` is empty: list at least one scenario file".into()
-            ));
-        }
-        let mut entries = Vec::new();
-        for (i, v) in raw.scenarios.iter().enumerate() {
-            let (file, seeds) = entry(v).map_err(|m| {
-                bad(format!(
-                    "line {}: `scenarios` entry {}: {m}",
-                    line("scenarios"),
-                    i + 1
-                ))
-            })?;
-            let file = &file;
-            let seeds = match seeds {
-                Some(v) => seeds_from(v).map_err(|m| {
-                    bad(format!("`seeds` of scenario {}: {m}", file.display()))
-                })?,
-                None => default_seeds.ok_or_else(|| {
-                    bad(format!(
-                        "no seeds for scenario {}: give `seeds = \"A..B\"` at the top or in its entry",
-                        file.display()
-                    ))
-                })?,
-            };
-            entries.push((folder.join(file), seeds));
-        }
+        let entries = base_entries(&raw, &folder, &text).map_err(bad)?;
         let cells = match raw.cells {
             None => None,
             Some(n) if (2..=201).contains(&n) => Some(n as usize),
@@ -439,19 +462,10 @@ impl SweepFile {
         };
         let mut set = Vec::new();
         flatten("", &raw.set, &mut set);
-        let mut grid = Vec::new();
-        if let Some(g) = &raw.grid {
-            if g.is_empty() {
-                let at = text
-                    .lines()
-                    .position(|l| l.trim() == "[grid]")
-                    .map_or(0, |i| i + 1);
-                return Err(bad(format!(
-                    "line {at}: `[grid]` is empty: give at least one key with a list of values, or leave the table out"
-                )));
-            }
-            grid = grid_lists(g).map_err(bad)?;
-        }
+        let grid = match &raw.grid {
+            Some(g) => grid_of(g, &text).map_err(bad)?,
+            None => Vec::new(),
+        };
         for k in set
             .iter()
             .map(|(k, _)| k)

@@ -29,6 +29,29 @@ fn check_run(name: &str) {
         "the run did not complete:\n{text}\n{}",
         stderr(&out)
     );
+    check_files_and_headers(&dir);
+    let first = if name == "chess" {
+        "goal1,goal2,"
+    } else {
+        "pan,tilt,"
+    };
+    let costmap = check_costmap(&dir, first);
+    check_physics_subsample(&dir, &costmap, first);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    check_summary(&s, name);
+    check_speed_limit(&dir);
+    let checks = s["checks"].as_array().unwrap();
+    assert!(checks.len() > 10, "{checks:?}");
+    let all_passed = checks.iter().all(|c| c["passed"] == true);
+    assert_eq!(code, Some(if all_passed { 0 } else { 1 }), "{text}");
+    assert_eq!(text.contains("[FAIL]"), !all_passed, "{text}");
+    check_stages_alone(&dir, name, &costmap);
+    check_view_without_viewer(&dir);
+}
+
+/// Every documented file is there; the CSV headers are the documented ones.
+fn check_files_and_headers(dir: &Path) {
     for f in [
         "demos/theta_1.csv",
         "demos/x_5.csv",
@@ -54,12 +77,12 @@ fn check_run(name: &str) {
         header(&dir.join("reproductions.csv")),
         "context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost"
     );
+}
+
+/// costmap.csv: its header (coordinates `first`), 7 x 7 rows, and the reachability reference
+/// 0/1 with a reachable cell's miss within the 5 mm it allows; returns its text.
+fn check_costmap(dir: &Path, first: &str) -> String {
     let costmap = std::fs::read_to_string(dir.join("costmap.csv")).unwrap();
-    let first = if name == "chess" {
-        "goal1,goal2,"
-    } else {
-        "pan,tilt,"
-    };
     assert_eq!(
         costmap.lines().next().unwrap(),
         format!(
@@ -68,7 +91,6 @@ fn check_run(name: &str) {
         )
     );
     assert_eq!(costmap.lines().count(), 1 + 49);
-    // The reachability reference: 0/1, and a reachable cell's miss is within the 5 mm it allows.
     let mut reachable = 0;
     for line in costmap.lines().skip(1) {
         let v: Vec<&str> = line.split(',').collect();
@@ -83,10 +105,14 @@ fn check_run(name: &str) {
         }
     }
     assert!(reachable > 0, "some of the map is in reach\n{costmap}");
-    assert_eq!(s_reachable(&dir), reachable);
-    // The physics subsample: the reachable cells of the 5 x 5 spread over the 7 x 7 grid
-    // (indices 0, 2, 3, 5, 6 per axis), each replayed by the metric and the collision-aware
-    // method, in that order.
+    assert_eq!(s_reachable(dir), reachable);
+    costmap
+}
+
+/// The physics subsample: the reachable cells of the 5 x 5 spread over the 7 x 7 grid
+/// (indices 0, 2, 3, 5, 6 per axis), each replayed by the metric and the collision-aware
+/// method, in that order.
+fn check_physics_subsample(dir: &Path, costmap: &str, first: &str) {
     let cells: Vec<Vec<&str>> = costmap
         .lines()
         .skip(1)
@@ -116,14 +142,18 @@ fn check_run(name: &str) {
             assert!(row[4].parse::<f64>().unwrap() >= 0.0);
         }
     }
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+}
+
+/// summary.json: its fields, every replay grasped, and the paper's claim that the farther the
+/// goal, the higher the cost (the map spans both).
+fn check_summary(s: &serde_json::Value, name: &str) {
     assert_eq!(s["scenario"], name);
     assert!(s["states"]["theta"].as_u64().unwrap() >= 1 && s["states"]["x"].as_u64().unwrap() >= 1);
     assert_eq!(s["recognition"].as_array().unwrap().len(), 4);
     assert_eq!(s["costmap"]["cells"], 49);
     assert!(s["states"]["x_spread_ratio"].as_f64().unwrap() > 0.0);
     assert!(s["costmap"]["seconds"].as_f64().unwrap() > 0.0);
+    assert_eq!(s["seed"], if name == "chess" { 7 } else { 11 });
     let contexts = s["contexts"].as_array().unwrap();
     assert_eq!(contexts.len(), 4 * 4, "4 contexts x 4 methods");
     for c in contexts {
@@ -135,8 +165,25 @@ fn check_run(name: &str) {
             assert!(c["physics"]["grasp_miss_m"].as_f64().unwrap() < 0.02, "{c}");
         }
     }
-    // No reproduced step is faster than the joints' speed limit (6 rad/s in robots/hoap2.urdf)
-    // over the demonstrations' mean duration.
+    let [lo, hi] = [
+        s["costmap"]["mean_cost_range"][0].as_f64().unwrap(),
+        s["costmap"]["mean_cost_range"][1].as_f64().unwrap(),
+    ];
+    let demonstrated = contexts
+        .iter()
+        .find(|c| c["name"] == "demonstrated" && c["method"] == "metric")
+        .unwrap()["mean_cost"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        lo <= demonstrated * 1.5 && hi > 3.0 * demonstrated,
+        "map [{lo}, {hi}], demonstrated {demonstrated}"
+    );
+}
+
+/// No reproduced step is faster than the joints' speed limit (6 rad/s in robots/hoap2.urdf)
+/// over the demonstrations' mean duration.
+fn check_speed_limit(dir: &Path) {
     let demos: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("demos/summary.json")).unwrap())
             .unwrap();
@@ -166,28 +213,11 @@ fn check_run(name: &str) {
         fastest > 0.0 && fastest <= max_step * (1.0 + 1e-9),
         "largest step {fastest} rad, limit {max_step}"
     );
-    let checks = s["checks"].as_array().unwrap();
-    assert!(checks.len() > 10, "{checks:?}");
-    let all_passed = checks.iter().all(|c| c["passed"] == true);
-    assert_eq!(code, Some(if all_passed { 0 } else { 1 }), "{text}");
-    assert_eq!(text.contains("[FAIL]"), !all_passed, "{text}");
-    assert_eq!(s["seed"], if name == "chess" { 7 } else { 11 });
-    // The paper's claim: the farther the goal, the higher the cost (the map spans both).
-    let [lo, hi] = [
-        s["costmap"]["mean_cost_range"][0].as_f64().unwrap(),
-        s["costmap"]["mean_cost_range"][1].as_f64().unwrap(),
-    ];
-    let demonstrated = contexts
-        .iter()
-        .find(|c| c["name"] == "demonstrated" && c["method"] == "metric")
-        .unwrap()["mean_cost"]
-        .as_f64()
-        .unwrap();
-    assert!(
-        lo <= demonstrated * 1.5 && hi > 3.0 * demonstrated,
-        "map [{lo}, {hi}], demonstrated {demonstrated}"
-    );
-    // The model files reload through the CLI.
+}
+
+/// The model files reload through the CLI, and one stage alone from the run's models gives the
+/// same reproductions and the same cost map.
+fn check_stages_alone(dir: &Path, name: &str, costmap: &str) {
     let out = imitate([
         "regress",
         "--model",
@@ -196,7 +226,6 @@ fn check_run(name: &str) {
         "3",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
-    // One stage alone from the run's models: the same reproductions, and the same cost map.
     let scen = scenario(name);
     let out = imitate([
         "reproduce",
@@ -224,8 +253,11 @@ fn check_run(name: &str) {
         costmap,
         "the cost map of `costmap` is the run's"
     );
-    // Without a viewer on PATH, `view` says how to get the matching one (the recording exists
-    // only with the default `rerun` feature).
+}
+
+/// Without a viewer on PATH, `view` says how to get the matching one (the recording exists
+/// only with the default `rerun` feature).
+fn check_view_without_viewer(dir: &Path) {
     if cfg!(feature = "rerun") {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_imitate"))
             .args(["view", dir.to_str().unwrap()])

@@ -139,36 +139,7 @@ fn a_planned_sweep_runs_as_a_slurm_array_and_merges() {
     }
     let cluster = Cluster::start(&work.join("cluster"));
 
-    // Two copies of the chess scenario; the second's robot file goes away after planning.
-    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/hoap2.urdf");
-    let doomed_urdf = work.join("doomed/hoap2.urdf");
-    std::fs::create_dir_all(doomed_urdf.parent().unwrap()).unwrap();
-    std::fs::copy(&urdf, &doomed_urdf).unwrap();
-    let chess = std::fs::read_to_string(scenario("chess")).unwrap();
-    let with = |name: &str, robot: &Path| {
-        // The top-level name and robot replaced (those before the first table).
-        let table = chess.find("\n[").unwrap();
-        let (top, tables) = chess.split_at(table);
-        let top: Vec<&str> = top
-            .lines()
-            .filter(|l| !l.starts_with("name") && !l.starts_with("robot"))
-            .collect();
-        let body = format!("{}{tables}", top.join("\n"));
-        format!(
-            "name = \"{name}\"\nrobot = {:?}\n{body}\n",
-            robot.display().to_string()
-        )
-    };
-    std::fs::write(work.join("ok.toml"), with("ok", &urdf)).unwrap();
-    std::fs::write(work.join("doomed.toml"), with("doomed", &doomed_urdf)).unwrap();
-    std::fs::write(
-        work.join("sweep.toml"),
-        "scenarios = [\"ok.toml\", { file = \"doomed.toml\", seeds = \"1\" }]\n\
-         seeds = \"1..2\"\ncells = 2\n\
-         [set]\n\"costmap.physics_cells\" = 0\n\
-         [grid]\n\"learning.covariance\" = [\"linear\", \"total\"]\n",
-    )
-    .unwrap();
+    let (urdf, doomed_urdf) = write_sweep_files(&work);
     let plan = work.join("plan");
     let out = imitate([
         "sweep",
@@ -212,12 +183,57 @@ fn a_planned_sweep_runs_as_a_slurm_array_and_merges() {
     assert!(submit.status.success(), "{}", text(&submit));
     cluster.wait_idle(Duration::from_secs(600));
 
-    // The merge job ran although task 2 failed (afterany).
+    check_first_merge(&plan, &submit);
+    check_status_names_the_failures(&plan);
+    resubmit_with_the_robot_file_back(&cluster, &plan, &urdf, &doomed_urdf);
+    drop(cluster);
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+/// Two copies of the chess scenario (the second's robot file, returned second, is to go away
+/// after planning) and a sweep file over both with a grid of two covariance rules.
+fn write_sweep_files(work: &Path) -> (PathBuf, PathBuf) {
+    // Two copies of the chess scenario; the second's robot file goes away after planning.
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/hoap2.urdf");
+    let doomed_urdf = work.join("doomed/hoap2.urdf");
+    std::fs::create_dir_all(doomed_urdf.parent().unwrap()).unwrap();
+    std::fs::copy(&urdf, &doomed_urdf).unwrap();
+    let chess = std::fs::read_to_string(scenario("chess")).unwrap();
+    let with = |name: &str, robot: &Path| {
+        // The top-level name and robot replaced (those before the first table).
+        let table = chess.find("\n[").unwrap();
+        let (top, tables) = chess.split_at(table);
+        let top: Vec<&str> = top
+            .lines()
+            .filter(|l| !l.starts_with("name") && !l.starts_with("robot"))
+            .collect();
+        let body = format!("{}{tables}", top.join("\n"));
+        format!(
+            "name = \"{name}\"\nrobot = {:?}\n{body}\n",
+            robot.display().to_string()
+        )
+    };
+    std::fs::write(work.join("ok.toml"), with("ok", &urdf)).unwrap();
+    std::fs::write(work.join("doomed.toml"), with("doomed", &doomed_urdf)).unwrap();
+    std::fs::write(
+        work.join("sweep.toml"),
+        "scenarios = [\"ok.toml\", { file = \"doomed.toml\", seeds = \"1\" }]\n\
+         seeds = \"1..2\"\ncells = 2\n\
+         [set]\n\"costmap.physics_cells\" = 0\n\
+         [grid]\n\"learning.covariance\" = [\"linear\", \"total\"]\n",
+    )
+    .unwrap();
+    (urdf, doomed_urdf)
+}
+
+/// The merge job ran although task 2 failed (afterany): the groups, the checks and each
+/// group's folder.
+fn check_first_merge(plan: &Path, submit: &std::process::Output) {
     let merged = plan.join("merged/groups.csv");
     assert!(
         merged.is_file(),
         "the merge job did not run: {}",
-        text(&submit)
+        text(submit)
     );
     let groups = std::fs::read_to_string(&merged).unwrap();
     let rows: Vec<Vec<&str>> = groups
@@ -253,8 +269,11 @@ fn a_planned_sweep_runs_as_a_slurm_array_and_merges() {
         let runs = std::fs::read_to_string(plan.join("merged").join(g).join("runs.csv")).unwrap();
         assert_eq!(runs.lines().count(), 3, "{runs}");
     }
+}
 
-    // The failed runs, and the task to resubmit.
+/// `sweep status` after the first submission: the failed runs, their error naming the robot
+/// file, and the task to resubmit.
+fn check_status_names_the_failures(plan: &Path) {
     let status = imitate(["sweep", "status", plan.to_str().unwrap()]);
     let said = text(&status);
     assert_eq!(status.status.code(), Some(1), "{said}");
@@ -268,9 +287,17 @@ fn a_planned_sweep_runs_as_a_slurm_array_and_merges() {
         "the error names the robot file: {said}"
     );
     assert!(said.contains("sbatch --array=2 "), "{said}");
+}
 
-    // Resubmitted with the file back: the task completes and a new merge sees every run; the
-    // runs that were done are not run again.
+/// Resubmitted with the file back: the task completes and a new merge sees every run; the runs
+/// that were done are not run again.
+fn resubmit_with_the_robot_file_back(
+    cluster: &Cluster,
+    plan: &Path,
+    urdf: &Path,
+    doomed_urdf: &Path,
+) {
+    let merged = plan.join("merged/groups.csv");
     let manifest = std::fs::read_to_string(plan.join("manifest.jsonl")).unwrap();
     let first: serde_json::Value = serde_json::from_str(manifest.lines().next().unwrap()).unwrap();
     let first_run = plan
@@ -278,7 +305,7 @@ fn a_planned_sweep_runs_as_a_slurm_array_and_merges() {
         .join(first["id"].as_str().unwrap())
         .join("run.json");
     let written = std::fs::metadata(&first_run).unwrap().modified().unwrap();
-    std::fs::copy(&urdf, &doomed_urdf).unwrap();
+    std::fs::copy(urdf, doomed_urdf).unwrap();
     let again = cluster
         .command("bash")
         .arg(plan.join("slurm/submit.sh"))
@@ -305,6 +332,4 @@ fn a_planned_sweep_runs_as_a_slurm_array_and_merges() {
         .unwrap()
         .collect();
     assert!(logs.len() >= 5, "array and merge logs: {logs:?}");
-    drop(cluster);
-    let _ = std::fs::remove_dir_all(&work);
 }

@@ -64,29 +64,7 @@ fn a_plan_runs_by_index_resumes_and_merges_by_grid_values() {
     assert!(said(&out).contains("4 runs"), "{}", said(&out));
     let first_ids = ids(&s);
     assert_eq!(first_ids.len(), 4);
-    let lines: Vec<serde_json::Value> = std::fs::read_to_string(s.join("manifest.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    // Index order: the grid's values, then the seeds; each line fully resolved.
-    let got: Vec<(u64, &str)> = lines
-        .iter()
-        .map(|l| {
-            (
-                l["seed"].as_u64().unwrap(),
-                l["settings"]["learning.covariance"].as_str().unwrap(),
-            )
-        })
-        .collect();
-    assert_eq!(
-        got,
-        [(3, "linear"), (4, "linear"), (3, "total"), (4, "total")]
-    );
-    assert_eq!(lines[2]["scenario"]["learning"]["covariance"], "total");
-    assert_eq!(lines[0]["scenario"]["costmap"]["physics_cells"], 0);
-    assert_eq!(lines[1]["scenario"]["seed"], 4);
-    assert!(Path::new(lines[0]["scenario"]["robot"].as_str().unwrap()).is_absolute());
+    check_manifest(&s);
 
     // Chunks of 3: index 0 runs 0..3, index 1 runs 3.
     let run = |index: &str| {
@@ -145,6 +123,39 @@ fn a_plan_runs_by_index_resumes_and_merges_by_grid_values() {
     assert_eq!(record["index"], 3);
     assert!(record["record"]["checks"].as_array().unwrap().len() > 10);
 
+    check_merge(&s);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The plan's manifest in index order (the grid's values, then the seeds), each line fully
+/// resolved.
+fn check_manifest(s: &Path) {
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(s.join("manifest.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let got: Vec<(u64, &str)> = lines
+        .iter()
+        .map(|l| {
+            (
+                l["seed"].as_u64().unwrap(),
+                l["settings"]["learning.covariance"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        [(3, "linear"), (4, "linear"), (3, "total"), (4, "total")]
+    );
+    assert_eq!(lines[2]["scenario"]["learning"]["covariance"], "total");
+    assert_eq!(lines[0]["scenario"]["costmap"]["physics_cells"], 0);
+    assert_eq!(lines[1]["scenario"]["seed"], 4);
+    assert!(Path::new(lines[0]["scenario"]["robot"].as_str().unwrap()).is_absolute());
+}
+
+/// `sweep merge`: a group per grid value with its runs, the merged rates the runs' own.
+fn check_merge(s: &Path) {
     let out = imitate(["sweep", "merge", s.to_str().unwrap()]);
     assert!(out.status.success(), "{}", said(&out));
     let groups = std::fs::read_to_string(s.join("merged/groups.csv")).unwrap();
@@ -178,7 +189,6 @@ fn a_plan_runs_by_index_resumes_and_merges_by_grid_values() {
         contexts.lines().filter(|l| l.contains(",farther,")).count() == 2,
         "{contexts}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -213,6 +223,12 @@ fn bad_sweep_input_is_one_line_exit_2_and_nothing_runs() {
         assert!(!dir.join("never").exists());
     }
 
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_scenario_entries_are_one_line_exit_2() {
+    let dir = scratch("sweep-plan-bad-entries");
     for (entries, want) in [
         (
             "[1]",
@@ -237,7 +253,14 @@ fn bad_sweep_input_is_one_line_exit_2_and_nothing_runs() {
         );
     }
 
-    // An index beyond the plan; a plan made by another version; a manifest edited by hand.
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An index beyond the plan; a plan made by another version; a manifest edited by hand: exit 2
+/// and nothing runs.
+#[test]
+fn a_run_against_a_plan_it_cannot_trust_stops_before_running() {
+    let dir = scratch("sweep-plan-bad-plan");
     let sweep = sweep_file(&dir, "");
     let s = dir.join("S");
     assert!(plan(&sweep, &s).status.success());

@@ -1,4 +1,4 @@
-use super::{Gaussian, KMeans, KMeansParams, ParamError, Points, em_pass, log_sum_exp};
+use super::{Checked, Gaussian, KMeans, KMeansParams, ParamError, Points, em_pass, log_sum_exp};
 use crate::seed;
 use nalgebra::{DMatrix, DVector};
 
@@ -73,22 +73,14 @@ impl GmmParams {
         if let Some(v) = self.min_std.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
             return fail("min_std", v.to_string(), "a non-negative number");
         }
-        Ok(CheckedGmmParams(self))
+        Ok(Checked(self))
     }
 }
 
 /// [`GmmParams`] that passed [`GmmParams::check`]: the only settings [`Gmm::fit`] takes.
-#[derive(Debug, Clone)]
-pub struct CheckedGmmParams(GmmParams);
+pub type CheckedGmmParams = Checked<GmmParams>;
 
-impl std::ops::Deref for CheckedGmmParams {
-    type Target = GmmParams;
-    fn deref(&self) -> &GmmParams {
-        &self.0
-    }
-}
-
-impl CheckedGmmParams {
+impl Checked<GmmParams> {
     /// The same settings for `states` components.
     pub fn with_states(&self, states: usize) -> Result<Self, ParamError> {
         GmmParams {
@@ -271,7 +263,7 @@ impl Gmm {
     /// EM from `init` until the per-sample gain is below `tolerance` or `max_iterations`.
     ///
     /// Each iteration is one fused pass over the samples (the E step's log-likelihood and the
-    /// M step's sums together, [`em_pass::pass`]); the inner loops allocate nothing.
+    /// M step's sums together, `em_pass::pass`); the inner loops allocate nothing.
     pub fn em(points: &Points, init: Self, params: &CheckedGmmParams) -> GmmFit {
         let (n, d, k) = (points.len(), points.dim(), init.states());
         let mut gmm = init;

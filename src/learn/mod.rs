@@ -29,7 +29,7 @@ pub use model::{
     Candidate, MODEL_FORMAT, MixtureJson, ModelRecord, Recognition, Recognized, TaskModel,
 };
 pub use params::{
-    CheckedParams, Encoding, KMEANS_RESTARTS, LearnParams, ParamError, RESTARTS, STATES,
+    Checked, CheckedParams, Encoding, KMEANS_RESTARTS, LearnParams, ParamError, RESTARTS, STATES,
 };
 pub use points::Points;
 pub use select::{Selection, SelectionParams, free_parameters};

@@ -89,7 +89,7 @@ impl std::str::FromStr for Encoding {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("{name} = {value}: expected {expected}")]
 pub struct ParamError {
-    /// The [`LearnParams`] field.
+    /// The field of the settings.
     pub name: &'static str,
     /// Its value.
     pub value: String,
@@ -97,17 +97,23 @@ pub struct ParamError {
     pub expected: String,
 }
 
-/// [`LearnParams`] that passed [`LearnParams::check`]: what [`fit_task`](super::fit_task)
-/// takes, so that a fit never starts from settings out of range. Reads as the settings.
+/// Settings that passed their `check` ([`LearnParams::check`], [`GmmParams::check`]): the
+/// only form a fit takes, so that a fit never starts from settings out of range. Made only by
+/// the checks; reads as the settings.
+///
+/// [`GmmParams::check`]: super::GmmParams::check
 #[derive(Debug, Clone)]
-pub struct CheckedParams(LearnParams);
+pub struct Checked<T>(pub(in crate::learn) T);
 
-impl std::ops::Deref for CheckedParams {
-    type Target = LearnParams;
-    fn deref(&self) -> &LearnParams {
+impl<T> std::ops::Deref for Checked<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
         &self.0
     }
 }
+
+/// [`LearnParams`] that passed [`LearnParams::check`]: what [`fit_task`](super::fit_task) takes.
+pub type CheckedParams = Checked<LearnParams>;
 
 impl LearnParams {
     /// The settings, checked against their ranges: K in [`STATES`] (the sweep's largest and a
@@ -154,7 +160,7 @@ impl LearnParams {
         if let Some(v) = self.min_std.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
             return out_of("min_std", v.to_string(), "a non-negative number".into());
         }
-        Ok(CheckedParams(self))
+        Ok(Checked(self))
     }
 
     /// The units of progress [`fit_task`](super::fit_task) reports on `sequences`

@@ -54,7 +54,7 @@ pub enum PipelineError {
 /// Options of [`run`] beyond the scenario.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// Results folder (default results/<name>); replaced whole at the end.
+    /// Results folder (default `results/<name>`); replaced whole at the end.
     pub out: PathBuf,
     /// Cost map cells per axis, overriding the scenario's (e.g. a reduced grid in CI).
     pub costmap_cells: Option<usize>,

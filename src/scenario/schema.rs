@@ -400,7 +400,7 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// Name of the results folder (results/<name>/).
+    /// Name of the results folder (`results/<name>/`).
     pub name: String,
     /// The task.
     pub task: Task,

@@ -254,3 +254,18 @@ fn a_closed_stdout_ends_the_run_without_a_panic() {
     assert_ne!(o.status.code(), Some(101), "{err}");
     assert!(out.join("summary.json").exists());
 }
+
+#[test]
+fn an_unwritable_results_folder_is_one_line_saying_why_once() {
+    // A file where the folder's parent should be: the run cannot write, says where and why on
+    // one line, the operating system's reason once (not once per error that wraps it).
+    let out = run_scenario("chess", Path::new("/dev/null/results"), "2", "2");
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(
+        err.contains("/dev/null/results: cannot write results"),
+        "{err}"
+    );
+    assert_eq!(err.matches("Not a directory").count(), 1, "{err}");
+}

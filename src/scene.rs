@@ -10,17 +10,20 @@ use nalgebra::{Isometry3, Point3, Vector3};
 pub const WAIST_HEIGHT_M: f64 = 0.29;
 
 /// The robot's root (the waist) in the world frame: standing on the floor, facing +x.
+#[inline]
 pub fn base_pose() -> Isometry3<f64> {
     Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M)
 }
 
 /// A point given in the robot's base (waist) frame, as the arm chain gives the hand, in the
 /// world frame.
+#[inline]
 pub fn to_world(p_base: &Vector3<f64>) -> Vector3<f64> {
     (base_pose() * Point3::from(*p_base)).coords
 }
 
 /// A world-frame point in the robot's base (waist) frame, the arm chain's.
+#[inline]
 pub fn to_base(p_world: &Vector3<f64>) -> Vector3<f64> {
     (base_pose().inverse() * Point3::from(*p_world)).coords
 }
@@ -261,6 +264,7 @@ impl SceneLayout {
     }
 
     /// The world pose of every robot link, standing in this layout with the right arm at `arm`.
+    #[inline]
     pub fn link_poses(&self, robot: &Robot, arm: &[f64]) -> Vec<Isometry3<f64>> {
         robot.link_poses(&base_pose(), &self.posture(robot, arm))
     }

@@ -220,13 +220,27 @@ fn signal_panel(
         .label("GMR mean")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
     if j == 0 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()?;
+        legend(&mut chart, 13, None)?;
     }
+    Ok(())
+}
+
+/// The series' legend as every figure draws it: a white box with a black border, text of
+/// `font_px`, at `position` (plotters' default place if `None`).
+fn legend<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    font_px: u32,
+    position: Option<SeriesLabelPosition>,
+) -> DrawResult {
+    let mut labels = chart.configure_series_labels();
+    if let Some(p) = position {
+        labels.position(p);
+    }
+    labels
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", font_px))
+        .draw()?;
     Ok(())
 }
 
@@ -300,12 +314,7 @@ fn bic_figure(root: &Area, a: &Artifacts) -> DrawResult {
                 .label(format!("chosen K = {}", model.states))
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()?;
+        legend(&mut chart, 14, None)?;
     }
     Ok(())
 }
@@ -374,13 +383,7 @@ fn map_panel(
         .label_style(("sans-serif", 14))
         .draw()?;
     draw_cells(&mut chart, map, method, (s1, s2), (lo, hi))?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()?;
+    legend(&mut chart, 13, Some(SeriesLabelPosition::UpperLeft))?;
     mark_contexts(&mut chart, metric)
 }
 
@@ -617,11 +620,7 @@ fn example_paths(right: &Area, task: Task, metric: &[&Reproduction]) -> DrawResu
         .label("f(theta_d)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(255, 127, 14)));
         c.draw_series(std::iter::once(Circle::new(proj(&r.goal), 5, RED.filled())))?;
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 11))
-            .draw()?;
+        legend(&mut c, 11, None)?;
     }
     Ok(())
 }

@@ -741,8 +741,6 @@ struct Recorder<'a> {
     marker: Vector3<f64>,
     sensors: &'a Sensors,
     vision_rng: ChaCha8Rng,
-    /// Physics steps per second.
-    rate_hz: f64,
     watch: SceneWatch,
     grasp_s: f64,
     grasp_offset: Vector3<f64>,
@@ -763,21 +761,20 @@ impl<'a> Recorder<'a> {
             marker: layout.goal_marker(robot),
             sensors,
             vision_rng,
-            rate_hz: world.rate_hz(),
             watch: SceneWatch::start(world, layout),
             grasp_s: 0.0,
             grasp_offset: Vector3::zeros(),
         }
     }
 
-    /// The physics step at which sensor sample `k` is taken.
-    fn sample_step(&self, k: usize) -> u64 {
-        ((k as f64) * self.rate_hz / self.sensors.rate_hz).round() as u64
+    /// The physics step of `world` at which sensor sample `k` is taken.
+    fn sample_step(&self, world: &World, k: usize) -> u64 {
+        ((k as f64) * world.rate_hz() / self.sensors.rate_hz).round() as u64
     }
 
     /// Takes the sensors' sample if one is due at this step.
     fn sample_if_due(&mut self, world: &World) {
-        if world.steps() == self.sample_step(self.next_sample) {
+        if world.steps() == self.sample_step(world, self.next_sample) {
             self.log
                 .sample(world, &self.marker, self.sensors, &mut self.vision_rng);
             self.next_sample += 1;
@@ -814,8 +811,8 @@ impl<'a> Recorder<'a> {
     /// Holds the arm still at `q` until the next sensor instant, so the last sample is the
     /// final state.
     fn hold_to_last_sample(&mut self, world: &mut World, q: &[f64]) {
-        while world.steps() <= self.sample_step(self.next_sample) {
-            if world.steps() == self.sample_step(self.next_sample) {
+        while world.steps() <= self.sample_step(world, self.next_sample) {
+            if world.steps() == self.sample_step(world, self.next_sample) {
                 self.log
                     .sample(world, &self.marker, self.sensors, &mut self.vision_rng);
                 break;

@@ -320,3 +320,67 @@ fn tol_sets_where_em_stops_and_bad_values_are_one_line_errors() {
         "{e}"
     );
 }
+
+#[test]
+fn predictive_recognition_is_stored_and_scores_with_heavier_tails() {
+    // The same fit with either emissions: only `recognition` differs; the predictive model's
+    // record says how many demonstrations, and `recognize` reads it: far from the states (the
+    // other process) it loses far less per sample than under the fitted Gaussians.
+    let dir = scratch("learn-predictive");
+    let train = write_demos(&dir, 0, 0, 5);
+    let probe = [write_demos(&dir, 0, 10, 1), write_demos(&dir, 1, 0, 1)].concat();
+    let model_of = |emissions: &str| {
+        let (out, model) = learn(&dir, &train, &["--recognition", emissions]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let kept = dir.join(format!("{emissions}.json"));
+        std::fs::rename(&model, &kept).unwrap();
+        kept
+    };
+    let (fitted, predictive) = (model_of("fitted"), model_of("predictive"));
+    let json = |p: &PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (f, p) = (json(&fitted), json(&predictive));
+    assert!(f["recognition"].get("predictive").is_none());
+    assert_eq!(p["recognition"]["predictive"]["demonstrations"], 5);
+    assert!(
+        p["recognition"]["rule"]
+            .as_str()
+            .unwrap()
+            .contains("posterior predictive")
+    );
+    for key in ["gmm", "hmm", "gmr", "selection", "states"] {
+        assert_eq!(f[key], p[key], "{key}");
+    }
+    let scores = |model: &PathBuf| -> Vec<(f64, String)> {
+        let mut args = vec!["recognize".to_string(), "--model".into()];
+        args.push(model.display().to_string());
+        args.extend(probe.iter().map(|p| p.display().to_string()));
+        let out = imitate(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stdout(&out)
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[2].parse().unwrap(), f[3].to_string())
+            })
+            .collect()
+    };
+    let (sf, sp) = (scores(&fitted), scores(&predictive));
+    assert_eq!(sp[0].1, "true", "held out: {sp:?}");
+    assert_eq!(sp[1].1, "false", "other process: {sp:?}");
+    assert!(
+        sp[1].0 - sf[1].0 > 10.0,
+        "the other process per sample: predictive {} vs fitted {}",
+        sp[1].0,
+        sf[1].0
+    );
+    let (out, _) = learn(&dir, &train, &["--recognition", "student"]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = stderr(&out);
+    assert!(
+        e.contains("--recognition") && e.contains("fitted or predictive"),
+        "{e}"
+    );
+}

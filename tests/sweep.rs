@@ -29,7 +29,6 @@ fn sweep(name: &str, seeds: &str, out: &Path, threads: &str) -> std::process::Ou
 fn known_below(name: &str) -> &'static [&'static str] {
     match name {
         "chess" => &[
-            "recognition.held_out_accepted",
             "farther.final_error_m",
             "farther.physics_error_m",
             "left.physics_error_m",
@@ -41,7 +40,6 @@ fn known_below(name: &str) -> &'static [&'static str] {
         _ => &[
             // 0.96 over the 200 seeds, 18 of these 20.
             "states.x_spread_ratio",
-            "recognition.held_out_accepted",
             "right_up.physics_error_m",
             "costmap.avoid_solved_rate",
         ],

@@ -1,7 +1,7 @@
 use anyhow::Context;
 use clap::Args;
 use imitate::data::{self, read_dataset};
-use imitate::learn::{CovarianceRule, Encoding, LearnParams, TaskModel, fit_task};
+use imitate::learn::{CovarianceRule, Emissions, Encoding, LearnParams, TaskModel, fit_task};
 use imitate::progress::Progress;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -50,6 +50,11 @@ pub struct LearnArgs {
     /// (scikit-learn's `tol` is the same quantity; its default is 1e-3).
     #[arg(long, value_name = "GAIN", default_value_t = LearnParams::default().tolerance)]
     tol: f64,
+    /// What recognition scores with: `fitted` (the states as EM fitted them) or `predictive`
+    /// (each state's posterior predictive, a Student-t, given the number of demonstrations:
+    /// heavier tails for the few demonstrations a task is taught with; README, "Recognition").
+    #[arg(long, value_name = "fitted|predictive", default_value = "fitted")]
+    recognition: Emissions,
 }
 
 /// The flag of a [`LearnParams`] field.
@@ -71,6 +76,7 @@ pub fn learn(a: LearnArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         covariance: a.covariance,
         min_std: a.min_std,
         tolerance: a.tol,
+        recognition: a.recognition,
         ..LearnParams::default()
     }
     .check()

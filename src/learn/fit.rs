@@ -1,9 +1,9 @@
 use super::hmm::emission_table;
-use super::model::{GmrJson, HmmJson, sequence_log_likelihood};
+use super::model::{GmrJson, HmmJson, PredictiveJson, Scoring, sequence_log_likelihood};
 use super::{
-    BaumWelchParams, Candidate, CheckedGmmParams, CheckedParams, Encoding, GmmParams, GmrComponent,
-    Hmm, LearnError, LearnParams, MODEL_FORMAT, MixtureJson, ModelRecord, Points, Recognition,
-    Selection, SelectionParams, TaskModel,
+    BaumWelchParams, Candidate, CheckedGmmParams, CheckedParams, Emissions, Encoding, GmmParams,
+    GmrComponent, Hmm, LearnError, LearnParams, MODEL_FORMAT, MixtureJson, ModelRecord, Points,
+    Recognition, Selection, SelectionParams, TaskModel,
 };
 use crate::data::Dataset;
 use crate::progress::Progress;
@@ -354,8 +354,9 @@ fn calibrate(
                 let fold = super::Gmm::em(&pooled, fitted.clone(), gmm_params);
                 let enc = encode(&rest, &fold.gmm, params, gmm_params.regularization);
                 let seq = &data.sequences[i];
-                let score =
-                    sequence_log_likelihood(&enc.emissions, &enc.hmm, seq) / seq.len() as f64;
+                let scoring = Scoring::new(params.recognition, s - 1);
+                let score = sequence_log_likelihood(&enc.emissions, &enc.hmm, seq, scoring)
+                    / seq.len() as f64;
                 progress.advance();
                 score
             })
@@ -368,7 +369,10 @@ fn calibrate(
         let scores = data
             .sequences
             .iter()
-            .map(|seq| sequence_log_likelihood(gmm, hmm, seq) / seq.len() as f64)
+            .map(|seq| {
+                let scoring = Scoring::new(params.recognition, s);
+                sequence_log_likelihood(gmm, hmm, seq, scoring) / seq.len() as f64
+            })
             .collect();
         (
             scores,
@@ -386,9 +390,17 @@ fn calibrate(
             (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / finite.len() as f64).sqrt();
         (finite.iter().copied().fold(f64::INFINITY, f64::min) - (3.0 * sd).max(1.0)).max(f64::MIN)
     };
+    let (predictive, scored) = match params.recognition {
+        Emissions::Fitted => (None, ""),
+        Emissions::Predictive => (
+            Some(PredictiveJson { demonstrations: s }),
+            "; scored with each state's posterior predictive (Student-t) given the demonstrations",
+        ),
+    };
     Recognition {
         threshold_per_sample: threshold,
-        rule: format!("{how}; threshold = min - max(3 sd, 1) nats per sample"),
+        rule: format!("{how}; threshold = min - max(3 sd, 1) nats per sample{scored}"),
         calibration: scores,
+        predictive,
     }
 }

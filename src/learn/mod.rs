@@ -16,6 +16,7 @@ mod kmeans;
 mod model;
 mod params;
 mod points;
+mod predictive;
 mod select;
 
 pub use error::LearnError;
@@ -32,6 +33,7 @@ pub use params::{
     Checked, CheckedParams, Encoding, KMEANS_RESTARTS, LearnParams, ParamError, RESTARTS, STATES,
 };
 pub use points::Points;
+pub use predictive::{Emissions, Predictive, predictive_emission_table};
 pub use select::{Selection, SelectionParams, free_parameters};
 
 #[cfg(test)]

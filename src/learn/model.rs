@@ -1,5 +1,6 @@
 use super::{
-    CovarianceRule, Encoding, Gaussian, Gmm, Gmr, GmrComponent, Hmm, LearnError, Points, Regression,
+    CovarianceRule, Emissions, Encoding, Gaussian, Gmm, Gmr, GmrComponent, Hmm, LearnError, Points,
+    Regression,
 };
 use crate::data::Sequence;
 use nalgebra::{DMatrix, DVector};
@@ -63,6 +64,51 @@ pub struct Recognition {
     pub rule: String,
     /// The calibration scores (per-sample log-likelihoods) it was computed from.
     pub calibration: Vec<f64>,
+    /// Scored with each state's posterior predictive given this many demonstrations
+    /// ([`Emissions::Predictive`]); absent: with the fitted Gaussians.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predictive: Option<PredictiveJson>,
+}
+
+/// The `recognition.predictive` record: how many demonstrations the states were estimated from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PredictiveJson {
+    /// The training demonstrations (n of the Student-t's `nu = n - D + 1`).
+    pub demonstrations: usize,
+}
+
+impl Recognition {
+    /// How the forward algorithm scores sequences for this threshold.
+    pub fn scoring(&self) -> Scoring {
+        match self.predictive {
+            None => Scoring::Fitted,
+            Some(p) => Scoring::Predictive {
+                demonstrations: p.demonstrations,
+            },
+        }
+    }
+}
+
+/// The emissions of one recognition score.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scoring {
+    /// The fitted Gaussians.
+    Fitted,
+    /// Each state's posterior predictive given `demonstrations`.
+    Predictive {
+        /// The demonstrations the states were estimated from.
+        demonstrations: usize,
+    },
+}
+
+impl Scoring {
+    /// The scoring `emissions` gives a model estimated from `demonstrations`.
+    pub fn new(emissions: Emissions, demonstrations: usize) -> Self {
+        match emissions {
+            Emissions::Fitted => Scoring::Fitted,
+            Emissions::Predictive => Scoring::Predictive { demonstrations },
+        }
+    }
 }
 
 /// The answer of [`TaskModel::recognize`] for one sequence.
@@ -325,6 +371,16 @@ impl ModelRecord {
         if self.recognition.threshold_per_sample.is_nan() {
             return Err(bad("recognition.threshold_per_sample", "must be a number"));
         }
+        if self
+            .recognition
+            .predictive
+            .is_some_and(|p| p.demonstrations == 0)
+        {
+            return Err(bad(
+                "recognition.predictive.demonstrations",
+                "must be at least 1",
+            ));
+        }
         let joint = (0..k)
             .map(|c| GmrComponent {
                 prior: self.gmr.priors[c],
@@ -404,7 +460,8 @@ impl TaskModel {
                 expected: self.columns.clone(),
             });
         }
-        let ll = sequence_log_likelihood(&self.emissions, &self.hmm, seq);
+        let ll =
+            sequence_log_likelihood(&self.emissions, &self.hmm, seq, self.recognition.scoring());
         let per_sample = ll / seq.len() as f64;
         Ok(Recognized {
             log_likelihood: ll,
@@ -443,9 +500,20 @@ impl TaskModel {
 }
 
 /// `ln p(X | HMM)` of a sequence with the GMM's states as emissions.
-pub(crate) fn sequence_log_likelihood(gmm: &Gmm, hmm: &Hmm, seq: &Sequence) -> f64 {
+pub(crate) fn sequence_log_likelihood(
+    gmm: &Gmm,
+    hmm: &Hmm,
+    seq: &Sequence,
+    scoring: Scoring,
+) -> f64 {
     let pts = Points::new(seq.values.clone(), seq.dim);
-    hmm.log_likelihood(&super::hmm::emission_table(gmm, &pts))
+    let table = match scoring {
+        Scoring::Fitted => super::hmm::emission_table(gmm, &pts),
+        Scoring::Predictive { demonstrations } => {
+            super::predictive_emission_table(gmm, &pts, demonstrations)
+        }
+    };
+    hmm.log_likelihood(&table)
 }
 
 #[cfg(test)]
@@ -508,5 +576,38 @@ mod tests {
         assert!(r > 10.0, "{r}");
         let flat = fitted(&two_phases(0.02, 0.02), 2).spread_ratio();
         assert!((0.5..2.0).contains(&flat), "{flat}");
+    }
+
+    #[test]
+    fn a_predictive_model_round_trips_and_scores_its_own_training_data_as_calibrated() {
+        let data = two_phases(0.05, 0.005);
+        let params = LearnParams {
+            states: Some(2),
+            recognition: Emissions::Predictive,
+            ..LearnParams::default()
+        }
+        .check()
+        .unwrap();
+        let m = fit_task(&data, &params, &()).unwrap().model;
+        assert_eq!(
+            m.recognition.scoring(),
+            Scoring::Predictive { demonstrations: 5 }
+        );
+        let text = serde_json::to_string(&*m).unwrap();
+        let back: TaskModel = serde_json::from_str(&text).unwrap();
+        assert_eq!(serde_json::to_string(&*back).unwrap(), text);
+        // The full model scores each training sequence at least as well as the fold that left
+        // it out, under the same emissions.
+        let columns = vec!["t".to_string(), "x1".to_string()];
+        for (seq, loo) in data.sequences.iter().zip(&m.recognition.calibration) {
+            let r = back.recognize("d", &columns, seq).unwrap();
+            assert!(r.per_sample >= loo - 1e-9, "{} < {loo}", r.per_sample);
+        }
+        let bad = text.replace("\"demonstrations\":5", "\"demonstrations\":0");
+        assert_ne!(bad, text);
+        let e = serde_json::from_str::<TaskModel>(&bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("recognition.predictive.demonstrations"), "{e}");
     }
 }

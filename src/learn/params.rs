@@ -2,7 +2,7 @@
 //! (`[learning]`) and `imitate learn` take them from here, and [`LearnParams::check`] turns them
 //! into the [`CheckedParams`] that alone can fit (linfa's `ParamGuard` pattern).
 
-use super::CovarianceRule;
+use super::{CovarianceRule, Emissions};
 use serde::{Deserialize, Serialize};
 use std::ops::RangeInclusive;
 use thiserror::Error;
@@ -54,6 +54,8 @@ pub struct LearnParams {
     /// [`floor_covariance`](super::floor_covariance)): one value for every signal, one per
     /// signal, or empty for none (default).
     pub min_std: Vec<f64>,
+    /// The emissions recognition scores with (default [`Emissions::Fitted`]).
+    pub recognition: Emissions,
 }
 
 impl Default for LearnParams {
@@ -70,6 +72,7 @@ impl Default for LearnParams {
             tolerance: 1e-6,
             max_iterations: 500,
             min_std: Vec::new(),
+            recognition: Emissions::Fitted,
         }
     }
 }

@@ -105,16 +105,18 @@ fn demos(c: &Checks, s: &Summary) -> Vec<Check> {
 }
 
 /// The held-out demonstration accepted, the other task's rejected; a demonstration belongs to
-/// the task when both of its modalities are accepted.
+/// the task when the models of every modality in `[checks] recognition_by` (default both)
+/// accept it.
 fn recognition(c: &Checks, s: &Summary) -> Vec<Check> {
     if c.recognition != Some(true) {
         return Vec::new();
     }
+    let by = c.recognition_modalities();
     let decide = |expected: bool| {
         let files: Vec<_> = s
             .recognition
             .iter()
-            .filter(|r| r.expected == expected)
+            .filter(|r| r.expected == expected && by.contains(&r.modality))
             .collect();
         !files.is_empty() && files.iter().all(|r| r.accepted)
     };
@@ -277,6 +279,7 @@ mod tests {
     fn recognized(accepted: bool, expected: bool, modality: Modality) -> RecognitionEntry {
         RecognitionEntry {
             file: format!("{modality}.csv"),
+            modality,
             per_sample: 0.0,
             accepted,
             expected,
@@ -424,6 +427,39 @@ mod tests {
                 ("recognition.held_out_accepted", false),
                 ("recognition.other_task_accepted", false)
             ])
+        );
+    }
+
+    #[test]
+    fn recognition_by_the_hand_path_reads_only_its_decisions() {
+        let c = Checks {
+            recognition: Some(true),
+            recognition_by: Some(vec![Modality::X]),
+            ..Checks::default()
+        };
+        let mut s = summary(Task::Chess);
+        // The other task's hand path is accepted: by x alone it belongs, whatever theta says.
+        assert_eq!(
+            verdicts(&c, &s),
+            named(&[
+                ("recognition.held_out_accepted", true),
+                ("recognition.other_task_accepted", false)
+            ])
+        );
+        // The held-out joint angles rejected do not matter; its hand path rejected does.
+        s.recognition[0].accepted = false;
+        s.recognition[3].accepted = false;
+        assert_eq!(
+            verdicts(&c, &s),
+            named(&[
+                ("recognition.held_out_accepted", true),
+                ("recognition.other_task_accepted", true)
+            ])
+        );
+        s.recognition[1].accepted = false;
+        assert_eq!(
+            verdicts(&c, &s)[0],
+            ("recognition.held_out_accepted".to_string(), false)
         );
     }
 

@@ -102,6 +102,7 @@ pub fn recognize(
                 })?;
             out.push(RecognitionEntry {
                 file,
+                modality: m,
                 per_sample: r.per_sample.max(f64::MIN),
                 accepted: r.accepted,
                 expected,

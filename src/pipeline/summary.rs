@@ -1,6 +1,7 @@
 //! `summary.json`: every figure of a run, as pure functions of the stages' values.
 
 use super::Check;
+use crate::data::Modality;
 use crate::record::Artifacts;
 use crate::reproduce::{CostMap, Method, PhysicsOutcome, ReplayedCell, Reproduced};
 use crate::scenario::{Scenario, Task};
@@ -13,6 +14,8 @@ use std::collections::BTreeMap;
 pub struct RecognitionEntry {
     /// The file, relative to the results folder.
     pub file: String,
+    /// The model that scored it.
+    pub modality: Modality,
     /// The forward algorithm's log-likelihood per sample.
     pub per_sample: f64,
     /// The model's decision.

@@ -240,6 +240,9 @@ pub struct Learning {
     /// Covariance floor of the hand-path model: the smallest standard deviation of each hand
     /// coordinate in every state (m; default none).
     pub min_std_x: Option<f64>,
+    /// What recognition scores with: `fitted` (default: the states as EM fitted them) or
+    /// `predictive` (each state's posterior predictive given the demonstrations).
+    pub recognition: crate::learn::Emissions,
 }
 
 impl Default for Learning {
@@ -253,6 +256,7 @@ impl Default for Learning {
             covariance: d.covariance,
             min_std_theta: None,
             min_std_x: None,
+            recognition: d.recognition,
         }
     }
 }
@@ -355,6 +359,9 @@ pub struct Checks {
     pub map_physics_rate: Option<f64>,
     /// Require recognition to accept the held-out demonstration and reject the other task's.
     pub recognition: Option<bool>,
+    /// The modalities whose models decide recognition, all of them accepting (default both,
+    /// `["theta", "x"]`).
+    pub recognition_by: Option<Vec<Modality>>,
     /// The pass rate every check must reach over a seed sweep (`imitate sweep`; default 1: every
     /// seed passes).
     pub min_pass_rate: Option<f64>,
@@ -366,6 +373,13 @@ pub struct Checks {
 }
 
 impl Checks {
+    /// The modalities whose models decide recognition (`recognition_by`, default both).
+    pub fn recognition_modalities(&self) -> Vec<Modality> {
+        self.recognition_by
+            .clone()
+            .unwrap_or_else(|| Modality::ALL.to_vec())
+    }
+
     /// The pass rate check `name` must reach over a seed sweep.
     pub fn required_rate(&self, name: &str) -> f64 {
         self.min_pass_rates
@@ -465,6 +479,7 @@ impl Scenario {
             encoding: l.encoding,
             covariance: l.covariance,
             min_std: l.min_std(m).into_iter().collect(),
+            recognition: l.recognition,
             ..LearnParams::default()
         }
     }
@@ -614,6 +629,48 @@ mod tests {
                 "[checks]\nmap_physics_rate = 1.5",
                 "checks.map_physics_rate",
                 "between 0 and 1",
+            ),
+        ] {
+            let e = parse(&format!("{head}{body}\n")).unwrap_err().to_string();
+            assert!(
+                e.contains(field) && e.contains("line 4") && e.contains(expected),
+                "{body}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn recognition_settings_parse_and_bad_ones_name_field_and_line() {
+        let head = "name = \"c\"\ntask = \"chess\"\n";
+        let s = parse(head).unwrap();
+        assert_eq!(s.learning.recognition, crate::learn::Emissions::Fitted);
+        assert_eq!(s.checks.recognition_modalities(), Modality::ALL.to_vec());
+        let s = parse(&format!(
+            "{head}[learning]\nrecognition = \"predictive\"\n[checks]\nrecognition_by = [\"x\"]\n"
+        ))
+        .unwrap();
+        assert_eq!(s.learning.recognition, crate::learn::Emissions::Predictive);
+        assert_eq!(
+            s.learn_params(Modality::Theta).recognition,
+            crate::learn::Emissions::Predictive
+        );
+        assert_eq!(s.checks.recognition_modalities(), vec![Modality::X]);
+        for (body, field, expected) in [
+            (
+                "[checks]\nrecognition_by = []",
+                "checks.recognition_by",
+                "each once",
+            ),
+            (
+                "[checks]\nrecognition_by = [\"x\", \"x\"]",
+                "checks.recognition_by",
+                "each once",
+            ),
+            ("[checks]\nrecognition_by = [\"y\"]", "y", "unknown variant"),
+            (
+                "[learning]\nrecognition = \"student\"",
+                "student",
+                "`fitted` or `predictive`",
             ),
         ] {
             let e = parse(&format!("{head}{body}\n")).unwrap_err().to_string();

@@ -308,6 +308,19 @@ impl Checks {
                 "a positive number",
             ));
         }
+        if let Some(by) = &self.recognition_by {
+            let mut sorted = by.clone();
+            sorted.sort();
+            sorted.dedup();
+            if by.is_empty() || sorted.len() != by.len() {
+                return Err(f.err(
+                    "checks",
+                    "recognition_by",
+                    format!("{by:?}"),
+                    "one or both of \"theta\" and \"x\", each once",
+                ));
+            }
+        }
         for (field, table, key, r) in self.rates() {
             if !(0.0..=1.0).contains(&r) {
                 return Err(ScenarioError::OutOfRange {

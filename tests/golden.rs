@@ -1,6 +1,8 @@
 //! Golden copies: every output of both shipped scenarios (`imitate run`, default settings) and of
 //! the README's `imitate learn / recognize / regress` example, compared with the copies under
-//! tests/golden/ made by commit 0e57aff (before the stage-types redesign, issue 13).
+//! tests/golden/ made by commit 0e57aff (before the stage-types redesign, issue 13) and
+//! re-blessed only by commits that change an output on purpose (`git log tests/golden` says
+//! which and why).
 //!
 //! - CSV and JSON files: byte-identical, except the values of the `timings` object in
 //!   `summary.json` and its `costmap.seconds` (wall-clock seconds), compared as present, not by

@@ -65,7 +65,12 @@ fn map(c: &mut Criterion) {
 
         // The hot paths of one cell, at the demonstrated context.
         let robot = teacher.robot();
-        let ctx = Context::new("demonstrated", teacher.layout().clone(), robot);
+        let ctx = Context::new(
+            "demonstrated",
+            teacher.layout().clone(),
+            teacher.layout(),
+            robot,
+        );
         let checker = CollisionChecker::new(robot, &ctx.layout);
         let end = desired.len() - 1;
         let q = desired.theta[end];

@@ -218,18 +218,20 @@ fn map(c: &Checks, s: &Summary) -> Vec<Check> {
 }
 
 /// At every named context, no baseline reproduces with a mean H at or below the judged
-/// method's.
+/// method's, H being the cost the judged method minimises there: with the joint-angle weights
+/// transferred to the context when the scenario transfers them, the paper's otherwise.
 fn baselines(c: &Checks, s: &Summary) -> Vec<Check> {
     if c.metric_beats_baselines != Some(true) {
         return Vec::new();
     }
+    let minimised = |e: &ContextEntry| e.mean_cost_transferred.unwrap_or(e.mean_cost);
     judged(s)
         .map(|e| {
             let worse = s
                 .contexts
                 .iter()
                 .filter(|b| b.name == e.name && b.method.is_baseline())
-                .filter(|b| b.mean_cost <= e.mean_cost)
+                .filter(|b| minimised(b) <= minimised(e))
                 .count();
             equals(&format!("{}.baselines_not_worse", e.name), worse, 0)
         })
@@ -267,6 +269,7 @@ mod tests {
             name: name.into(),
             method,
             mean_cost,
+            mean_cost_transferred: None,
             final_error: 0.01,
             collisions: 0,
             saturations: 0,

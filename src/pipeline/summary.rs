@@ -33,6 +33,11 @@ pub struct ContextEntry {
     pub method: Method,
     /// Mean H.
     pub mean_cost: f64,
+    /// Mean H with the joint-angle weights transferred to the context, when the scenario's
+    /// `[reproduction] joint_weights = "transferred"`: the cost the collision-aware method
+    /// minimises there (equal to `mean_cost` in the demonstrated context).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_cost_transferred: Option<f64>,
     /// |x'(T) - x_d(T)| (m).
     pub final_error: f64,
     /// Steps with a collision.
@@ -185,6 +190,7 @@ pub fn context_entry(r: &Reproduced) -> ContextEntry {
         name: rep.context.clone(),
         method: rep.method,
         mean_cost: rep.mean_cost,
+        mean_cost_transferred: rep.mean_cost_transferred,
         final_error: rep.final_error,
         collisions: rep.collision_steps,
         saturations: rep.saturations,

@@ -113,7 +113,7 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 /// The context of a cost-map cell at `coords`: the goal moved there (chess) or the head turned
 /// there (sugar).
 pub fn cell_context(robot: &Robot, layout: &SceneLayout, coords: [f64; 2]) -> Context {
-    Context::new("cell", layout.with_context_coords(coords), robot)
+    Context::new("cell", layout.with_context_coords(coords), layout, robot)
 }
 
 /// The metric reproduction and the collision-aware one over an `n x n` grid of contexts, in parallel (each cell is

@@ -9,6 +9,7 @@ mod reach;
 mod replay;
 mod solver;
 mod subsample;
+mod transfer;
 
 pub use collision::{Clearance, Collision, CollisionChecker};
 pub use costmap::{CostMap, CostMapCell, MethodOutcome, SOLVED_M, cell_context, costmap};
@@ -20,6 +21,7 @@ pub use solver::{
     reproduce,
 };
 pub use subsample::{ReplayedCell, replay_subsample, subsample_cells, subsample_indices};
+pub use transfer::{JointWeights, transferred_weights};
 
 /// The HOAP-2 robot, its right arm and the chess scenario's demonstrated layout: the scene the
 /// stage's unit tests reproduce in.

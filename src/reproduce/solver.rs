@@ -53,6 +53,9 @@ pub struct Context {
     pub layout: SceneLayout,
     /// Goal marker, world frame (m).
     pub goal: Vector3<f64>,
+    /// How far the goal marker moved from the demonstrations' (world, m): zero in the
+    /// demonstrated context.
+    pub shift: Vector3<f64>,
 }
 
 impl Context {
@@ -63,23 +66,30 @@ impl Context {
         base: &SceneLayout,
         robot: &Robot,
     ) -> Vec<Self> {
-        let mut out = vec![Self::new(DEMONSTRATED, base.clone(), robot)];
+        let mut out = vec![Self::new(DEMONSTRATED, base.clone(), base, robot)];
         for c in &scenario.contexts {
             let layout = match (c.goal, c.head) {
                 (Some(g), _) => base.with_goal(g),
                 (None, Some(h)) => base.with_head(h),
                 (None, None) => base.clone(),
             };
-            out.push(Self::new(c.name.clone(), layout, robot));
+            out.push(Self::new(c.name.clone(), layout, base, robot));
         }
         out
     }
 
-    /// A context from a layout, computing its goal marker.
-    pub fn new(name: impl Into<String>, layout: SceneLayout, robot: &Robot) -> Self {
+    /// A context from a layout, computing its goal marker and how far it moved from the
+    /// goal of `demonstrated`, the layout the demonstrations were given in.
+    pub fn new(
+        name: impl Into<String>,
+        layout: SceneLayout,
+        demonstrated: &SceneLayout,
+        robot: &Robot,
+    ) -> Self {
         let goal = layout.goal_marker(robot);
         Self {
             name: name.into(),
+            shift: goal - demonstrated.goal_marker(robot),
             layout,
             goal,
         }
@@ -105,6 +115,10 @@ pub struct Reproduction {
     pub cost: Vec<f64>,
     /// Mean of H(t).
     pub mean_cost: f64,
+    /// Mean of H(t) with W_theta(t) transferred to the context ([`super::transferred_weights`]),
+    /// when the solver's `joint_weights` are transferred (for every method): the cost the
+    /// collision-aware method then minimises.
+    pub mean_cost_transferred: Option<f64>,
     /// |x'(T) - x_d(T)|: how far the hand ends from where the task wants it relative to the goal (m).
     pub final_error: f64,
     /// Joint-steps at a position limit (a joint clamped at one step counts once).
@@ -219,6 +233,10 @@ pub struct SolverParams {
     pub max_iterations: usize,
     /// The clearance constraints of [`Method::Avoid`] (ignored by the others).
     pub clearance: ClearanceParams,
+    /// The joint-angle weights [`Method::Avoid`] minimises with in a context whose goal moved
+    /// (the others, the paper's metric among them, keep the demonstrated ones). H is reported
+    /// with the demonstrated weights for every method.
+    pub joint_weights: super::JointWeights,
 }
 
 impl Default for SolverParams {
@@ -227,6 +245,7 @@ impl Default for SolverParams {
             solver: StepSolver::GaussNewton,
             max_iterations: 20,
             clearance: ClearanceParams::default(),
+            joint_weights: super::JointWeights::Demonstrated,
         }
     }
 }
@@ -435,9 +454,16 @@ pub fn reproduce(
         max_step,
         near: None,
     });
+    let transferred = (solver.joint_weights == super::JointWeights::Transferred)
+        .then(|| super::transferred_weights(desired, chain, &ctx.shift));
+    let w_theta = match (method, &transferred) {
+        (Method::Avoid, Some(w)) => w,
+        _ => &desired.w_theta,
+    };
     let steps = Steps {
         chain,
         desired,
+        w_theta,
         ctx,
         method,
         solver,
@@ -454,6 +480,17 @@ pub fn reproduce(
     let hand_world: Vec<Vector3<f64>> = theta.iter().map(world).collect();
     let x: Vec<Vector3<f64>> = hand_world.iter().map(|h| h - ctx.goal).collect();
     let cost: Vec<f64> = (0..n).map(|k| cost(&theta[k], &x[k], desired, k)).collect();
+    let mean_cost_transferred = transferred.map(|w| {
+        let h = |k: usize| {
+            metric(
+                &(theta[k] - desired.theta[k]),
+                &(x[k] - desired.x[k]),
+                &w[k],
+                &desired.w_x[k],
+            )
+        };
+        (0..n).map(h).sum::<f64>() / n as f64
+    });
     let (collisions, collision_steps) = check_collisions(robot, checker, ctx, &theta);
     Reproduction {
         context: ctx.name.clone(),
@@ -461,6 +498,7 @@ pub fn reproduce(
         goal: ctx.goal,
         times: desired.times.clone(),
         mean_cost: cost.iter().sum::<f64>() / n as f64,
+        mean_cost_transferred,
         final_error: (x[n - 1] - desired.x[n - 1]).norm(),
         cost,
         desired_hand_world: desired.x.iter().map(|x| x + ctx.goal).collect(),
@@ -480,6 +518,8 @@ pub fn reproduce(
 struct Steps<'a> {
     chain: &'a Chain,
     desired: &'a Desired,
+    /// The W_theta(t) the method minimises with (the desired one, or transferred to the context).
+    w_theta: &'a [Matrix4<f64>],
     ctx: &'a Context,
     method: Method,
     solver: &'a SolverParams,
@@ -505,7 +545,7 @@ impl Steps<'_> {
         }
         let (wt, wx) = match method {
             Method::Hand => (Matrix4::identity() * 1e-6, Matrix3::identity()),
-            _ => (desired.w_theta[k], desired.w_x[k]),
+            _ => (self.w_theta[k], desired.w_x[k]),
         };
         let problem = StepProblem {
             chain: self.chain,
@@ -814,7 +854,7 @@ mod tests {
         // W_x far above W_theta: the metric follows it into the board; the collision-aware
         // reproduction stops above it, colliding nowhere, and keeps the damper's clearance.
         let (robot, chain, layout) = crate::reproduce::chess_scene();
-        let ctx = Context::new("test", layout.clone(), &robot);
+        let ctx = Context::new("test", layout.clone(), &layout, &robot);
         let checker = CollisionChecker::new(&robot, &layout);
         let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let start = to_world(&chain.position(q0.as_slice())) - ctx.goal;

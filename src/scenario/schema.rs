@@ -288,6 +288,11 @@ pub struct Reproduction {
     /// ... and keeps each such pair at least this far apart (m, default 0.002; below
     /// `margin_m`).
     pub clearance_m: f64,
+    /// The joint-angle weights the collision-aware method minimises with where the goal moved:
+    /// `demonstrated` (default, the paper's W_theta(t)) or `transferred` (relaxed along the
+    /// joint change that carries the hand path to the moved goal; README, "Reaching a moved
+    /// goal").
+    pub joint_weights: crate::reproduce::JointWeights,
 }
 
 impl Default for Reproduction {
@@ -302,6 +307,7 @@ impl Default for Reproduction {
             method: crate::reproduce::Method::Avoid,
             margin_m: solver.clearance.margin_m,
             clearance_m: solver.clearance.clearance_m,
+            joint_weights: solver.joint_weights,
         }
     }
 }
@@ -316,6 +322,7 @@ impl Reproduction {
                 margin_m: self.margin_m,
                 clearance_m: self.clearance_m,
             },
+            joint_weights: self.joint_weights,
         }
     }
 }
@@ -579,6 +586,15 @@ mod tests {
         let s = parse(base).unwrap();
         assert_eq!(s.reproduction.method, crate::reproduce::Method::Avoid);
         assert_eq!(
+            s.reproduction.solver_params().joint_weights,
+            crate::reproduce::JointWeights::Demonstrated
+        );
+        let t = parse(&format!("{base}joint_weights = \"transferred\"\n")).unwrap();
+        assert_eq!(
+            t.reproduction.solver_params().joint_weights,
+            crate::reproduce::JointWeights::Transferred
+        );
+        assert_eq!(
             s.reproduction.solver_params().clearance,
             crate::reproduce::ClearanceParams::default()
         );
@@ -618,6 +634,11 @@ mod tests {
                 "[reproduction]\nmethod = \"fast\"",
                 "fast",
                 "unknown variant",
+            ),
+            (
+                "[reproduction]\njoint_weights = \"moved\"",
+                "moved",
+                "`demonstrated`, `transferred`",
             ),
             (
                 "[costmap]\nphysics_cells = 1",

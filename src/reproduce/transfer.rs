@@ -1,0 +1,274 @@
+//! The joint-angle weights carried to a context whose goal moved.
+//!
+//! The hand path is encoded relative to the goal, so placing x_d(t) at a moved goal carries it
+//! over whole. The joint angles are absolute: theta_d(t) and W_theta(t) say how the arm was held
+//! at the demonstrated goal, and to put the hand on the same path at a goal moved by `dg` the
+//! joints must move by about `v(t)` with `J(theta_d(t)) v(t) = dg`, a change the five
+//! demonstrations, all given around one goal, could not show. [`transferred_weights`] adds that
+//! uncertainty to the demonstrated covariance, `Sigma_theta'(t) = Sigma_theta(t) + v v^T` (the
+//! goal's displacement propagated through the arm's kinematics), choosing the `v` the
+//! demonstrations make likeliest: to first order the Sigma_theta-weighted least-norm solution
+//! `v = Sigma J^T (J Sigma J^T)^-1 dg`, iterated to the exact one. Its inverse, by
+//! Sherman-Morrison, `W' = W - (W v)(W v)^T / (1 + v^T W v)`, relaxes W_theta along `v` only:
+//! the metric keeps the demonstrated posture in every other joint direction (the elbow's swivel,
+//! say), and eq. 5 then trades the hand's reach against less than one unit of H
+//! (`v^T W' v = s / (1 + s)`, `s = v^T W v`) instead of the whole displacement.
+//!
+//! Not every phase of a task moves with its goal: the sugar is taken off the table where it
+//! lies, wherever the head is. The demonstrations tell the phases apart, since their goals
+//! varied too: where the hand followed the goal its position relative to the goal is tighter
+//! than its position in the world, and where it went to a fixed place the other way round. The
+//! joint change is scaled by that share ([`goal_relative_share`]) before it is added, so that a
+//! phase held in the world keeps the paper's weights.
+//! With `dg = 0` (the demonstrated context) `W' = W`: the paper's weights.
+
+use super::Desired;
+use crate::robot::Chain;
+use nalgebra::{Matrix3x4, Matrix4, Vector3, Vector4};
+
+/// How the reproduction weighs the joint angles in a context whose goal moved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointWeights {
+    /// The paper's: W_theta(t) as the demonstrations gave it, in every context.
+    #[default]
+    Demonstrated,
+    /// W_theta(t) relaxed along the joint change that carries the hand path to the moved goal
+    /// ([`transferred_weights`]).
+    Transferred,
+}
+
+impl JointWeights {
+    /// The name in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Demonstrated => "demonstrated",
+            Self::Transferred => "transferred",
+        }
+    }
+}
+
+/// W_theta(t) at every time of `desired`, carried to a goal moved by `shift` (world, m): see the
+/// module's documentation. The joint change is scaled by the share of the hand's position the
+/// demonstrations held relative to the goal at that time ([`goal_relative_share`]). `v(t)` is found by iterating the Sigma-weighted least-norm step from
+/// theta_d(t) (held inside the joint limits) until the hand has moved by `shift`, so that the
+/// relaxed direction ends where the arm reaches exactly, not only to first order; where the
+/// moved hand is out of reach it ends as close as the limits allow. Where `W` or `J Sigma J^T`
+/// is not positive definite (the arm stretched straight) the weights are left as they are.
+pub fn transferred_weights(
+    desired: &Desired,
+    chain: &Chain,
+    shift: &Vector3<f64>,
+) -> Vec<Matrix4<f64>> {
+    if shift.norm() == 0.0 {
+        return desired.w_theta.clone();
+    }
+    (0..desired.len())
+        .map(|k| {
+            let (theta_d, w) = (&desired.theta[k], &desired.w_theta[k]);
+            let share = goal_relative_share(chain, theta_d, w, &desired.w_x[k], shift);
+            transfer(chain, theta_d, w, shift)
+                .zip(share)
+                .map(|(v, g)| relaxed(w, &(v * g)))
+                .unwrap_or(*w)
+        })
+        .collect()
+}
+
+/// How much of the hand's position at this time the demonstrations held relative to the goal
+/// rather than to the world, along the goal's displacement `u = shift / |shift|`:
+/// `g = u^T P u / (u^T P u + u^T Sigma_x u)`, with `P = J Sigma_theta J^T` the spread of the
+/// hand in the world that the joint angles imply and `Sigma_x` its spread relative to the goal.
+/// Near 1 where the hand followed the goal (the chess push, the sugar at the mouth: the world
+/// position varied with the goal, the goal-relative one did not), near 0 where it went to the
+/// same place in the world whatever the goal (the sugar taken off the table while the head
+/// varied): the joint change is transferred only in the first. `None` when a covariance is
+/// not positive definite.
+fn goal_relative_share(
+    chain: &Chain,
+    theta_d: &Vector4<f64>,
+    w_theta: &Matrix4<f64>,
+    w_x: &nalgebra::Matrix3<f64>,
+    shift: &Vector3<f64>,
+) -> Option<f64> {
+    let limits = chain.limits();
+    let q = Vector4::from_fn(|i, _| theta_d[i].clamp(limits[i][0], limits[i][1]));
+    let (_, j3) = chain.position_jacobian(q.as_slice());
+    let j = Matrix3x4::from_iterator(j3.iter().copied());
+    let p = j * w_theta.cholesky()?.inverse() * j.transpose();
+    let sigma_x = w_x.cholesky()?.inverse();
+    let u = shift.normalize();
+    let (world, goal) = (u.dot(&(p * u)), u.dot(&(sigma_x * u)));
+    Some(world / (world + goal))
+}
+
+/// Gauss-Newton iterations of the transfer's joint change.
+const TRANSFER_ITERATIONS: usize = 20;
+
+/// The joint change `v` that moves the hand of theta_d (inside the joint limits) by `shift`:
+/// `q <- q + S J^T (J S J^T)^-1 (target - f(q))` from `q = theta_d`, with `S` Sigma restricted
+/// to the joints not held at a limit (a joint whose step would cross its limit is held there and
+/// the step re-solved without it, so that the others make up its share); `v = q - theta_d`.
+/// `None` when `W` is not positive definite; iterations stop early when fewer than three joints
+/// are free.
+fn transfer(
+    chain: &Chain,
+    theta_d: &Vector4<f64>,
+    w: &Matrix4<f64>,
+    shift: &Vector3<f64>,
+) -> Option<Vector4<f64>> {
+    let limits = chain.limits();
+    let sigma = w.cholesky()?.inverse();
+    let start = Vector4::from_fn(|i, _| theta_d[i].clamp(limits[i][0], limits[i][1]));
+    let target = chain.position(start.as_slice()) + shift;
+    let mut q = start;
+    'iterate: for _ in 0..TRANSFER_ITERATIONS {
+        let (p, j3) = chain.position_jacobian(q.as_slice());
+        let residual = target - p;
+        if residual.norm() < 1e-9 {
+            break;
+        }
+        let j = Matrix3x4::from_iterator(j3.iter().copied());
+        let mut free = [true; 4];
+        loop {
+            let d = Matrix4::from_diagonal(&Vector4::from_fn(|i, _| f64::from(u8::from(free[i]))));
+            let s = d * sigma * d;
+            let Some(chol) = (j * s * j.transpose()).cholesky() else {
+                break 'iterate;
+            };
+            let step = s * j.transpose() * chol.solve(&residual);
+            let next = q + step;
+            let crossing: Vec<usize> = (0..4)
+                .filter(|&i| free[i] && (next[i] < limits[i][0] || next[i] > limits[i][1]))
+                .collect();
+            if crossing.is_empty() {
+                q = next;
+                break;
+            }
+            for i in crossing {
+                free[i] = false;
+            }
+            if free.iter().filter(|f| **f).count() < 3 {
+                // Too few joints left to move the hand in 3-D: take the step inside the limits.
+                q = Vector4::from_fn(|i, _| next[i].clamp(limits[i][0], limits[i][1]));
+                break;
+            }
+        }
+    }
+    Some(q - theta_d)
+}
+
+/// `(W^-1 + v v^T)^-1 = W - (W v)(W v)^T / (1 + v^T W v)` (Sherman-Morrison).
+fn relaxed(w: &Matrix4<f64>, v: &Vector4<f64>) -> Matrix4<f64> {
+    let wv = w * v;
+    w - wv * wv.transpose() / (1.0 + v.dot(&wv))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spd(seed: u64) -> Matrix4<f64> {
+        let a = Matrix4::from_fn(|i, k| {
+            ((seed as f64 + 1.0) * (i as f64 + 0.3) * (k as f64 + 1.7)).sin()
+        });
+        a * a.transpose() + Matrix4::identity() * 0.5
+    }
+
+    #[test]
+    fn relaxed_is_the_inverse_of_the_covariance_plus_the_transfer() {
+        let (w, v) = (spd(3) * 40.0, Vector4::new(0.05, -0.1, 0.02, 0.07));
+        let want = (w.try_inverse().unwrap() + v * v.transpose())
+            .try_inverse()
+            .unwrap();
+        let got = relaxed(&w, &v);
+        assert!((got - want).amax() < 1e-9 * want.amax(), "{got} vs {want}");
+        // Moving along v now costs s / (1 + s) < 1, s its demonstrated cost.
+        let s = (v.transpose() * w * v)[0];
+        let cost = (v.transpose() * got * v)[0];
+        assert!((cost - s / (1.0 + s)).abs() < 1e-9, "{cost} vs {s}");
+        // A direction W-orthogonal to v keeps its weight exactly.
+        let probe = Vector4::new(1.0, -2.0, 0.5, 0.3);
+        let wv = w * v;
+        let orth = probe - v * (wv.dot(&probe) / wv.dot(&v));
+        let (before, after) = (
+            (orth.transpose() * w * orth)[0],
+            (orth.transpose() * got * orth)[0],
+        );
+        assert!(
+            (before - after).abs() < 1e-9 * before,
+            "{before} vs {after}"
+        );
+        assert!(got.cholesky().is_some());
+    }
+
+    #[test]
+    fn the_transfer_moves_the_hoap2_hand_by_the_shift() {
+        let (_, chain, _) = crate::reproduce::chess_scene();
+        let theta_d = Vector4::new(0.6, -0.5, -0.1, -1.2);
+        let w = spd(2) * 100.0;
+        for shift in [
+            Vector3::new(0.025, 0.0, 0.0),
+            Vector3::new(0.0, 0.05, 0.0),
+            Vector3::new(-0.03, -0.04, 0.01),
+        ] {
+            let v = transfer(&chain, &theta_d, &w, &shift).unwrap();
+            let moved =
+                chain.position((theta_d + v).as_slice()) - chain.position(theta_d.as_slice());
+            assert!((moved - shift).norm() < 1e-8, "{moved} vs {shift}");
+            // To first order it is the Sigma-weighted least-norm solution.
+            let (_, j3) = chain.position_jacobian(theta_d.as_slice());
+            let j = Matrix3x4::from_iterator(j3.iter().copied());
+            let sigma = w.try_inverse().unwrap();
+            let first =
+                sigma * j.transpose() * (j * sigma * j.transpose()).try_inverse().unwrap() * shift;
+            assert!((v - first).norm() < 0.2 * first.norm(), "{v} vs {first}");
+        }
+    }
+
+    #[test]
+    fn the_share_follows_which_frame_held_the_hand_still() {
+        let (_, chain, _) = crate::reproduce::chess_scene();
+        let theta_d = Vector4::new(0.6, -0.5, -0.1, -1.2);
+        let shift = Vector3::new(0.03, 0.0, 0.0);
+        let (_, j3) = chain.position_jacobian(theta_d.as_slice());
+        let j = Matrix3x4::from_iterator(j3.iter().copied());
+        let w_theta = Matrix4::identity() / 0.05f64.powi(2);
+        let p = j * w_theta.try_inverse().unwrap() * j.transpose();
+        let world = shift.normalize().dot(&(p * shift.normalize()));
+        // Goal-relative spread equal to the world one along the shift: half.
+        let w_x = nalgebra::Matrix3::identity() / world;
+        let half = goal_relative_share(&chain, &theta_d, &w_theta, &w_x, &shift).unwrap();
+        assert!((half - 0.5).abs() < 1e-9, "{half}");
+        // Tight relative to the goal: near 1; loose: near 0.
+        let tight =
+            goal_relative_share(&chain, &theta_d, &w_theta, &(w_x * 100.0), &shift).unwrap();
+        let loose =
+            goal_relative_share(&chain, &theta_d, &w_theta, &(w_x / 100.0), &shift).unwrap();
+        assert!((tight - 100.0 / 101.0).abs() < 1e-9 && (loose - 1.0 / 101.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn no_shift_leaves_the_paper_s_weights() {
+        let (_, chain, _) = crate::reproduce::chess_scene();
+        let desired = Desired {
+            times: vec![0.0, 1.0],
+            theta: vec![Vector4::new(0.6, -0.5, -0.1, -1.2); 2],
+            w_theta: vec![spd(1), spd(4)],
+            x: vec![Vector3::zeros(); 2],
+            w_x: vec![nalgebra::Matrix3::identity(); 2],
+            duration_s: None,
+        };
+        assert_eq!(
+            transferred_weights(&desired, &chain, &Vector3::zeros()),
+            desired.w_theta
+        );
+        let moved = transferred_weights(&desired, &chain, &Vector3::new(0.02, 0.0, 0.0));
+        assert!(
+            moved
+                .iter()
+                .zip(&desired.w_theta)
+                .all(|(a, b)| (a - b).amax() > 1e-6)
+        );
+    }
+}

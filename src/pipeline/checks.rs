@@ -517,6 +517,32 @@ mod tests {
     }
 
     #[test]
+    fn baselines_are_compared_by_the_cost_the_judged_method_minimises() {
+        let c = Checks {
+            metric_beats_baselines: Some(true),
+            ..Checks::default()
+        };
+        let mut s = summary(Task::Chess);
+        // By the paper's H the joints baseline ties at "left"; with the weights transferred to
+        // the context (what the judged method minimised there) it costs more.
+        for (e, moved) in s.contexts.iter_mut().zip([1.0, 2.0, 3.0, 7.0]) {
+            e.mean_cost_transferred = Some(moved);
+        }
+        assert_eq!(
+            verdicts(&c, &s),
+            named(&[
+                ("demonstrated.baselines_not_worse", true),
+                ("left.baselines_not_worse", true)
+            ])
+        );
+        s.contexts[3].mean_cost_transferred = Some(2.5);
+        assert_eq!(
+            verdicts(&c, &s)[1],
+            ("left.baselines_not_worse".to_string(), false)
+        );
+    }
+
+    #[test]
     fn the_map_checks_read_its_summary() {
         let c = Checks {
             map_worst_final_error_m: Some(0.04),

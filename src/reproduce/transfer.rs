@@ -24,7 +24,7 @@
 
 use super::Desired;
 use crate::robot::Chain;
-use nalgebra::{Matrix3x4, Matrix4, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix3x4, Matrix4, Vector3, Vector4};
 
 /// How the reproduction weighs the joint angles in a context whose goal moved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -66,7 +66,21 @@ pub fn transferred_weights(
     (0..desired.len())
         .map(|k| {
             let (theta_d, w) = (&desired.theta[k], &desired.w_theta[k]);
-            let share = goal_relative_share(chain, theta_d, w, &desired.w_x[k], shift);
+            let share = goal_relative_share(chain, theta_d, w, &desired.w_x[k]);
+            if std::env::var("IMITATE_DIAG").is_ok() && (k + 1 == desired.len() || k % 20 == 0) {
+                let v = transfer(chain, theta_d, w, shift);
+                let reached = v.map(|v| {
+                    (chain.position((theta_d + v).as_slice())
+                        - chain.position(theta_d.as_slice())
+                        - shift)
+                        .norm()
+                });
+                eprintln!(
+                    "DIAGT k={k} shift={:.4} share={share:?} miss={reached:?} s={:?}",
+                    shift.norm(),
+                    v.map(|v| (v.transpose() * w * v)[0])
+                );
+            }
             transfer(chain, theta_d, w, shift)
                 .zip(share)
                 .map(|(v, g)| relaxed(w, &(v * g)))
@@ -76,41 +90,49 @@ pub fn transferred_weights(
 }
 
 /// How much of the hand's position at this time the demonstrations held relative to the goal
-/// rather than to the world, along the goal's displacement `u = shift / |shift|`:
-/// `g = u^T P u / (u^T P u + u^T Sigma_x u)`, with `P = J Sigma_theta J^T` the spread of the
-/// hand in the world that the joint angles imply and `Sigma_x` its spread relative to the goal.
-/// Near 1 where the hand followed the goal (the chess push, the sugar at the mouth: the world
-/// position varied with the goal, the goal-relative one did not), near 0 where it went to the
-/// same place in the world whatever the goal (the sugar taken off the table while the head
-/// varied): the joint change is transferred only in the first. `None` when a covariance is
-/// not positive definite.
+/// rather than to the world: `g = r / (1 + r)`, `r` the largest ratio over directions u of
+/// `u^T P u / u^T Sigma_x u` (the largest generalised eigenvalue of the pair), with
+/// `P = J Sigma_theta J^T` the hand's spread in the world that the joint angles imply and
+/// `Sigma_x` its spread relative to the goal. The phase is judged as a whole, by the direction
+/// the demonstrations' own goals varied along most (five demonstrations seldom spread along the
+/// direction the goal is moved to now): near 1 where the hand followed the goal (the chess push,
+/// the sugar at the mouth), near 0 where it went to the same place in the world whatever the
+/// goal (the sugar taken off the table while the head varied). `None` when a covariance is not
+/// positive definite.
 fn goal_relative_share(
     chain: &Chain,
     theta_d: &Vector4<f64>,
     w_theta: &Matrix4<f64>,
-    w_x: &nalgebra::Matrix3<f64>,
-    shift: &Vector3<f64>,
+    w_x: &Matrix3<f64>,
 ) -> Option<f64> {
     let limits = chain.limits();
     let q = Vector4::from_fn(|i, _| theta_d[i].clamp(limits[i][0], limits[i][1]));
     let (_, j3) = chain.position_jacobian(q.as_slice());
     let j = Matrix3x4::from_iterator(j3.iter().copied());
     let p = j * w_theta.cholesky()?.inverse() * j.transpose();
-    let sigma_x = w_x.cholesky()?.inverse();
-    let u = shift.normalize();
-    let (world, goal) = (u.dot(&(p * u)), u.dot(&(sigma_x * u)));
-    Some(world / (world + goal))
+    // The largest generalised eigenvalue of (P, Sigma_x): max over u of u^T P u / u^T Sigma_x u.
+    let l = w_x.cholesky()?.inverse().cholesky()?.l();
+    let l_inv = l.try_inverse()?;
+    let ratio = (l_inv * p * l_inv.transpose())
+        .symmetric_eigenvalues()
+        .max();
+    Some(ratio / (1.0 + ratio))
 }
 
 /// Gauss-Newton iterations of the transfer's joint change.
-const TRANSFER_ITERATIONS: usize = 20;
+const TRANSFER_ITERATIONS: usize = 30;
+
+/// The damping of each iteration, relative to the mean eigenvalue of `J S J^T`: small enough
+/// that a reachable target is met to 1e-9 m within the iterations, large enough to keep a
+/// rank-deficient step finite.
+const DAMPING: f64 = 1e-6;
 
 /// The joint change `v` that moves the hand of theta_d (inside the joint limits) by `shift`:
-/// `q <- q + S J^T (J S J^T)^-1 (target - f(q))` from `q = theta_d`, with `S` Sigma restricted
-/// to the joints not held at a limit (a joint whose step would cross its limit is held there and
-/// the step re-solved without it, so that the others make up its share); `v = q - theta_d`.
-/// `None` when `W` is not positive definite; iterations stop early when fewer than three joints
-/// are free.
+/// damped Gauss-Newton steps `S J^T (J S J^T + mu I)^-1 (target - f(q))` from `q = theta_d`, `S`
+/// Sigma restricted to the joints not held at a limit (a joint whose step would cross its limit
+/// is held there and the step re-solved without it, so that the others make up its share), each
+/// step halved until the hand comes nearer the target; `v = q - theta_d`. Where the moved hand
+/// is out of reach it ends as near as the limits allow. `None` when `W` is not positive definite.
 fn transfer(
     chain: &Chain,
     theta_d: &Vector4<f64>,
@@ -118,44 +140,71 @@ fn transfer(
     shift: &Vector3<f64>,
 ) -> Option<Vector4<f64>> {
     let limits = chain.limits();
+    let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
     let sigma = w.cholesky()?.inverse();
-    let start = Vector4::from_fn(|i, _| theta_d[i].clamp(limits[i][0], limits[i][1]));
+    let start = clamp(*theta_d);
     let target = chain.position(start.as_slice()) + shift;
+    let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
     let mut q = start;
-    'iterate: for _ in 0..TRANSFER_ITERATIONS {
+    for _ in 0..TRANSFER_ITERATIONS {
         let (p, j3) = chain.position_jacobian(q.as_slice());
         let residual = target - p;
         if residual.norm() < 1e-9 {
             break;
         }
         let j = Matrix3x4::from_iterator(j3.iter().copied());
-        let mut free = [true; 4];
-        loop {
-            let d = Matrix4::from_diagonal(&Vector4::from_fn(|i, _| f64::from(u8::from(free[i]))));
-            let s = d * sigma * d;
-            let Some(chol) = (j * s * j.transpose()).cholesky() else {
-                break 'iterate;
-            };
-            let step = s * j.transpose() * chol.solve(&residual);
-            let next = q + step;
-            let crossing: Vec<usize> = (0..4)
-                .filter(|&i| free[i] && (next[i] < limits[i][0] || next[i] > limits[i][1]))
-                .collect();
-            if crossing.is_empty() {
-                q = next;
-                break;
+        let step = limited_step(&j, &sigma, &q, &residual, limits);
+        let mut alpha = 1.0;
+        let better = loop {
+            let candidate = clamp(q + step * alpha);
+            if miss(&candidate) < residual.norm() {
+                break Some(candidate);
             }
-            for i in crossing {
-                free[i] = false;
+            alpha *= 0.5;
+            if alpha < 1e-6 {
+                break None;
             }
-            if free.iter().filter(|f| **f).count() < 3 {
-                // Too few joints left to move the hand in 3-D: take the step inside the limits.
-                q = Vector4::from_fn(|i, _| next[i].clamp(limits[i][0], limits[i][1]));
-                break;
-            }
+        };
+        match better {
+            Some(next) => q = next,
+            None => break,
         }
     }
     Some(q - theta_d)
+}
+
+/// One damped Gauss-Newton step of the transfer from `q` towards `residual`, with every joint
+/// whose step would cross its limit held still (Levenberg-Marquardt damping, so that with the
+/// elbow held the three shoulder joints, which turn the hand about one point, still move it as
+/// near the target as they can).
+fn limited_step(
+    j: &Matrix3x4<f64>,
+    sigma: &Matrix4<f64>,
+    q: &Vector4<f64>,
+    residual: &Vector3<f64>,
+    limits: &[[f64; 2]],
+) -> Vector4<f64> {
+    let mut free = [true; 4];
+    loop {
+        let d = Matrix4::from_diagonal(&Vector4::from_fn(|i, _| f64::from(u8::from(free[i]))));
+        let s = d * sigma * d;
+        let m = j * s * j.transpose();
+        let damped = m + Matrix3::identity() * (DAMPING * m.trace() / 3.0).max(1e-300);
+        let Some(chol) = damped.cholesky() else {
+            return Vector4::zeros();
+        };
+        let step = s * j.transpose() * chol.solve(residual);
+        let next = q + step;
+        let crossing: Vec<usize> = (0..4)
+            .filter(|&i| free[i] && (next[i] < limits[i][0] || next[i] > limits[i][1]))
+            .collect();
+        if crossing.is_empty() || free.iter().filter(|f| **f).count() <= crossing.len() {
+            return step;
+        }
+        for i in crossing {
+            free[i] = false;
+        }
+    }
 }
 
 /// `(W^-1 + v v^T)^-1 = W - (W v)(W v)^T / (1 + v^T W v)` (Sherman-Morrison).
@@ -216,36 +265,43 @@ mod tests {
             let moved =
                 chain.position((theta_d + v).as_slice()) - chain.position(theta_d.as_slice());
             assert!((moved - shift).norm() < 1e-8, "{moved} vs {shift}");
-            // To first order it is the Sigma-weighted least-norm solution.
-            let (_, j3) = chain.position_jacobian(theta_d.as_slice());
-            let j = Matrix3x4::from_iterator(j3.iter().copied());
-            let sigma = w.try_inverse().unwrap();
-            let first =
-                sigma * j.transpose() * (j * sigma * j.transpose()).try_inverse().unwrap() * shift;
-            assert!((v - first).norm() < 0.2 * first.norm(), "{v} vs {first}");
         }
+        // For a small shift it is the Sigma-weighted least-norm solution of J v = dg.
+        let shift = Vector3::new(0.0005, -0.0003, 0.0002);
+        let v = transfer(&chain, &theta_d, &w, &shift).unwrap();
+        let (_, j3) = chain.position_jacobian(theta_d.as_slice());
+        let j = Matrix3x4::from_iterator(j3.iter().copied());
+        let sigma = w.try_inverse().unwrap();
+        let first =
+            sigma * j.transpose() * (j * sigma * j.transpose()).try_inverse().unwrap() * shift;
+        assert!((v - first).norm() < 0.02 * first.norm(), "{v} vs {first}");
     }
 
     #[test]
     fn the_share_follows_which_frame_held_the_hand_still() {
         let (_, chain, _) = crate::reproduce::chess_scene();
         let theta_d = Vector4::new(0.6, -0.5, -0.1, -1.2);
-        let shift = Vector3::new(0.03, 0.0, 0.0);
         let (_, j3) = chain.position_jacobian(theta_d.as_slice());
         let j = Matrix3x4::from_iterator(j3.iter().copied());
         let w_theta = Matrix4::identity() / 0.05f64.powi(2);
         let p = j * w_theta.try_inverse().unwrap() * j.transpose();
-        let world = shift.normalize().dot(&(p * shift.normalize()));
-        // Goal-relative spread equal to the world one along the shift: half.
-        let w_x = nalgebra::Matrix3::identity() / world;
-        let half = goal_relative_share(&chain, &theta_d, &w_theta, &w_x, &shift).unwrap();
-        assert!((half - 0.5).abs() < 1e-9, "{half}");
-        // Tight relative to the goal: near 1; loose: near 0.
-        let tight =
-            goal_relative_share(&chain, &theta_d, &w_theta, &(w_x * 100.0), &shift).unwrap();
-        let loose =
-            goal_relative_share(&chain, &theta_d, &w_theta, &(w_x / 100.0), &shift).unwrap();
-        assert!((tight - 100.0 / 101.0).abs() < 1e-9 && (loose - 1.0 / 101.0).abs() < 1e-9);
+        let share = |sigma_x: Matrix3<f64>| {
+            goal_relative_share(&chain, &theta_d, &w_theta, &sigma_x.try_inverse().unwrap())
+                .unwrap()
+        };
+        // Sigma_x = c P: the ratio is 1 / c in every direction, the share 1 / (1 + c).
+        for (c, want) in [(1.0, 0.5), (0.01, 100.0 / 101.0), (100.0, 1.0 / 101.0)] {
+            let got = share(p * c);
+            assert!((got - want).abs() < 1e-9, "{c}: {got} vs {want}");
+        }
+        // The phase is judged by its best-evidenced direction: one direction held 10 times
+        // tighter relative to the goal than in the world is enough.
+        let e = p.symmetric_eigen();
+        let mut loose = e.eigenvalues.map(|v| v * 100.0);
+        loose[0] = e.eigenvalues[0] / 10.0;
+        let sigma_x = e.eigenvectors * Matrix3::from_diagonal(&loose) * e.eigenvectors.transpose();
+        let got = share(sigma_x);
+        assert!((got - 10.0 / 11.0).abs() < 1e-6, "{got}");
     }
 
     #[test]

@@ -638,7 +638,7 @@ mod tests {
             (
                 "[reproduction]\njoint_weights = \"moved\"",
                 "moved",
-                "`demonstrated`, `transferred`",
+                "expected `demonstrated` or `transferred`",
             ),
             (
                 "[costmap]\nphysics_cells = 1",

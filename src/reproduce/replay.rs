@@ -154,73 +154,16 @@ pub fn replay(
         gripper.consider(&mut world, object, u, 1.0 / steps as f64);
         let contacts = world.step();
         contact_steps += u64::from(contacts.iter().any(|c| c.object != Some(object)));
-        if std::env::var("IMITATE_DIAG").is_ok() && s % 100 == 0 {
-            let names: Vec<_> = contacts
-                .iter()
-                .map(|c| format!("{}/{}", c.link, c.other))
-                .collect();
-            if !names.is_empty() {
-                eprintln!(
-                    "DIAGC {} {:?} u={u:.2} {names:?} hand_err={:.4}",
-                    ctx.name,
-                    rep.method,
-                    (world.hand_point()
-                        - rep.hand_world
-                            [((u * (rep.hand_world.len() - 1) as f64).round()) as usize])
-                        .norm()
-                );
-            }
-        }
         frames.keep(&world);
-    }
-    if std::env::var("IMITATE_DIAG").is_ok() {
-        let o = world
-            .object_pose(object)
-            .expect("present")
-            .translation
-            .vector;
-        eprintln!(
-            "DIAG {} {:?} hand_err={:.4} obj_err_before_release={:.4} offset_in_hand={:?} grip={:?} obj-hand={:?}",
-            ctx.name,
-            rep.method,
-            (world.hand_point() - (rep.desired_hand_world[rep.desired_hand_world.len() - 1]))
-                .norm(),
-            watch.object_error_m(&world, &ctx.goal),
-            world.offset_in_hand(object).map(|v| [v.x, v.y, v.z]),
-            gripper.grip.map(|v| [v.x, v.y, v.z]),
-            [
-                o.x - world.hand_point().x,
-                o.y - world.hand_point().y,
-                o.z - world.hand_point().z
-            ]
-        );
     }
     if ctx.layout.task == Task::Chess {
         world.open();
     }
     let last = rep.theta[rep.theta.len() - 1];
-    for i in 0..SETTLE_STEPS {
+    for _ in 0..SETTLE_STEPS {
         world.command_arm([last[0], last[1], last[2], last[3]], [0.0; 4]);
-        let c = world.step();
+        world.step();
         frames.keep(&world);
-        if std::env::var("IMITATE_DIAG").is_ok() && i % 20 == 0 {
-            let pose = world.object_pose(object).expect("present");
-            let up = pose.rotation * Vector3::z();
-            let names: Vec<_> = c
-                .iter()
-                .map(|c| format!("{}/{}", c.link, c.other))
-                .collect();
-            eprintln!(
-                "DIAGS {} {:?} i={i} obj_err={:.4} tilt={:.3} z={:.4} dhand={:?} {names:?}",
-                ctx.name,
-                rep.method,
-                watch.object_error_m(&world, &ctx.goal),
-                up.z.acos(),
-                pose.translation.vector.z,
-                (world.hand_point() - rep.hand_world[rep.hand_world.len() - 1])
-                    .map(|v| (v * 1000.0).round() / 1000.0)
-            );
-        }
     }
     let (grasp_miss_m, grasp_distance_m) = gripper.miss();
     Ok(PhysicsOutcome {

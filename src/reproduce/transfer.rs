@@ -18,9 +18,9 @@
 //! lies, wherever the head is. The demonstrations tell the phases apart, since their goals
 //! varied too: where the hand followed the goal its position relative to the goal is tighter
 //! than its position in the world, and where it went to a fixed place the other way round. The
-//! joint change is scaled by that share ([`goal_relative_share`]) before it is added, so that a
-//! phase held in the world keeps the paper's weights.
-//! With `dg = 0` (the demonstrated context) `W' = W`: the paper's weights.
+//! joint change is scaled by that share `g(t)` ([`goal_relative_share`]) before it is added,
+//! `Sigma_theta' = Sigma_theta + g^2 v v^T`, so that a phase held in the world keeps the
+//! paper's weights. With `dg = 0` (the demonstrated context) `W' = W`: the paper's weights.
 
 use super::Desired;
 use crate::robot::Chain;
@@ -49,12 +49,13 @@ impl JointWeights {
 }
 
 /// W_theta(t) at every time of `desired`, carried to a goal moved by `shift` (world, m): see the
-/// module's documentation. The joint change is scaled by the share of the hand's position the
-/// demonstrations held relative to the goal at that time ([`goal_relative_share`]). `v(t)` is found by iterating the Sigma-weighted least-norm step from
+/// module's documentation. `v(t)` is found by iterating the Sigma-weighted least-norm step from
 /// theta_d(t) (held inside the joint limits) until the hand has moved by `shift`, so that the
 /// relaxed direction ends where the arm reaches exactly, not only to first order; where the
-/// moved hand is out of reach it ends as close as the limits allow. Where `W` or `J Sigma J^T`
-/// is not positive definite (the arm stretched straight) the weights are left as they are.
+/// moved hand is out of reach, as near as the limits allow. It is scaled by the share of the
+/// hand's position the demonstrations held relative to the goal at that time
+/// ([`goal_relative_share`]). Where a covariance is not positive definite the weights are left
+/// as they are.
 pub fn transferred_weights(
     desired: &Desired,
     chain: &Chain,
@@ -67,20 +68,6 @@ pub fn transferred_weights(
         .map(|k| {
             let (theta_d, w) = (&desired.theta[k], &desired.w_theta[k]);
             let share = goal_relative_share(chain, theta_d, w, &desired.w_x[k]);
-            if std::env::var("IMITATE_DIAG").is_ok() && (k + 1 == desired.len() || k % 20 == 0) {
-                let v = transfer(chain, theta_d, w, shift);
-                let reached = v.map(|v| {
-                    (chain.position((theta_d + v).as_slice())
-                        - chain.position(theta_d.as_slice())
-                        - shift)
-                        .norm()
-                });
-                eprintln!(
-                    "DIAGT k={k} shift={:.4} share={share:?} miss={reached:?} s={:?}",
-                    shift.norm(),
-                    v.map(|v| (v.transpose() * w * v)[0])
-                );
-            }
             transfer(chain, theta_d, w, shift)
                 .zip(share)
                 .map(|(v, g)| relaxed(w, &(v * g)))

@@ -28,20 +28,12 @@ fn sweep(name: &str, seeds: &str, out: &Path, threads: &str) -> std::process::Ou
 /// off this list.
 fn known_below(name: &str) -> &'static [&'static str] {
     match name {
-        "chess" => &[
-            "farther.final_error_m",
-            "farther.physics_error_m",
-            "left.physics_error_m",
-            "right.physics_error_m",
-            // The metric's trade-off far from the demonstrated goal (README, "The whole map").
-            "costmap.avoid_solved_rate",
-            "costmap.avoid_physics_rate",
-        ],
+        // Every rate met on these 20 seeds since the joint-angle weights are transferred to the
+        // moved goals (README, "Reaching a moved goal").
+        "chess" => &[],
         _ => &[
             // 0.96 over the 200 seeds, 18 of these 20.
             "states.x_spread_ratio",
-            "right_up.physics_error_m",
-            "costmap.avoid_solved_rate",
         ],
     }
 }

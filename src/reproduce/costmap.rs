@@ -165,6 +165,12 @@ pub fn costmap(
         .map(|&c| {
             let ctx = cell_context(robot, layout, c);
             let checker = CollisionChecker::new(robot, &ctx.layout);
+            // The map keeps only the paper's H of the metric, so its transferred weights (the
+            // collision-aware method's, scored for the named contexts' baselines) are not made.
+            let paper = super::SolverParams {
+                joint_weights: super::JointWeights::Demonstrated,
+                ..*solver
+            };
             let r = reproduce(
                 robot,
                 chain,
@@ -172,7 +178,7 @@ pub fn costmap(
                 &ctx,
                 Method::Metric,
                 &checker,
-                solver,
+                &paper,
             );
             let avoid = reproduce(robot, chain, desired, &ctx, Method::Avoid, &checker, solver);
             let end = desired.len() - 1;

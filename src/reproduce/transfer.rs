@@ -64,12 +64,16 @@ pub fn transferred_weights(
     if shift.norm() == 0.0 {
         return desired.w_theta.clone();
     }
+    // Each time's joint change starts from the previous time's (the path is smooth, so the
+    // iterations are few), or from theta_d(t) alone when that is nearer.
+    let mut previous: Option<Vector4<f64>> = None;
     (0..desired.len())
         .map(|k| {
             let (theta_d, w) = (&desired.theta[k], &desired.w_theta[k]);
             let share = goal_relative_share(chain, theta_d, w, &desired.w_x[k]);
-            transfer(chain, theta_d, w, shift)
-                .zip(share)
+            let v = transfer(chain, theta_d, w, shift, previous);
+            previous = v;
+            v.zip(share)
                 .map(|(v, g)| relaxed(w, &(v * g)))
                 .unwrap_or(*w)
         })
@@ -125,6 +129,7 @@ fn transfer(
     theta_d: &Vector4<f64>,
     w: &Matrix4<f64>,
     shift: &Vector3<f64>,
+    guess: Option<Vector4<f64>>,
 ) -> Option<Vector4<f64>> {
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
@@ -132,7 +137,10 @@ fn transfer(
     let start = clamp(*theta_d);
     let target = chain.position(start.as_slice()) + shift;
     let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
-    let mut q = start;
+    let mut q = match guess.map(|v| clamp(theta_d + v)) {
+        Some(g) if miss(&g) < miss(&start) => g,
+        _ => start,
+    };
     for _ in 0..TRANSFER_ITERATIONS {
         let (p, j3) = chain.position_jacobian(q.as_slice());
         let residual = target - p;
@@ -144,8 +152,9 @@ fn transfer(
         let mut alpha = 1.0;
         let better = loop {
             let candidate = clamp(q + step * alpha);
-            if miss(&candidate) < residual.norm() {
-                break Some(candidate);
+            let m = miss(&candidate);
+            if m < residual.norm() {
+                break Some((candidate, m));
             }
             alpha *= 0.5;
             if alpha < 1e-6 {
@@ -153,7 +162,14 @@ fn transfer(
             }
         };
         match better {
-            Some(next) => q = next,
+            Some((next, m)) => {
+                q = next;
+                // Out of reach the hand creeps along the boundary: stop once it gains less
+                // than a tenth of a micrometre.
+                if residual.norm() - m < 1e-7 {
+                    break;
+                }
+            }
             None => break,
         }
     }
@@ -248,14 +264,14 @@ mod tests {
             Vector3::new(0.0, 0.05, 0.0),
             Vector3::new(-0.03, -0.04, 0.01),
         ] {
-            let v = transfer(&chain, &theta_d, &w, &shift).unwrap();
+            let v = transfer(&chain, &theta_d, &w, &shift, None).unwrap();
             let moved =
                 chain.position((theta_d + v).as_slice()) - chain.position(theta_d.as_slice());
             assert!((moved - shift).norm() < 1e-8, "{moved} vs {shift}");
         }
         // For a small shift it is the Sigma-weighted least-norm solution of J v = dg.
         let shift = Vector3::new(0.0005, -0.0003, 0.0002);
-        let v = transfer(&chain, &theta_d, &w, &shift).unwrap();
+        let v = transfer(&chain, &theta_d, &w, &shift, None).unwrap();
         let (_, j3) = chain.position_jacobian(theta_d.as_slice());
         let j = Matrix3x4::from_iterator(j3.iter().copied());
         let sigma = w.try_inverse().unwrap();

@@ -38,16 +38,6 @@ pub enum JointWeights {
     Transferred,
 }
 
-impl JointWeights {
-    /// The name in scenario files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Demonstrated => "demonstrated",
-            Self::Transferred => "transferred",
-        }
-    }
-}
-
 /// W_theta(t) at every time of `desired`, carried to a goal moved by `shift` (world, m): see the
 /// module's documentation. `v(t)` is found by iterating the Sigma-weighted least-norm step from
 /// theta_d(t) (held inside the joint limits) until the hand has moved by `shift`, so that the
@@ -70,12 +60,15 @@ pub fn transferred_weights(
     (0..desired.len())
         .map(|k| {
             let (theta_d, w) = (&desired.theta[k], &desired.w_theta[k]);
-            let share = goal_relative_share(chain, theta_d, w, &desired.w_x[k]);
-            let v = transfer(chain, theta_d, w, shift, previous);
-            previous = v;
-            v.zip(share)
-                .map(|(v, g)| relaxed(w, &(v * g)))
-                .unwrap_or(*w)
+            // Sigma_theta(t), shared by the share and the joint change.
+            let Some(sigma) = w.cholesky().map(|c| c.inverse()) else {
+                previous = None;
+                return *w;
+            };
+            let share = goal_relative_share(chain, theta_d, &sigma, &desired.w_x[k]);
+            let v = transfer(chain, theta_d, &sigma, shift, previous);
+            previous = Some(v);
+            share.map_or(*w, |g| relaxed(w, &(v * g)))
         })
         .collect()
 }
@@ -88,19 +81,19 @@ pub fn transferred_weights(
 /// the demonstrations' own goals varied along most (five demonstrations seldom spread along the
 /// direction the goal is moved to now): near 1 where the hand followed the goal (the chess push,
 /// the sugar at the mouth), near 0 where it went to the same place in the world whatever the
-/// goal (the sugar taken off the table while the head varied). `None` when a covariance is not
+/// goal (the sugar taken off the table while the head varied). `None` when `W_x` is not
 /// positive definite.
 fn goal_relative_share(
     chain: &Chain,
     theta_d: &Vector4<f64>,
-    w_theta: &Matrix4<f64>,
+    sigma_theta: &Matrix4<f64>,
     w_x: &Matrix3<f64>,
 ) -> Option<f64> {
     let limits = chain.limits();
     let q = Vector4::from_fn(|i, _| theta_d[i].clamp(limits[i][0], limits[i][1]));
     let (_, j3) = chain.position_jacobian(q.as_slice());
     let j = Matrix3x4::from_iterator(j3.iter().copied());
-    let p = j * w_theta.cholesky()?.inverse() * j.transpose();
+    let p = j * sigma_theta * j.transpose();
     // The largest generalised eigenvalue of (P, Sigma_x): max over u of u^T P u / u^T Sigma_x u.
     let l = w_x.cholesky()?.inverse().cholesky()?.l();
     let l_inv = l.try_inverse()?;
@@ -123,17 +116,17 @@ const DAMPING: f64 = 1e-6;
 /// Sigma restricted to the joints not held at a limit (a joint whose step would cross its limit
 /// is held there and the step re-solved without it, so that the others make up its share), each
 /// step halved until the hand comes nearer the target; `v = q - theta_d`. Where the moved hand
-/// is out of reach it ends as near as the limits allow. `None` when `W` is not positive definite.
+/// is out of reach it ends as near as the limits allow. Starts from `guess` (a joint change
+/// from theta_d) when that puts the hand nearer. `sigma` is Sigma_theta(t).
 fn transfer(
     chain: &Chain,
     theta_d: &Vector4<f64>,
-    w: &Matrix4<f64>,
+    sigma: &Matrix4<f64>,
     shift: &Vector3<f64>,
     guess: Option<Vector4<f64>>,
-) -> Option<Vector4<f64>> {
+) -> Vector4<f64> {
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
-    let sigma = w.cholesky()?.inverse();
     let start = clamp(*theta_d);
     let target = chain.position(start.as_slice()) + shift;
     let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
@@ -148,7 +141,7 @@ fn transfer(
             break;
         }
         let j = Matrix3x4::from_iterator(j3.iter().copied());
-        let step = limited_step(&j, &sigma, &q, &residual, limits);
+        let step = limited_step(&j, sigma, &q, &residual, limits);
         let mut alpha = 1.0;
         let better = loop {
             let candidate = clamp(q + step * alpha);
@@ -173,7 +166,7 @@ fn transfer(
             None => break,
         }
     }
-    Some(q - theta_d)
+    q - theta_d
 }
 
 /// One damped Gauss-Newton step of the transfer from `q` towards `residual`, with every joint
@@ -264,14 +257,14 @@ mod tests {
             Vector3::new(0.0, 0.05, 0.0),
             Vector3::new(-0.03, -0.04, 0.01),
         ] {
-            let v = transfer(&chain, &theta_d, &w, &shift, None).unwrap();
+            let v = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
             let moved =
                 chain.position((theta_d + v).as_slice()) - chain.position(theta_d.as_slice());
             assert!((moved - shift).norm() < 1e-8, "{moved} vs {shift}");
         }
         // For a small shift it is the Sigma-weighted least-norm solution of J v = dg.
         let shift = Vector3::new(0.0005, -0.0003, 0.0002);
-        let v = transfer(&chain, &theta_d, &w, &shift, None).unwrap();
+        let v = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
         let (_, j3) = chain.position_jacobian(theta_d.as_slice());
         let j = Matrix3x4::from_iterator(j3.iter().copied());
         let sigma = w.try_inverse().unwrap();
@@ -289,8 +282,13 @@ mod tests {
         let w_theta = Matrix4::identity() / 0.05f64.powi(2);
         let p = j * w_theta.try_inverse().unwrap() * j.transpose();
         let share = |sigma_x: Matrix3<f64>| {
-            goal_relative_share(&chain, &theta_d, &w_theta, &sigma_x.try_inverse().unwrap())
-                .unwrap()
+            goal_relative_share(
+                &chain,
+                &theta_d,
+                &w_theta.try_inverse().unwrap(),
+                &sigma_x.try_inverse().unwrap(),
+            )
+            .unwrap()
         };
         // Sigma_x = c P: the ratio is 1 / c in every direction, the share 1 / (1 + c).
         for (c, want) in [(1.0, 0.5), (0.01, 100.0 / 101.0), (100.0, 1.0 / 101.0)] {

@@ -1,10 +1,13 @@
 //! The simulation-side stages: the ten demonstrations in physics (5 chess + 5 sugar), the
 //! 21 x 21 cost map of the metric reproduction with its reachability reference, and the hot
-//! paths inside it: one posture's collision query and one cell's reachability search.
+//! paths inside it: one posture's collision query, one cell's reachability search and the
+//! joint-angle weights carried to a moved goal.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use imitate::pipeline::stages::{self, Bench};
-use imitate::reproduce::{CollisionChecker, Context, ReachParams, costmap, reach};
+use imitate::reproduce::{
+    CollisionChecker, Context, ReachParams, costmap, reach, transferred_weights,
+};
 use imitate::scenario::Scenario;
 use imitate::teach::Teacher;
 use std::hint::black_box;
@@ -87,6 +90,16 @@ fn map(c: &mut Criterion) {
         });
         group.bench_function(format!("{name}_clearances"), |b| {
             b.iter(|| black_box(checker.clearances(&poses, clearance.margin_m, &max_step)).len())
+        });
+        // The joint-angle weights carried to the scenario's first moved context (chess
+        // "farther", sugar "pan_left"): every time step's transfer (the collision-aware
+        // method's weights, made once per context and per cost-map cell).
+        let moved = Context::named(&s, teacher.layout(), robot)
+            .into_iter()
+            .nth(1)
+            .expect("a named context");
+        group.bench_function(format!("{name}_transfer_{}", moved.name), |b| {
+            b.iter(|| black_box(transferred_weights(desired, chain, &moved.shift)).len())
         });
         let target = ctx.goal + desired.x[end];
         // Out of reach (0.3 m beyond): every start is tried, the search's worst case.

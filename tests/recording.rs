@@ -4,9 +4,9 @@
 
 mod common;
 use common::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn run_small(name: &str) -> PathBuf {
+fn run_small(name: &str) -> Scratch {
     let dir = scratch(&format!("rec-{name}"));
     let out = run_scenario(name, &dir, "2", "5");
     // 1: a check failed, which a recording shows as well as a pass.

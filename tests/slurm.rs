@@ -187,7 +187,6 @@ fn a_planned_sweep_runs_as_a_slurm_array_and_merges() {
     check_status_names_the_failures(&plan);
     resubmit_with_the_robot_file_back(&cluster, &plan, &urdf, &doomed_urdf);
     drop(cluster);
-    let _ = std::fs::remove_dir_all(&work);
 }
 
 /// Two copies of the chess scenario (the second's robot file, returned second, is to go away

@@ -41,8 +41,12 @@ pub enum JointWeights {
 /// W_theta(t) at every time of `desired`, carried to a goal moved by `shift` (world, m): see the
 /// module's documentation. `v(t)` is found by iterating the Sigma-weighted least-norm step from
 /// theta_d(t) (held inside the joint limits) until the hand has moved by `shift`, so that the
-/// relaxed direction ends where the arm reaches exactly, not only to first order; where the
-/// moved hand is out of reach, as near as the limits allow. It is scaled by the share of the
+/// relaxed direction ends where the arm reaches exactly, not only to first order. Where the
+/// moved hand is out of reach, the change that gets nearest would follow the reach boundary by
+/// joint swings the demonstrations never showed (near full reach, the upper arm turning about
+/// an almost straight elbow, which turns the hand and what it holds, to gain a millimetre), so
+/// the last change that reached is kept instead; a path out of reach from its start takes the
+/// nearest the limits allow. It is scaled by the share of the
 /// hand's position the demonstrations held relative to the goal at that time
 /// ([`goal_relative_share`]). Where a covariance is not positive definite the weights are left
 /// as they are.
@@ -57,6 +61,8 @@ pub fn transferred_weights(
     // Each time's joint change starts from the previous time's (the path is smooth, so the
     // iterations are few), or from theta_d(t) alone when that is nearer.
     let mut previous: Option<Vector4<f64>> = None;
+    // The last joint change that reached its moved hand exactly.
+    let mut last_reached: Option<Vector4<f64>> = None;
     (0..desired.len())
         .map(|k| {
             let (theta_d, w) = (&desired.theta[k], &desired.w_theta[k]);
@@ -66,8 +72,20 @@ pub fn transferred_weights(
                 return *w;
             };
             let share = goal_relative_share(chain, theta_d, &sigma, &desired.w_x[k]);
-            let v = transfer(chain, theta_d, &sigma, shift, previous);
+            let (v, miss) = transfer(chain, theta_d, &sigma, shift, previous);
             previous = Some(v);
+            // Where the moved hand leaves the arm's reach, the change that gets nearest follows
+            // the reach boundary by swings the demonstrations never showed (the upper arm
+            // turning about a straight elbow): keep the last one that reached.
+            let v = match (miss <= REACHED_M, last_reached) {
+                (true, _) | (false, None) => {
+                    if miss <= REACHED_M {
+                        last_reached = Some(v);
+                    }
+                    v
+                }
+                (false, Some(reached)) => reached,
+            };
             share.map_or(*w, |g| relaxed(w, &(v * g)))
         })
         .collect()
@@ -103,6 +121,16 @@ fn goal_relative_share(
     Some(ratio / (1.0 + ratio))
 }
 
+/// The share of the linear model's promised gain a step of the transfer must achieve to be
+/// taken (the trust-region ratio test, Nocedal & Wright, Numerical Optimization, Alg. 4.1, its
+/// 1/4): where the hand is out of reach the model promises the whole residual along joint
+/// directions that barely move the hand, and without the test the iterations creep along the
+/// reach boundary by large joint swings for fractions of a millimetre.
+const SUFFICIENT: f64 = 0.25;
+
+/// A moved hand the transfer's joint change puts within this distance (m) counts as reached.
+const REACHED_M: f64 = 1e-6;
+
 /// Gauss-Newton iterations of the transfer's joint change.
 const TRANSFER_ITERATIONS: usize = 30;
 
@@ -124,7 +152,7 @@ fn transfer(
     sigma: &Matrix4<f64>,
     shift: &Vector3<f64>,
     guess: Option<Vector4<f64>>,
-) -> Vector4<f64> {
+) -> (Vector4<f64>, f64) {
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
     let start = clamp(*theta_d);
@@ -138,15 +166,19 @@ fn transfer(
         let (p, j3) = chain.position_jacobian(q.as_slice());
         let residual = target - p;
         if residual.norm() < 1e-9 {
-            break;
+            return (q - theta_d, residual.norm());
         }
         let j = Matrix3x4::from_iterator(j3.iter().copied());
         let step = limited_step(&j, sigma, &q, &residual, limits);
+        let js = j * step;
+        let r2 = residual.norm_squared();
         let mut alpha = 1.0;
         let better = loop {
             let candidate = clamp(q + step * alpha);
             let m = miss(&candidate);
-            if m < residual.norm() {
+            // Taken when it gains at least a quarter of what the linear model promises.
+            let promised = r2 - (residual - js * alpha).norm_squared();
+            if r2 - m * m >= SUFFICIENT * promised && m < residual.norm() {
                 break Some((candidate, m));
             }
             alpha *= 0.5;
@@ -166,7 +198,7 @@ fn transfer(
             None => break,
         }
     }
-    q - theta_d
+    (q - theta_d, miss(&q))
 }
 
 /// One damped Gauss-Newton step of the transfer from `q` towards `residual`, with every joint
@@ -257,20 +289,63 @@ mod tests {
             Vector3::new(0.0, 0.05, 0.0),
             Vector3::new(-0.03, -0.04, 0.01),
         ] {
-            let v = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
+            let (v, _) = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
             let moved =
                 chain.position((theta_d + v).as_slice()) - chain.position(theta_d.as_slice());
             assert!((moved - shift).norm() < 1e-8, "{moved} vs {shift}");
         }
         // For a small shift it is the Sigma-weighted least-norm solution of J v = dg.
         let shift = Vector3::new(0.0005, -0.0003, 0.0002);
-        let v = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
+        let (v, _) = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
         let (_, j3) = chain.position_jacobian(theta_d.as_slice());
         let j = Matrix3x4::from_iterator(j3.iter().copied());
         let sigma = w.try_inverse().unwrap();
         let first =
             sigma * j.transpose() * (j * sigma * j.transpose()).try_inverse().unwrap() * shift;
         assert!((v - first).norm() < 0.02 * first.norm(), "{v} vs {first}");
+    }
+
+    #[test]
+    fn out_of_reach_the_last_change_that_reached_is_kept() {
+        let (_, chain, _) = crate::reproduce::chess_scene();
+        // The elbow straightens along the path, so a hand moved 4 cm outwards is reached early
+        // and out of reach late.
+        let n = 30;
+        let theta: Vec<Vector4<f64>> = (0..n)
+            .map(|k| Vector4::new(0.6, -0.5, -0.1, -1.4 + 1.3 * k as f64 / (n - 1) as f64))
+            .collect();
+        let w = spd(2) * 100.0;
+        let sigma = w.try_inverse().unwrap();
+        let w_x = Matrix3::identity() / 0.005f64.powi(2);
+        let desired = Desired {
+            times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
+            theta: theta.clone(),
+            w_theta: vec![w; n],
+            x: vec![Vector3::zeros(); n],
+            w_x: vec![w_x; n],
+            duration_s: None,
+        };
+        let q = chain.position(theta[0].as_slice());
+        let shift = (q - chain.position(&[0.6, -0.5, -0.1, 0.0])).normalize() * -0.04;
+        let got = transferred_weights(&desired, &chain, &shift);
+        // The same steps one by one: each time's change from the previous one's, and whether
+        // it reached.
+        let (mut previous, mut reached, mut kept) = (None, None, 0);
+        for k in 0..n {
+            let (v, miss) = transfer(&chain, &theta[k], &sigma, &shift, previous);
+            previous = Some(v);
+            let used = if miss <= REACHED_M {
+                reached = Some(v);
+                v
+            } else {
+                kept += 1;
+                reached.expect("the start is in reach")
+            };
+            let g = goal_relative_share(&chain, &theta[k], &sigma, &w_x).unwrap();
+            let want = relaxed(&w, &(used * g));
+            assert!((got[k] - want).amax() < 1e-9 * want.amax(), "time {k}");
+        }
+        assert!(kept > 0 && kept < n, "{kept} of {n} times out of reach");
     }
 
     #[test]

@@ -155,6 +155,7 @@ impl World {
             steps: 0,
         };
         world.place_robot_at_targets();
+        world.fix_still_links();
         world.build_scene(layout);
         world.open_fingers_around(layout.task_object());
         Ok(world)
@@ -199,6 +200,44 @@ impl World {
             {
                 mb.forward_kinematics(&self.physics.bodies, true);
                 mb.update_rigid_bodies(&mut self.physics.bodies, true);
+            }
+        }
+    }
+
+    /// Takes every link the right arm does not move out of the multibody and fixes it where it
+    /// stands: the arm becomes a multibody of its own links on the fixed torso. Every other joint
+    /// is locked at its posture ([`hold_undriven_joints`]), so those links never moved, but the
+    /// multibody's mass matrix, Jacobians and kinematics were still computed over all 31 links
+    /// at every step (half the time of a run). The robot's colliders keep out of each other's
+    /// way by collision groups, as the multibody's disabled self-contacts kept them.
+    fn fix_still_links(&mut self) {
+        let moved = arm_moved_links(&self.robot, self.arm[0]);
+        for (i, j) in self.robot.joints.iter().enumerate() {
+            if moved[j.child] {
+                continue;
+            }
+            if let Some(h) = self.joint_handles[i].take() {
+                self.physics.multibody_joints.remove(h, false);
+            }
+            if let Some(b) = self.link_bodies[j.child]
+                && let Some(body) = self.physics.bodies.get_mut(b)
+            {
+                body.set_body_type(RigidBodyType::Fixed, false);
+            }
+        }
+        let robot_colliders: Vec<ColliderHandle> = self
+            .link_bodies
+            .iter()
+            .flatten()
+            .flat_map(|b| self.physics.bodies[*b].colliders().to_vec())
+            .collect();
+        for c in robot_colliders {
+            if let Some(col) = self.physics.colliders.get_mut(c) {
+                col.set_collision_groups(InteractionGroups::new(
+                    ROBOT,
+                    Group::ALL ^ ROBOT,
+                    InteractionTestMode::And,
+                ));
             }
         }
     }
@@ -329,12 +368,12 @@ impl World {
         let others = self
             .scenery
             .iter()
-            .map(|(c, n)| (*c, n.clone(), None))
+            .map(|(c, n)| (*c, n.as_str(), None))
             .chain(
                 self.objects
                     .iter()
                     .filter(|o| Some(o.0) != grasped)
-                    .map(|o| (o.2, o.0.name().to_string(), Some(o.0))),
+                    .map(|o| (o.2, o.0.name(), Some(o.0))),
             );
         for (other, name, object) in others {
             for (arm, link) in &self.arm_colliders {
@@ -355,7 +394,7 @@ impl World {
                     out.push(Contact {
                         time_s: self.time_s(),
                         link: link.clone(),
-                        other: name.clone(),
+                        other: name.to_string(),
                         object,
                     });
                 }
@@ -507,6 +546,30 @@ fn find_joint(robot: &Robot, name: &str) -> Result<usize, SimError> {
     })
 }
 
+/// The collision group of every robot collider: they do not collide with each other.
+const ROBOT: Group = Group::GROUP_3;
+
+/// Whether each link of `robot` is moved by the joint `first` (the link it carries and every
+/// link below it).
+fn arm_moved_links(robot: &Robot, first: usize) -> Vec<bool> {
+    let mut moved = vec![false; robot.links.len()];
+    moved[robot.joints[first].child] = true;
+    // Joints are listed parents first in a URDF tree walk, but not necessarily: repeat until
+    // nothing changes.
+    loop {
+        let mut changed = false;
+        for j in &robot.joints {
+            if moved[j.parent] && !moved[j.child] {
+                moved[j.child] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            return moved;
+        }
+    }
+}
+
 /// The robot's link `name`, or the error naming it.
 fn find_link(robot: &Robot, name: &str) -> Result<usize, SimError> {
     robot.link_index(name).map_err(|_| SimError::Missing {
@@ -554,7 +617,8 @@ fn start_targets(
 /// Every joint but the four driven ones is held at its posture for the whole run (legs, waist,
 /// left arm, gripper, and the head at the context's pan/tilt): they become fixed joints with the
 /// posture angle baked into the joint frame. The multibody then has 4 degrees of freedom instead
-/// of 25, which makes its mass matrix 40x cheaper to update.
+/// of 25, which makes its mass matrix 40x cheaper to update; [`World::fix_still_links`] then
+/// takes the links those joints carry out of it.
 fn hold_undriven_joints(
     urdf_robot: &mut UrdfRobot,
     urdf: &urdf_rs::Robot,

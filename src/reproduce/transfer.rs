@@ -77,14 +77,11 @@ pub fn transferred_weights(
             // Where the moved hand leaves the arm's reach, the change that gets nearest follows
             // the reach boundary by swings the demonstrations never showed (the upper arm
             // turning about a straight elbow): keep the last one that reached.
-            let v = match (miss <= REACHED_M, last_reached) {
-                (true, _) | (false, None) => {
-                    if miss <= REACHED_M {
-                        last_reached = Some(v);
-                    }
-                    v
-                }
-                (false, Some(reached)) => reached,
+            let v = if miss <= REACHED_M {
+                last_reached = Some(v);
+                v
+            } else {
+                last_reached.unwrap_or(v)
             };
             share.map_or(*w, |g| relaxed(w, &(v * g)))
         })

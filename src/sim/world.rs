@@ -554,20 +554,11 @@ const ROBOT: Group = Group::GROUP_3;
 fn arm_moved_links(robot: &Robot, first: usize) -> Vec<bool> {
     let mut moved = vec![false; robot.links.len()];
     moved[robot.joints[first].child] = true;
-    // Joints are listed parents first in a URDF tree walk, but not necessarily: repeat until
-    // nothing changes.
-    loop {
-        let mut changed = false;
-        for j in &robot.joints {
-            if moved[j.parent] && !moved[j.child] {
-                moved[j.child] = true;
-                changed = true;
-            }
-        }
-        if !changed {
-            return moved;
-        }
+    // `Robot::joints` is sorted from the root to the leaves: one pass reaches every descendant.
+    for j in &robot.joints {
+        moved[j.child] |= moved[j.parent];
     }
+    moved
 }
 
 /// The robot's link `name`, or the error naming it.

@@ -318,6 +318,34 @@ fn time_moments(
         .collect()
 }
 
+/// The recognition threshold from calibration scores (finite, per-sample log-likelihoods):
+/// `min - max(3 s, 1)` nats per sample, where `s = 1.4826 median |score - median|` is the
+/// scores' spread by the median absolute deviation, the standard deviation's robust estimate
+/// for normal scores (Rousseeuw & Croux 1993). The least typical score already sets the
+/// minimum: a standard deviation would let that one score widen the margin too (five
+/// leave-one-out scores 8.7, 6.5, 8.7, 7.7, 8.4 give sd 0.84, a margin of 2.5 nats that let
+/// the other task in, where s is 0.37). `f64::MIN` (accept everything) for no scores.
+pub fn threshold_from(scores: &[f64]) -> f64 {
+    let (Some(min), Some(mid)) = (scores.iter().copied().reduce(f64::min), median(scores)) else {
+        return f64::MIN;
+    };
+    let deviations: Vec<f64> = scores.iter().map(|v| (v - mid).abs()).collect();
+    let s = 1.4826 * median(&deviations).unwrap_or(0.0);
+    (min - (3.0 * s).max(1.0)).max(f64::MIN)
+}
+
+/// The median (the mean of the middle two for an even count), `None` for no values.
+fn median(values: &[f64]) -> Option<f64> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(v[n / 2]),
+        _ => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
+    }
+}
+
 /// State order by increasing time mean (ties by index).
 fn time_order(gmr: &[GmrComponent]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..gmr.len()).collect();
@@ -329,9 +357,9 @@ fn time_order(gmr: &[GmrComponent]) -> Vec<usize> {
 ///
 /// Each training sequence is scored (per-sample forward log-likelihood) by a model with the same
 /// K fitted on the other sequences (EM from `fitted`, the full model's mixture over the pooled
-/// samples); threshold = min - max(3 sd, 1) nats per sample, so a new
-/// demonstration as typical as the least typical training one is accepted with margin. With
-/// fewer sequences the in-sample scores are used the same way.
+/// samples); the threshold is [`threshold_from`] those scores, so a new demonstration as
+/// typical as the least typical training one is accepted with margin. With fewer sequences the
+/// in-sample scores are used the same way.
 fn calibrate(
     data: &Dataset,
     params: &LearnParams,
@@ -382,14 +410,7 @@ fn calibrate(
     let finite: Vec<f64> = scores.iter().copied().filter(|v| v.is_finite()).collect();
     // JSON has no infinities: an impossible score is stored as the most negative f64.
     let scores: Vec<f64> = scores.iter().map(|v| v.max(f64::MIN)).collect();
-    let threshold = if finite.is_empty() {
-        f64::MIN
-    } else {
-        let mean = finite.iter().sum::<f64>() / finite.len() as f64;
-        let sd =
-            (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / finite.len() as f64).sqrt();
-        (finite.iter().copied().fold(f64::INFINITY, f64::min) - (3.0 * sd).max(1.0)).max(f64::MIN)
-    };
+    let threshold = threshold_from(&finite);
     let (predictive, scored) = match params.recognition {
         Emissions::Fitted => (None, ""),
         Emissions::Predictive => (
@@ -399,8 +420,45 @@ fn calibrate(
     };
     Recognition {
         threshold_per_sample: threshold,
-        rule: format!("{how}; threshold = min - max(3 sd, 1) nats per sample{scored}"),
+        rule: format!(
+            "{how}; threshold = min - max(3 s, 1) nats per sample, s = 1.4826 median |score - median|{scored}"
+        ),
         calibration: scores,
         predictive,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_even_and_no_values() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), Some(2.5));
+        assert_eq!(median(&[]), None);
+    }
+
+    #[test]
+    fn threshold_is_min_less_three_robust_spreads_at_least_one_nat() {
+        // Sugar seed 77178's leave-one-out scores: median 8.435, absolute deviations
+        // 0.260, 1.961, 0.226, 0.699, 0 with median 0.260, s = 1.4826 * 0.260 = 0.385.
+        let scores = [8.6948, 6.4741, 8.6614, 7.7362, 8.4350];
+        let s = 1.4826 * (8.6948 - 8.4350);
+        assert!((threshold_from(&scores) - (6.4741 - 3.0 * s)).abs() < 1e-12);
+        // Closely spaced scores: the margin is the one-nat floor.
+        assert_eq!(threshold_from(&[5.0, 5.1, 5.2, 5.3, 5.4]), 4.0);
+        assert_eq!(threshold_from(&[]), f64::MIN);
+    }
+
+    #[test]
+    fn one_outlying_score_lowers_the_threshold_by_its_own_fall_only() {
+        // Four scores 0.5 apart (s = 1.4826 * 0.5, margin 3 s = 2.22 nats) and a fifth: as it
+        // falls from 7 to 3, the median deviation stays 0.5, so the threshold falls with the
+        // minimum and no faster (three standard deviations would widen it to 7.1 nats at 3).
+        let with = |x: f64| threshold_from(&[8.0, 8.5, 9.0, 9.5, x]);
+        let margin = 3.0 * 1.4826 * 0.5;
+        assert!((with(7.0) - (7.0 - margin)).abs() < 1e-12);
+        assert!((with(3.0) - (3.0 - margin)).abs() < 1e-12);
     }
 }

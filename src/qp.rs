@@ -80,7 +80,9 @@ pub fn halfspace_qp<const N: usize>(
 /// A point of the box inside every half-space: 0 if it is one, else cyclic projections onto
 /// the violated half-spaces, clamped into the box after each (von Neumann's alternating
 /// projections; a few sweeps settle the usual case, a posture just inside one pair's safety
-/// distance). `None` when 8 sweeps do not find one.
+/// distance; where half-spaces meet at a narrow angle it converges slowly, and 8 sweeps left 9 %
+/// of the sugar map's constrained steps to the interior-point solver, 100 leave 3 % (the map's
+/// time 12 % less)). `None` when 100 sweeps do not find one.
 fn feasible_start<const N: usize>(
     bounds: &[[f64; 2]; N],
     halfspaces: &[HalfSpace<N>],
@@ -91,7 +93,7 @@ fn feasible_start<const N: usize>(
             q[i] = q[i].clamp(bounds[i][0], bounds[i][1]);
         }
     };
-    for _ in 0..8 {
+    for _ in 0..100 {
         if halfspaces.iter().all(|h| h.normal.dot(&q) >= h.offset) {
             return Some(q);
         }

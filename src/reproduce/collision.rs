@@ -243,14 +243,21 @@ impl CollisionChecker {
     pub fn check(&self, step: usize, poses: &[Isometry3<f64>]) -> Vec<Collision> {
         let mut out = Vec::new();
         for (i, name, shapes) in &self.arm {
-            let placed: Vec<(Pose, &SharedShape)> = shapes
+            let placed: Vec<(Pose, &SharedShape, f64)> = shapes
                 .iter()
-                .map(|(o, s)| (to_pose(&(poses[*i] * o)), s))
+                .map(|(o, s)| {
+                    let r = s.compute_local_bounding_sphere().radius;
+                    (to_pose(&(poses[*i] * o)), s, r)
+                })
                 .collect();
             let hits = |p2: &Pose, s2: &SharedShape| {
-                placed.iter().any(|(p1, s1)| {
-                    parry3d::query::intersection_test(p1, s1.as_ref(), p2, s2.as_ref())
-                        .is_ok_and(|r| r.intersecting)
+                let r2 = s2.compute_local_bounding_sphere().radius;
+                placed.iter().any(|(p1, s1, r1)| {
+                    // Bounding spheres (every shape is centred on its frame) a micrometre or
+                    // more apart cannot touch: GJK only for the pairs that may.
+                    (p1.translation - p2.translation).length() - r1 - r2 <= 1e-6
+                        && parry3d::query::intersection_test(p1, s1.as_ref(), p2, s2.as_ref())
+                            .is_ok_and(|r| r.intersecting)
                 })
             };
             for (other, p2, s2) in &self.scene {

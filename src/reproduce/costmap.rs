@@ -122,7 +122,8 @@ pub fn cell_context(robot: &Robot, layout: &SceneLayout, coords: [f64; 2]) -> Co
 /// Chess: goal squares over the board, kept where the queen's start (two squares nearer the
 /// robot) and the knight and bishop (one square to either side) stay on the board. Sugar: head
 /// pan x tilt over the head's limits. Each cell also gets its reachability reference
-/// ([`reach`], started from the reproduction's last posture and theta_d(T)). `progress`
+/// ([`reach`], started from the collision-aware and the metric reproductions' last postures,
+/// then theta_d(T), then its own spread of starts). `progress`
 /// advances as each cell finishes.
 pub fn costmap(
     robot: &Robot,
@@ -189,7 +190,11 @@ pub fn costmap(
                 &checker,
                 &ctx.layout,
                 &target,
-                &[*r.theta.last().expect("steps"), desired.theta[end]],
+                &[
+                    *avoid.theta.last().expect("steps"),
+                    *r.theta.last().expect("steps"),
+                    desired.theta[end],
+                ],
                 &ReachParams::default(),
             );
             progress.advance();

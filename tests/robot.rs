@@ -94,6 +94,36 @@ fn jacobian_matches_central_differences() {
 }
 
 #[test]
+fn pose_jacobians_match_central_differences() {
+    // Column i is the tip's angular velocity per unit speed of joint i: the rotation vector of
+    // R(q + h e_i) R(q - h e_i)^T over 2 h.
+    let r = hoap2();
+    let c = arm(&r);
+    for q in [
+        [0.3, -0.2, 0.1, -0.9],
+        [1.2, -0.6, -1.1, -1.7],
+        [-0.4, -1.2, 0.9, -0.2],
+    ] {
+        let (pose, jp, j) = c.pose_jacobians(&q);
+        assert!((pose.to_homogeneous() - c.tip_pose(&q).to_homogeneous()).amax() < 1e-15);
+        assert!((jp - c.position_jacobian(&q).1).amax() < 1e-15);
+        let h = 1e-6;
+        for i in 0..4 {
+            let (mut a, mut b) = (q, q);
+            a[i] += h;
+            b[i] -= h;
+            let turn = c.tip_pose(&a).rotation * c.tip_pose(&b).rotation.inverse();
+            let fd = turn.scaled_axis() / (2.0 * h);
+            assert!(
+                (fd - j.column(i)).norm() < 1e-6,
+                "joint {i} at {q:?}: {fd} vs {}",
+                j.column(i)
+            );
+        }
+    }
+}
+
+#[test]
 fn a_point_held_by_the_tip_moves_with_it() {
     // The chain extended to a point fixed in the tip frame (a grasped object's centre) puts it
     // where the tip pose does, and its Jacobian matches central differences too.

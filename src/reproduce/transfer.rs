@@ -8,7 +8,9 @@
 //! uncertainty to the demonstrated covariance, `Sigma_theta'(t) = Sigma_theta(t) + v v^T` (the
 //! goal's displacement propagated through the arm's kinematics), choosing the `v` the
 //! demonstrations make likeliest: to first order the Sigma_theta-weighted least-norm solution
-//! `v = Sigma J^T (J Sigma J^T)^-1 dg`, iterated to the exact one. Its inverse, by
+//! `v = Sigma J^T (J Sigma J^T)^-1 dg`, iterated to the exact one, then turned about the
+//! reached hand point so that the hand keeps the orientation it had at theta_d (the grip is
+//! carried to the moved goal as a translation, see `keep_orientation`). Its inverse, by
 //! Sherman-Morrison, `W' = W - (W v)(W v)^T / (1 + v^T W v)`, relaxes W_theta along `v` only:
 //! the metric keeps the demonstrated posture in every other joint direction (the elbow's swivel,
 //! say), and eq. 5 then trades the hand's reach against less than one unit of H
@@ -73,7 +75,10 @@ pub fn transferred_weights(
             };
             let share = goal_relative_share(chain, theta_d, &sigma, &desired.w_x[k]);
             let (v, miss) = transfer(chain, theta_d, &sigma, shift, previous);
-            previous = Some(v);
+            // A change carried on through a time where the moved hand left the arm's reach can
+            // end on another posture branch (1 rad a joint away for a 56 mm move): the next
+            // time starts afresh from theta_d.
+            previous = (miss <= REACHED_M).then_some(v);
             // Where the moved hand leaves the arm's reach, the change that gets nearest follows
             // the reach boundary by swings the demonstrations never showed (the upper arm
             // turning about a straight elbow): keep the last one that reached.
@@ -128,6 +133,14 @@ const SUFFICIENT: f64 = 0.25;
 /// A moved hand the transfer's joint change puts within this distance (m) counts as reached.
 const REACHED_M: f64 = 1e-6;
 
+/// How far the hand point may move off (m) while [`keep_orientation`] turns the hand about it;
+/// the transfer polishes it back afterwards.
+const TURN_SLACK_M: f64 = 1e-4;
+
+/// [`keep_orientation`] stops once a step gains (or promises) less than this (rad): a hundredth
+/// of a milliradian, 0.4 um at the held object 40 mm from the hand point.
+const TURN_GAIN_RAD: f64 = 1e-5;
+
 /// Gauss-Newton iterations of the transfer's joint change.
 const TRANSFER_ITERATIONS: usize = 30;
 
@@ -141,8 +154,11 @@ const DAMPING: f64 = 1e-6;
 /// Sigma restricted to the joints not held at a limit (a joint whose step would cross its limit
 /// is held there and the step re-solved without it, so that the others make up its share), each
 /// step halved until the hand comes nearer the target; `v = q - theta_d`. Where the moved hand
-/// is out of reach it ends as near as the limits allow. Starts from `guess` (a joint change
-/// from theta_d) when that puts the hand nearer. `sigma` is Sigma_theta(t).
+/// is out of reach it ends as near as the limits allow; then the hand's orientation is brought
+/// back towards theta_d's about the reached point ([`keep_orientation`]) and the hand point
+/// polished back onto the target. Starts from `guess` (a joint change from theta_d, the
+/// previous time's where it reached) when that puts the hand nearer. `sigma` is
+/// Sigma_theta(t).
 fn transfer(
     chain: &Chain,
     theta_d: &Vector4<f64>,
@@ -155,15 +171,34 @@ fn transfer(
     let start = clamp(*theta_d);
     let target = chain.position(start.as_slice()) + shift;
     let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
-    let mut q = match guess.map(|v| clamp(theta_d + v)) {
+    let from = match guess.map(|v| clamp(theta_d + v)) {
         Some(g) if miss(&g) < miss(&start) => g,
         _ => start,
     };
+    let chosen = descend(chain, from, &target, sigma);
+    let held = chain.tip_pose(start.as_slice()).rotation;
+    let turned = keep_orientation(chain, chosen, &target, &held, sigma);
+    // The turn leaves the hand up to a tenth of a millimetre off: polished back.
+    let q = descend(chain, turned, &target, sigma);
+    (q - theta_d, miss(&q))
+}
+
+/// Damped Gauss-Newton steps of the transfer from `q` towards the moved hand `target` (see
+/// [`transfer`]), each taken when it gains at least [`SUFFICIENT`] of its linear promise.
+fn descend(
+    chain: &Chain,
+    mut q: Vector4<f64>,
+    target: &Vector3<f64>,
+    sigma: &Matrix4<f64>,
+) -> Vector4<f64> {
+    let limits = chain.limits();
+    let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
+    let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
     for _ in 0..TRANSFER_ITERATIONS {
         let (p, j3) = chain.position_jacobian(q.as_slice());
         let residual = target - p;
         if residual.norm() < 1e-9 {
-            return (q - theta_d, residual.norm());
+            break;
         }
         let j = Matrix3x4::from_iterator(j3.iter().copied());
         let step = limited_step(&j, sigma, &q, &residual, limits);
@@ -195,7 +230,99 @@ fn transfer(
             None => break,
         }
     }
-    (q - theta_d, miss(&q))
+    q
+}
+
+/// The posture `q` (whose hand reaches `target`, or the nearest the transfer got) turned, in
+/// the joint directions that leave the hand point where it is, so that the hand's orientation
+/// comes as near `held` as those allow: the second task of a task-priority scheme (Nakamura,
+/// Hanafusa & Yoshikawa, "Task-priority based redundancy control of robot manipulators", IJRR
+/// 6(2), 1987), the hand point first. The goal moved, not the way the hand holds what it moves:
+/// the grip is carried over as a translation. Without it the Sigma-weighted least-norm change
+/// spends the arm's one redundant direction (the elbow's swivel about the shoulder-hand line)
+/// as freely as the demonstrations varied it, which turns the hand and the object it holds
+/// rigidly (chess: the queen, 40 mm below and beside the hand point, put 15-18 mm off its
+/// square with the hand point within 3 mm). Each damped Gauss-Newton step joins the
+/// Sigma-weighted least-norm correction of the hand point to the least-squares turn in the
+/// Sigma-weighted null space of its Jacobian, and is halved until the orientation error falls
+/// with the hand point at most [`TURN_SLACK_M`] farther off than before; joints stay inside
+/// their limits.
+fn keep_orientation(
+    chain: &Chain,
+    mut q: Vector4<f64>,
+    target: &Vector3<f64>,
+    held: &nalgebra::UnitQuaternion<f64>,
+    sigma: &Matrix4<f64>,
+) -> Vector4<f64> {
+    let limits = chain.limits();
+    let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
+    // The orientation error left and the hand point's miss, from one forward kinematics.
+    let errors = |q: &Vector4<f64>| {
+        let pose = chain.tip_pose(q.as_slice());
+        (
+            (held * pose.rotation.inverse()).scaled_axis().norm(),
+            (target - pose.translation.vector).norm(),
+        )
+    };
+    for _ in 0..TRANSFER_ITERATIONS {
+        let (pose, jp, jw) = chain.pose_jacobians(q.as_slice());
+        let p = pose.translation.vector;
+        let j = Matrix3x4::from_iterator(jp.iter().copied());
+        let jw = Matrix3x4::from_iterator(jw.iter().copied());
+        let turn = (held * pose.rotation.inverse()).scaled_axis();
+        let (e, m0) = (turn.norm(), (target - p).norm());
+        // The joints at a limit do not move (their rows and columns of Sigma cleared).
+        let free = Vector4::from_fn(|i, _| {
+            f64::from(u8::from(q[i] > limits[i][0] && q[i] < limits[i][1]))
+        });
+        let d = Matrix4::from_diagonal(&free);
+        let s = d * sigma * d;
+        let m = j * s * j.transpose();
+        let Some(chol) =
+            (m + Matrix3::identity() * (DAMPING * m.trace() / 3.0).max(1e-300)).cholesky()
+        else {
+            break;
+        };
+        // K = S J^T (J S J^T)^-1 and the S-weighted projector onto J's null space.
+        let k = s * j.transpose() * chol.inverse();
+        let null = (Matrix4::identity() - k * j) * d;
+        let reach = k * (target - p);
+        let a = jw * null;
+        let aat = a * a.transpose();
+        let Some(c2) =
+            (aat + Matrix3::identity() * (DAMPING * aat.trace() / 3.0).max(1e-300)).cholesky()
+        else {
+            break;
+        };
+        let step = reach + null * a.transpose() * c2.solve(&(turn - jw * reach));
+        // What the linear model promises; below the stopping gain, done.
+        if e - (turn - jw * step).norm() < TURN_GAIN_RAD {
+            break;
+        }
+        let mut alpha = 1.0;
+        let better = loop {
+            let candidate = clamp(q + step * alpha);
+            let (left, off) = errors(&candidate);
+            if left < e && off <= m0 + TURN_SLACK_M {
+                break Some((candidate, left));
+            }
+            alpha *= 0.5;
+            if alpha < 1.0 / 256.0 {
+                break None;
+            }
+        };
+        match better {
+            Some((next, left)) => {
+                let gain = e - left;
+                q = next;
+                if gain < TURN_GAIN_RAD {
+                    break;
+                }
+            }
+            None => break,
+        }
+    }
+    q
 }
 
 /// One damped Gauss-Newton step of the transfer from `q` towards `residual`, with every joint
@@ -291,15 +418,28 @@ mod tests {
                 chain.position((theta_d + v).as_slice()) - chain.position(theta_d.as_slice());
             assert!((moved - shift).norm() < 1e-8, "{moved} vs {shift}");
         }
-        // For a small shift it is the Sigma-weighted least-norm solution of J v = dg.
+        // For a small shift it solves J v = dg with the hand's orientation changed least: the
+        // turn J_w v is orthogonal to the turn J_w n of the null direction n of J.
         let shift = Vector3::new(0.0005, -0.0003, 0.0002);
         let (v, _) = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
         let (_, j3) = chain.position_jacobian(theta_d.as_slice());
         let j = Matrix3x4::from_iterator(j3.iter().copied());
+        let (_, _, jw) = chain.pose_jacobians(theta_d.as_slice());
+        let jw = Matrix3x4::from_iterator(jw.iter().copied());
+        assert!((j * v - shift).norm() < 0.01 * shift.norm(), "{}", j * v);
+        let eig = (j.transpose() * j).symmetric_eigen();
+        let n = eig.eigenvectors.column(eig.eigenvalues.imin()).into_owned();
+        assert!((j * n).norm() < 1e-9);
+        let (turn, null_turn) = (jw * v, jw * n);
+        assert!(
+            turn.dot(&null_turn).abs() < 0.02 * turn.norm() * null_turn.norm(),
+            "{turn} vs {null_turn}"
+        );
+        // The Sigma-weighted least-norm change turns the hand more.
         let sigma = w.try_inverse().unwrap();
         let first =
             sigma * j.transpose() * (j * sigma * j.transpose()).try_inverse().unwrap() * shift;
-        assert!((v - first).norm() < 0.02 * first.norm(), "{v} vs {first}");
+        assert!((jw * first).norm() > turn.norm());
     }
 
     #[test]
@@ -325,12 +465,12 @@ mod tests {
         let q = chain.position(theta[0].as_slice());
         let shift = (q - chain.position(&[0.6, -0.5, -0.1, 0.0])).normalize() * -0.04;
         let got = transferred_weights(&desired, &chain, &shift);
-        // The same steps one by one: each time's change from the previous one's, and whether
-        // it reached.
+        // The same steps one by one: each time's change from the previous one's where that
+        // reached (afresh otherwise), and whether it reached.
         let (mut previous, mut reached, mut kept) = (None, None, 0);
         for k in 0..n {
             let (v, miss) = transfer(&chain, &theta[k], &sigma, &shift, previous);
-            previous = Some(v);
+            previous = (miss <= REACHED_M).then_some(v);
             let used = if miss <= REACHED_M {
                 reached = Some(v);
                 v

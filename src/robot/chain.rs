@@ -169,6 +169,28 @@ impl Chain {
         (p, j)
     }
 
+    /// The tip pose and its 3 x n position and orientation Jacobians, in one pass:
+    /// `J_i = a_i x (p - o_i)` and `J_w,i = a_i` (a_i the world axis of joint i, o_i its origin;
+    /// `J_w` gives the tip frame's angular velocity per unit speed of each joint).
+    pub fn pose_jacobians(&self, q: &[f64]) -> (Isometry3<f64>, Matrix3xX<f64>, Matrix3xX<f64>) {
+        let mut t = Isometry3::identity();
+        let mut axes = Vec::with_capacity(self.dofs());
+        for s in &self.steps {
+            t *= s.origin;
+            if let Some((c, axis)) = &s.rotation {
+                axes.push((*c, t.rotation * axis.into_inner(), t.translation.vector));
+                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            }
+        }
+        let p = t.translation.vector;
+        let (mut j, mut jw) = (Matrix3xX::zeros(self.dofs()), Matrix3xX::zeros(self.dofs()));
+        for (c, a, o) in axes {
+            j.set_column(c, &a.cross(&(p - o)));
+            jw.set_column(c, &a);
+        }
+        (t, j, jw)
+    }
+
     /// Transforms a point given in the tip frame into the base frame.
     pub fn tip_point(&self, q: &[f64], local: &Point3<f64>) -> Point3<f64> {
         self.tip_pose(q) * local

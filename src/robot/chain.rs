@@ -152,21 +152,8 @@ impl Chain {
     /// The tip position and the 3 x n position Jacobian `J_i = a_i x (p - o_i)` (a_i the
     /// world axis of joint i, o_i its origin), in one pass.
     pub fn position_jacobian(&self, q: &[f64]) -> (Vector3<f64>, Matrix3xX<f64>) {
-        let mut t = Isometry3::identity();
-        let mut axes = Vec::with_capacity(self.dofs());
-        for s in &self.steps {
-            t *= s.origin;
-            if let Some((c, axis)) = &s.rotation {
-                axes.push((*c, t.rotation * axis.into_inner(), t.translation.vector));
-                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
-            }
-        }
-        let p = t.translation.vector;
-        let mut j = Matrix3xX::zeros(self.dofs());
-        for (c, a, o) in axes {
-            j.set_column(c, &a.cross(&(p - o)));
-        }
-        (p, j)
+        let (t, j, _) = self.pose_jacobians(q);
+        (t.translation.vector, j)
     }
 
     /// The tip pose and its 3 x n position and orientation Jacobians, in one pass:

@@ -152,7 +152,7 @@ impl Chain {
     /// The tip position and the 3 x n position Jacobian `J_i = a_i x (p - o_i)` (a_i the
     /// world axis of joint i, o_i its origin), in one pass.
     pub fn position_jacobian(&self, q: &[f64]) -> (Vector3<f64>, Matrix3xX<f64>) {
-        let (t, j, _) = self.pose_jacobians(q);
+        let (t, j, _) = self.jacobians(q, false);
         (t.translation.vector, j)
     }
 
@@ -160,6 +160,17 @@ impl Chain {
     /// `J_i = a_i x (p - o_i)` and `J_w,i = a_i` (a_i the world axis of joint i, o_i its origin;
     /// `J_w` gives the tip frame's angular velocity per unit speed of each joint).
     pub fn pose_jacobians(&self, q: &[f64]) -> (Isometry3<f64>, Matrix3xX<f64>, Matrix3xX<f64>) {
+        let (t, j, jw) = self.jacobians(q, true);
+        (t, j, jw.expect("asked for"))
+    }
+
+    /// The pass behind [`Self::position_jacobian`] and [`Self::pose_jacobians`]: the
+    /// orientation Jacobian only when `orientation` (the IK's hot loop needs none).
+    fn jacobians(
+        &self,
+        q: &[f64],
+        orientation: bool,
+    ) -> (Isometry3<f64>, Matrix3xX<f64>, Option<Matrix3xX<f64>>) {
         let mut t = Isometry3::identity();
         let mut axes = Vec::with_capacity(self.dofs());
         for s in &self.steps {
@@ -170,10 +181,13 @@ impl Chain {
             }
         }
         let p = t.translation.vector;
-        let (mut j, mut jw) = (Matrix3xX::zeros(self.dofs()), Matrix3xX::zeros(self.dofs()));
+        let mut j = Matrix3xX::zeros(self.dofs());
+        let mut jw = orientation.then(|| Matrix3xX::zeros(self.dofs()));
         for (c, a, o) in axes {
             j.set_column(c, &a.cross(&(p - o)));
-            jw.set_column(c, &a);
+            if let Some(jw) = jw.as_mut() {
+                jw.set_column(c, &a);
+            }
         }
         (t, j, jw)
     }

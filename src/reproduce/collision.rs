@@ -180,22 +180,14 @@ impl CollisionChecker {
         {
             // The farthest this link can come in one step, plus the margin.
             let prediction = margin + levers.dot(&step);
-            let placed: Vec<(Pose, &SharedShape, f64)> = shapes
-                .iter()
-                .map(|(o, s)| {
-                    let r = s.compute_local_bounding_sphere().radius;
-                    (to_pose(&(poses[*i] * o)), s, r)
-                })
-                .collect();
+            let placed = place(&poses[*i], shapes);
             let nearest = |p2: &Pose, s2: &SharedShape| {
                 let r2 = s2.compute_local_bounding_sphere().radius;
                 placed
                     .iter()
                     // Bounding spheres (every shape is centred on its frame) first: a pair
                     // farther apart than the prediction cannot be near.
-                    .filter(|(p1, _, r1)| {
-                        (p1.translation - p2.translation).length() - r1 - r2 <= prediction
-                    })
+                    .filter(|(p1, _, r1)| sphere_gap(p1, *r1, p2, r2) <= prediction)
                     .filter_map(|(p1, s1, _)| {
                         parry3d::query::contact(p1, s1.as_ref(), p2, s2.as_ref(), prediction)
                             .ok()
@@ -243,19 +235,13 @@ impl CollisionChecker {
     pub fn check(&self, step: usize, poses: &[Isometry3<f64>]) -> Vec<Collision> {
         let mut out = Vec::new();
         for (i, name, shapes) in &self.arm {
-            let placed: Vec<(Pose, &SharedShape, f64)> = shapes
-                .iter()
-                .map(|(o, s)| {
-                    let r = s.compute_local_bounding_sphere().radius;
-                    (to_pose(&(poses[*i] * o)), s, r)
-                })
-                .collect();
+            let placed = place(&poses[*i], shapes);
             let hits = |p2: &Pose, s2: &SharedShape| {
                 let r2 = s2.compute_local_bounding_sphere().radius;
                 placed.iter().any(|(p1, s1, r1)| {
                     // Bounding spheres (every shape is centred on its frame) a micrometre or
                     // more apart cannot touch: GJK only for the pairs that may.
-                    (p1.translation - p2.translation).length() - r1 - r2 <= 1e-6
+                    sphere_gap(p1, *r1, p2, r2) <= 1e-6
                         && parry3d::query::intersection_test(p1, s1.as_ref(), p2, s2.as_ref())
                             .is_ok_and(|r| r.intersecting)
                 })
@@ -284,6 +270,26 @@ impl CollisionChecker {
         }
         out
     }
+}
+
+/// A link's shapes placed at its world pose `link`, each with its bounding radius.
+fn place<'a>(
+    link: &Isometry3<f64>,
+    shapes: &'a [(Isometry3<f64>, SharedShape)],
+) -> Vec<(Pose, &'a SharedShape, f64)> {
+    shapes
+        .iter()
+        .map(|(o, s)| {
+            let r = s.compute_local_bounding_sphere().radius;
+            (to_pose(&(link * o)), s, r)
+        })
+        .collect()
+}
+
+/// The gap between the bounding spheres (radii `r1`, `r2`) of two shapes posed at `p1` and
+/// `p2` (every shape is centred on its frame): no point of the shapes is nearer than this.
+fn sphere_gap(p1: &Pose, r1: f64, p2: &Pose, r2: f64) -> f64 {
+    (p1.translation - p2.translation).length() - r1 - r2
 }
 
 /// For each arm joint, a bound on the distance from its axis to any point of the arm shapes it

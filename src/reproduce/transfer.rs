@@ -278,9 +278,7 @@ fn keep_orientation(
         let d = Matrix4::from_diagonal(&free);
         let s = d * sigma * d;
         let m = j * s * j.transpose();
-        let Some(chol) =
-            (m + Matrix3::identity() * (DAMPING * m.trace() / 3.0).max(1e-300)).cholesky()
-        else {
+        let Some(chol) = damped_cholesky(m) else {
             break;
         };
         // K = S J^T (J S J^T)^-1 and the S-weighted projector onto J's null space.
@@ -289,9 +287,7 @@ fn keep_orientation(
         let reach = k * (target - p);
         let a = jw * null;
         let aat = a * a.transpose();
-        let Some(c2) =
-            (aat + Matrix3::identity() * (DAMPING * aat.trace() / 3.0).max(1e-300)).cholesky()
-        else {
+        let Some(c2) = damped_cholesky(aat) else {
             break;
         };
         let step = reach + null * a.transpose() * c2.solve(&(turn - jw * reach));
@@ -341,8 +337,7 @@ fn limited_step(
         let d = Matrix4::from_diagonal(&Vector4::from_fn(|i, _| f64::from(u8::from(free[i]))));
         let s = d * sigma * d;
         let m = j * s * j.transpose();
-        let damped = m + Matrix3::identity() * (DAMPING * m.trace() / 3.0).max(1e-300);
-        let Some(chol) = damped.cholesky() else {
+        let Some(chol) = damped_cholesky(m) else {
             return Vector4::zeros();
         };
         let step = s * j.transpose() * chol.solve(residual);
@@ -357,6 +352,12 @@ fn limited_step(
             free[i] = false;
         }
     }
+}
+
+/// The Cholesky factor of `m + mu I`, `mu` [`DAMPING`] times the mean eigenvalue of `m`
+/// (Levenberg-Marquardt damping), `None` where it is still not positive definite.
+fn damped_cholesky(m: Matrix3<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::U3>> {
+    (m + Matrix3::identity() * (DAMPING * m.trace() / 3.0).max(1e-300)).cholesky()
 }
 
 /// `(W^-1 + v v^T)^-1 = W - (W v)(W v)^T / (1 + v^T W v)` (Sherman-Morrison).

@@ -93,13 +93,22 @@ fn map(c: &mut Criterion) {
         });
         // The joint-angle weights carried to the scenario's first moved context (chess
         // "farther", sugar "pan_left"): every time step's transfer (the collision-aware
-        // method's weights, made once per context and per cost-map cell).
+        // method's weights, made once per context and per cost-map cell; sugar's only from the
+        // grasp on, the sugar staying where it lies).
         let moved = Context::named(&s, teacher.layout(), robot)
             .into_iter()
             .nth(1)
             .expect("a named context");
         group.bench_function(format!("{name}_transfer_{}", moved.name), |b| {
-            b.iter(|| black_box(transferred_weights(desired, chain, &moved.shift)).len())
+            b.iter(|| {
+                black_box(transferred_weights(
+                    desired,
+                    chain,
+                    &moved.shift,
+                    &moved.object_shift,
+                ))
+                .len()
+            })
         });
         let target = ctx.goal + desired.x[end];
         // Out of reach (0.3 m beyond): every start is tried, the search's worst case.

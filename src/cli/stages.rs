@@ -43,8 +43,13 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
         .unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
     let theta: TaskModel = super::learn::load_model(&dir.join("model_theta.json"))?;
     let x: TaskModel = super::learn::load_model(&dir.join("model_x.json"))?;
-    let desired = Desired::from_models(&theta, &x, scenario.reproduction.steps)?
-        .with_duration(mean_duration(&dir.join("demos").join("summary.json"))?);
+    let (duration_s, grasp_at) = demo_timing(&dir.join("demos").join("summary.json"))?;
+    let desired =
+        Desired::from_models(&theta, &x, scenario.reproduction.steps)?.with_duration(duration_s);
+    let desired = match grasp_at {
+        Some(at) => desired.with_grasp_at(at),
+        None => desired,
+    };
     let teacher = Teacher::new(&scenario)?;
     let chain = Chain::right_arm(teacher.robot())?;
     Ok(Loaded {
@@ -55,9 +60,11 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
     })
 }
 
-/// The demonstrations' mean duration (s) from a run's `demos/summary.json`: the time a
-/// reproduction takes on the robot, which bounds its steps by the joints' speed limits.
-fn mean_duration(path: &std::path::Path) -> anyhow::Result<f64> {
+/// The demonstrations' mean duration (s) and mean time of the grasp (a fraction of each
+/// one's duration) from a run's `demos/summary.json`: the time a reproduction takes on the
+/// robot, which bounds its steps by the joints' speed limits, and when the hand stops reaching
+/// for the object and starts carrying it (`None` when the file gives no `grasp_s`).
+fn demo_timing(path: &std::path::Path) -> anyhow::Result<(f64, Option<f64>)> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         anyhow::anyhow!(
             "{}: cannot read the demonstrations' summary ({e}); run `imitate run SCENARIO.toml` first",
@@ -71,9 +78,9 @@ fn mean_duration(path: &std::path::Path) -> anyhow::Result<f64> {
         .as_array()
         .filter(|a| !a.is_empty())
         .ok_or_else(|| bad("expected a non-empty array of demonstrations"))?;
-    let mut sum = 0.0;
+    let (mut duration, mut grasp, mut grasps) = (0.0, 0.0, 0);
     for (i, d) in demos.iter().enumerate() {
-        sum += d["duration_s"]
+        let length = d["duration_s"]
             .as_f64()
             .filter(|s| s.is_finite() && *s > 0.0)
             .ok_or_else(|| {
@@ -82,8 +89,27 @@ fn mean_duration(path: &std::path::Path) -> anyhow::Result<f64> {
                     i + 1
                 ))
             })?;
+        duration += length;
+        if !d["grasp_s"].is_null() {
+            grasp += d["grasp_s"]
+                .as_f64()
+                .filter(|s| (0.0..=length).contains(s))
+                .ok_or_else(|| {
+                    bad(&format!(
+                        "demonstration {}: expected `grasp_s` between 0 and its `duration_s`",
+                        i + 1
+                    ))
+                })?
+                / length;
+            grasps += 1;
+        }
     }
-    Ok(sum / demos.len() as f64)
+    let n = demos.len();
+    match grasps {
+        0 => Ok((duration / n as f64, None)),
+        g if g == n => Ok((duration / n as f64, Some(grasp / n as f64))),
+        _ => Err(bad("`grasp_s` given for some demonstrations only")),
+    }
 }
 
 /// `imitate reproduce`: the three methods at every named context; reproductions CSV to stdout.
@@ -166,5 +192,56 @@ pub fn view(a: ViewArgs) -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::from(1))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::demo_timing;
+
+    fn timing(name: &str, json: &str) -> anyhow::Result<(f64, Option<f64>)> {
+        let path = std::env::temp_dir().join(format!(
+            "imitate-demo-timing-{name}-{}.json",
+            std::process::id()
+        ));
+        std::fs::write(&path, json).unwrap();
+        let got = demo_timing(&path);
+        std::fs::remove_file(&path).unwrap();
+        got
+    }
+
+    #[test]
+    fn the_grasp_is_the_mean_fraction_of_each_duration() {
+        let (d, g) = timing(
+            "both",
+            r#"[{"duration_s": 4.0, "grasp_s": 1.0}, {"duration_s": 2.0, "grasp_s": 1.0}]"#,
+        )
+        .unwrap();
+        assert_eq!(d, 3.0);
+        // (1/4 + 1/2) / 2, not 2 / 6.
+        assert_eq!(g, Some(0.375));
+        let (_, none) = timing("none", r#"[{"duration_s": 4.0}]"#).unwrap();
+        assert_eq!(none, None);
+    }
+
+    #[test]
+    fn a_bad_grasp_time_names_its_demonstration() {
+        let late = timing(
+            "late",
+            r#"[{"duration_s": 4.0, "grasp_s": 1.0}, {"duration_s": 2.0, "grasp_s": 3.0}]"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            late.contains("demonstration 2") && late.contains("grasp_s"),
+            "{late}"
+        );
+        let some = timing(
+            "some",
+            r#"[{"duration_s": 4.0, "grasp_s": 1.0}, {"duration_s": 2.0}]"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(some.contains("some demonstrations only"), "{some}");
     }
 }

@@ -160,8 +160,10 @@ impl<'a> Bench<'a> {
         models: &PerModality<TaskModel>,
         demos: &DemoSet,
     ) -> Result<Self, PipelineError> {
+        let grasp = grasp_plan(scenario, demos);
         let desired = Desired::from_models(&models.theta, &models.x, scenario.reproduction.steps)?
-            .with_duration(demos.mean_duration_s());
+            .with_duration(demos.mean_duration_s())
+            .with_grasp_at(grasp.at);
         let robot = teacher.robot();
         Ok(Self {
             robot,
@@ -169,7 +171,7 @@ impl<'a> Bench<'a> {
             layout: teacher.layout(),
             urdf: scenario.robot_path(),
             desired,
-            grasp: grasp_plan(scenario, demos),
+            grasp,
             solver: scenario.reproduction.solver_params(),
             physics: scenario.reproduction.physics,
         })

@@ -39,6 +39,9 @@ pub struct Desired {
     /// How long the reproduction lasts on the robot (s), if known: the demonstrations' mean
     /// duration. With it every step is bounded by the joints' speed limits.
     pub duration_s: Option<f64>,
+    /// When the gripper closes, on the times' scale (the demonstrations' mean), if known:
+    /// before it the hand reaches for the object, after it carries the object to the goal.
+    pub grasp_at: Option<f64>,
 }
 
 /// Inverse of a covariance by Cholesky, with diagonal jitter if it is not quite positive definite.
@@ -99,12 +102,19 @@ impl Desired {
                 .collect(),
             times,
             duration_s: None,
+            grasp_at: None,
         })
     }
 
     /// The same trajectories played over `duration_s` seconds.
     pub fn with_duration(mut self, duration_s: f64) -> Self {
         self.duration_s = Some(duration_s);
+        self
+    }
+
+    /// The same trajectories with the grasp at `at` (normalised time, as `times`).
+    pub fn with_grasp_at(mut self, at: f64) -> Self {
+        self.grasp_at = Some(at);
         self
     }
 

@@ -56,6 +56,9 @@ pub struct Context {
     /// How far the goal marker moved from the demonstrations' (world, m): zero in the
     /// demonstrated context.
     pub shift: Vector3<f64>,
+    /// How far the object the task moves (the queen, the sugar) moved from where the
+    /// demonstrations found it (world, m): the goal's shift in chess, none in sugar.
+    pub object_shift: Vector3<f64>,
 }
 
 impl Context {
@@ -87,9 +90,11 @@ impl Context {
         robot: &Robot,
     ) -> Self {
         let goal = layout.goal_marker(robot);
+        let object = layout.task_object();
         Self {
             name: name.into(),
             shift: goal - demonstrated.goal_marker(robot),
+            object_shift: layout.object_center(object) - demonstrated.object_center(object),
             layout,
             goal,
         }
@@ -455,7 +460,7 @@ pub fn reproduce(
         near: None,
     });
     let transferred = (solver.joint_weights == super::JointWeights::Transferred)
-        .then(|| super::transferred_weights(desired, chain, &ctx.shift));
+        .then(|| super::transferred_weights(desired, chain, &ctx.shift, &ctx.object_shift));
     let w_theta = match (method, &transferred) {
         (Method::Avoid, Some(w)) => w,
         _ => &desired.w_theta,
@@ -868,6 +873,7 @@ mod tests {
                 .collect(),
             w_x: vec![Matrix3::identity() * 1e4; n],
             duration_s: Some(3.0),
+            grasp_at: None,
         };
         let params = SolverParams::default();
         let metric = reproduce(

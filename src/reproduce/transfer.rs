@@ -50,16 +50,32 @@ pub enum JointWeights {
 /// the last change that reached is kept instead; a path out of reach from its start takes the
 /// nearest the limits allow. It is scaled by the share of the
 /// hand's position the demonstrations held relative to the goal at that time
-/// ([`goal_relative_share`]). Where a covariance is not positive definite the weights are left
-/// as they are.
+/// ([`goal_relative_share`]). Before the grasp (`desired.grasp_at`) the hand reaches for the
+/// object the task moves, so the shift there is `object_shift`, how far that object moved with
+/// the context: the whole of the goal's for the chess queen, which stands beside its square;
+/// none for the sugar, which lies where it lies whatever the head's pose (the demonstrations,
+/// whose heads varied by 0.1 rad, cannot tell that phase from the one at the mouth: both are
+/// held within a few millimetres of the vision system's resolution in either frame). Where a
+/// covariance is not positive definite the weights are left as they are.
 pub fn transferred_weights(
     desired: &Desired,
     chain: &Chain,
     shift: &Vector3<f64>,
+    object_shift: &Vector3<f64>,
 ) -> Vec<Matrix4<f64>> {
-    if shift.norm() == 0.0 {
+    if shift.norm() == 0.0 && object_shift.norm() == 0.0 {
         return desired.w_theta.clone();
     }
+    // An object that moved with the goal (to rounding) moved by the goal's shift.
+    let reach_shift = if (object_shift - shift).norm() < 1e-9 {
+        shift
+    } else {
+        object_shift
+    };
+    let phase_shift = |k: usize| match desired.grasp_at {
+        Some(at) if desired.times[k] < at => reach_shift,
+        _ => shift,
+    };
     // Each time's joint change starts from the previous time's (the path is smooth, so the
     // iterations are few), or from theta_d(t) alone when that is nearer.
     let mut previous: Option<Vector4<f64>> = None;
@@ -68,6 +84,14 @@ pub fn transferred_weights(
     (0..desired.len())
         .map(|k| {
             let (theta_d, w) = (&desired.theta[k], &desired.w_theta[k]);
+            let shift = phase_shift(k);
+            if k > 0 && phase_shift(k - 1) != shift {
+                // The grasp: the changes so far moved the hand by another shift.
+                (previous, last_reached) = (None, None);
+            }
+            if shift.norm() == 0.0 {
+                return *w;
+            }
             // Sigma_theta(t), shared by the share and the joint change.
             let Some(sigma) = w.cholesky().map(|c| c.inverse()) else {
                 previous = None;
@@ -462,10 +486,11 @@ mod tests {
             x: vec![Vector3::zeros(); n],
             w_x: vec![w_x; n],
             duration_s: None,
+            grasp_at: None,
         };
         let q = chain.position(theta[0].as_slice());
         let shift = (q - chain.position(&[0.6, -0.5, -0.1, 0.0])).normalize() * -0.04;
-        let got = transferred_weights(&desired, &chain, &shift);
+        let got = transferred_weights(&desired, &chain, &shift, &shift);
         // The same steps one by one: each time's change from the previous one's where that
         // reached (afresh otherwise), and whether it reached.
         let (mut previous, mut reached, mut kept) = (None, None, 0);
@@ -528,17 +553,71 @@ mod tests {
             x: vec![Vector3::zeros(); 2],
             w_x: vec![nalgebra::Matrix3::identity(); 2],
             duration_s: None,
+            grasp_at: None,
         };
         assert_eq!(
-            transferred_weights(&desired, &chain, &Vector3::zeros()),
+            transferred_weights(&desired, &chain, &Vector3::zeros(), &Vector3::zeros()),
             desired.w_theta
         );
-        let moved = transferred_weights(&desired, &chain, &Vector3::new(0.02, 0.0, 0.0));
+        let shift = Vector3::new(0.02, 0.0, 0.0);
+        let moved = transferred_weights(&desired, &chain, &shift, &shift);
         assert!(
             moved
                 .iter()
                 .zip(&desired.w_theta)
                 .all(|(a, b)| (a - b).amax() > 1e-6)
+        );
+    }
+
+    #[test]
+    fn before_the_grasp_the_object_s_shift_counts() {
+        let (_, chain, _) = crate::reproduce::chess_scene();
+        let n = 8;
+        let theta: Vec<Vector4<f64>> = (0..n)
+            .map(|k| Vector4::new(0.6, -0.5 + 0.02 * k as f64, -0.1, -1.2))
+            .collect();
+        let w = spd(3) * 50.0;
+        let desired = Desired {
+            times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
+            theta: theta.clone(),
+            w_theta: vec![w; n],
+            x: vec![Vector3::zeros(); n],
+            w_x: vec![Matrix3::identity() / 0.005f64.powi(2); n],
+            duration_s: None,
+            grasp_at: Some(0.5),
+        };
+        let shift = Vector3::new(0.0, 0.03, 0.0);
+        // The sugar's case: the object stays, the goal moves. Before the grasp (times 0 to
+        // 3/7) the paper's weights; from it on, what the goal's shift alone gives the times
+        // from the grasp on, started afresh there.
+        let got = transferred_weights(&desired, &chain, &shift, &Vector3::zeros());
+        let first = desired.times.iter().position(|&t| t >= 0.5).unwrap();
+        assert_eq!(first, 4);
+        assert_eq!(&got[..first], &desired.w_theta[..first]);
+        let after = Desired {
+            times: desired.times[first..].to_vec(),
+            theta: theta[first..].to_vec(),
+            w_theta: desired.w_theta[first..].to_vec(),
+            x: desired.x[first..].to_vec(),
+            w_x: desired.w_x[first..].to_vec(),
+            grasp_at: None,
+            ..desired.clone()
+        };
+        assert_eq!(
+            &got[first..],
+            &transferred_weights(&after, &chain, &shift, &shift)[..]
+        );
+        assert!(got[first..].iter().all(|g| (g - w).amax() > 1e-6));
+        // The chess case: the object moved with the goal (to rounding), the grasp changes
+        // nothing.
+        let along = shift + Vector3::repeat(1e-12);
+        let without = Desired {
+            grasp_at: None,
+            ..desired.clone()
+        };
+        assert_eq!(
+            transferred_weights(&desired, &chain, &shift, &along),
+            transferred_weights(&without, &chain, &shift, &shift)
         );
     }
 }

@@ -22,7 +22,11 @@
 //! than its position in the world, and where it went to a fixed place the other way round. The
 //! joint change is scaled by that share `g(t)` ([`goal_relative_share`]) before it is added,
 //! `Sigma_theta' = Sigma_theta + g^2 v v^T`, so that a phase held in the world keeps the
-//! paper's weights. With `dg = 0` (the demonstrated context) `W' = W`: the paper's weights.
+//! paper's weights. Where the demonstrations' goals varied little (the sugar's heads, by about
+//! 7 mm at the mouth) they cannot tell the phases apart, but the scene can: before the grasp
+//! the hand reaches for the object the task moves, so there the shift is that object's (the
+//! queen's, with its square; none for the sugar). With `dg = 0` (the demonstrated context)
+//! `W' = W`: the paper's weights.
 
 use super::Desired;
 use crate::robot::Chain;

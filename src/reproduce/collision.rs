@@ -178,16 +178,30 @@ impl CollisionChecker {
         for (((i, name, shapes), movers), levers) in
             self.arm.iter().zip(&self.movers).zip(&self.levers)
         {
-            // The farthest this link can come in one step, plus the margin.
-            let prediction = margin + levers.dot(&step);
             let placed = place(&poses[*i], shapes);
+            // The farthest this link can come in one step, plus the margin: joint k moves a
+            // point by at most its distance from k's axis per radian, which is at most the
+            // posture-free lever, and in this posture at most the distance of the point's
+            // shape centre from the axis plus the shape's radius (the gradient's k-th entry
+            // is bounded by the same, so a pair beyond this is never kept below).
+            let mut posture_levers = Vector4::zeros();
+            for (k, child, axis) in movers {
+                let frame = &poses[*child];
+                let a = frame.rotation * axis.into_inner();
+                for (p1, _, r1) in &placed {
+                    let c = Vector3::new(p1.translation.x, p1.translation.y, p1.translation.z);
+                    let lever = a.cross(&(c - frame.translation.vector)).norm() + r1;
+                    posture_levers[*k] = f64::max(posture_levers[*k], lever);
+                }
+            }
+            let prediction = margin + levers.zip_map(&posture_levers, f64::min).dot(&step);
             let nearest = |p2: &Pose, s2: &SharedShape| {
                 let r2 = s2.compute_local_bounding_sphere().radius;
                 placed
                     .iter()
-                    // Bounding spheres (every shape is centred on its frame) first: a pair
-                    // farther apart than the prediction cannot be near.
-                    .filter(|(p1, _, r1)| sphere_gap(p1, *r1, p2, r2) <= prediction)
+                    // Cheap bounds first: a pair farther apart than the prediction cannot
+                    // be near.
+                    .filter(|(p1, s1, r1)| may_be_within((p1, s1, *r1), (p2, s2, r2), prediction))
                     .filter_map(|(p1, s1, _)| {
                         parry3d::query::contact(p1, s1.as_ref(), p2, s2.as_ref(), prediction)
                             .ok()
@@ -239,9 +253,9 @@ impl CollisionChecker {
             let hits = |p2: &Pose, s2: &SharedShape| {
                 let r2 = s2.compute_local_bounding_sphere().radius;
                 placed.iter().any(|(p1, s1, r1)| {
-                    // Bounding spheres (every shape is centred on its frame) a micrometre or
-                    // more apart cannot touch: GJK only for the pairs that may.
-                    sphere_gap(p1, *r1, p2, r2) <= 1e-6
+                    // Shapes a micrometre or more apart by the cheap bounds cannot touch:
+                    // GJK only for the pairs that may.
+                    may_be_within((p1, s1, *r1), (p2, s2, r2), 1e-6)
                         && parry3d::query::intersection_test(p1, s1.as_ref(), p2, s2.as_ref())
                             .is_ok_and(|r| r.intersecting)
                 })
@@ -290,6 +304,22 @@ fn place<'a>(
 /// `p2` (every shape is centred on its frame): no point of the shapes is nearer than this.
 fn sphere_gap(p1: &Pose, r1: f64, p2: &Pose, r2: f64) -> f64 {
     (p1.translation - p2.translation).length() - r1 - r2
+}
+
+/// Whether two placed shapes (each with its bounding radius, centred on its frame) may be
+/// within `within` (m) of each other: false only when a cheap lower bound on their distance
+/// exceeds it. The bounding spheres' gap first; then the distance from one shape's centre to
+/// the other shape, less the first's radius, both ways (a point query, closed form for boxes,
+/// cylinders and balls), which is far tighter where one shape is large and flat (the table, the
+/// board) or long (the forearm).
+fn may_be_within(
+    (p1, s1, r1): (&Pose, &SharedShape, f64),
+    (p2, s2, r2): (&Pose, &SharedShape, f64),
+    within: f64,
+) -> bool {
+    sphere_gap(p1, r1, p2, r2) <= within
+        && s2.distance_to_point(p2, p1.translation, true) - r1 <= within
+        && s1.distance_to_point(p1, p2.translation, true) - r2 <= within
 }
 
 /// For each arm joint, a bound on the distance from its axis to any point of the arm shapes it

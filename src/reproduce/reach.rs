@@ -3,7 +3,7 @@
 //! at the end, and how far the best such posture misses.
 
 use super::CollisionChecker;
-use crate::robot::{Chain, IkParams, Robot, dls_step};
+use crate::robot::{Chain, IkParams, Robot, dls_step_at};
 use crate::scene::{SceneLayout, to_base};
 use nalgebra::{Vector3, Vector4};
 
@@ -111,7 +111,7 @@ pub fn reach(
         };
         best.reachable
     };
-    let miss = |q: &[f64]| (chain.position(q) - target_base).norm();
+    let miss = |tip: &Vector3<f64>| (tip - target_base).norm();
     let mut best = Reach {
         reachable: false,
         error: f64::INFINITY,
@@ -120,15 +120,18 @@ pub fn reach(
     for start in starts {
         let rest: Vec<f64> = start.iter().copied().collect();
         let mut q = rest.clone();
-        let mut left = miss(&q);
+        // The tip and its Jacobian at q: the miss, and the next step's linearisation.
+        let mut at = chain.position_jacobian(&q);
+        let mut left = miss(&at.0);
         let mut stalled = 0;
         let mut checked_inside = false;
         for _ in 0..p.iterations {
             if left < p.tolerance_m * 1e-3 || stalled >= 10 {
                 break;
             }
-            q = dls_step(chain, &q, &target_base, &rest, &ik);
-            let now = miss(&q);
+            q = dls_step_at(chain, &q, &at, &target_base, &rest, &ik);
+            at = chain.position_jacobian(&q);
+            let now = miss(&at.0);
             // Progress below a micrometre per step for 10 steps: a limit or a singularity holds it.
             stalled = if left - now < 1e-6 { stalled + 1 } else { 0 };
             left = now;

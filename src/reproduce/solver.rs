@@ -258,6 +258,9 @@ impl Default for SolverParams {
 /// One time step's problem: reach the minimum of
 /// `H(theta) = (theta - theta_d)^T Wt (theta - theta_d) + (x(theta) - x_d)^T Wx (x(theta) - x_d)`
 /// (eq. 2, x relative to the goal) over theta in the box `lo..hi` (absolute joint angles).
+/// The hand relative to the goal at a posture, and its position Jacobian there.
+type Hand = (Vector3<f64>, nalgebra::Matrix3x4<f64>);
+
 struct StepProblem<'a> {
     chain: &'a Chain,
     goal: &'a Vector3<f64>,
@@ -280,23 +283,28 @@ impl StepProblem<'_> {
     }
 
     /// The hand relative to the goal at `theta`, and the position Jacobian there.
-    fn hand(&self, theta: &Vector4<f64>) -> (Vector3<f64>, nalgebra::Matrix3x4<f64>) {
+    fn hand(&self, theta: &Vector4<f64>) -> Hand {
         let (p, j3) = self.chain.position_jacobian(theta.as_slice());
         let j = nalgebra::Matrix3x4::from_iterator(j3.iter().copied());
         (to_world(&p) - self.goal, j)
     }
 
-    /// H at `theta` (the line search's hot path: the position alone, no Jacobian).
+    /// H at `theta` (the tests' measure of a solution).
+    #[cfg(test)]
     fn cost(&self, theta: &Vector4<f64>) -> f64 {
-        let p = self.chain.position(theta.as_slice());
-        let x = to_world(&p) - self.goal;
+        let x = to_world(&self.chain.position(theta.as_slice())) - self.goal;
+        self.cost_with(theta, &x)
+    }
+
+    /// H at `theta` with the hand `x` there (relative to the goal).
+    fn cost_with(&self, theta: &Vector4<f64>, x: &Vector3<f64>) -> f64 {
         metric(&(theta - self.theta_d), &(x - self.x_d), &self.wt, &self.wx)
     }
 
-    /// One linearised step from `theta` (eq. 5 with J at `theta`, inside the box): the step and
-    /// the components held at a bound.
-    fn linear_step(&self, theta: &Vector4<f64>) -> (Vector4<f64>, [bool; 4]) {
-        let (x, j) = self.hand(theta);
+    /// One linearised step from `theta` (eq. 5 with J at `theta`, inside the box), the hand and
+    /// its Jacobian there `at` ([`Self::hand`]): the step and the components held at a bound.
+    fn linear_step(&self, theta: &Vector4<f64>, at: &Hand) -> (Vector4<f64>, [bool; 4]) {
+        let (x, j) = *at;
         let bounds = std::array::from_fn(|i| {
             [
                 (self.box_[i][0] - theta[i]).min(0.0),
@@ -339,29 +347,35 @@ impl StepProblem<'_> {
 
     /// The minimum from `start` (inside the box) by `params`.
     fn solve(&self, start: Vector4<f64>, params: &SolverParams) -> Vector4<f64> {
-        let (mut step, _) = self.linear_step(&start);
+        let at = self.hand(&start);
+        let (mut step, _) = self.linear_step(&start, &at);
         if params.solver == StepSolver::SingleStep {
             return start + step;
         }
-        let (mut theta, mut h) = (start, self.cost(&start));
+        let (mut theta, mut h) = (start, self.cost_with(&start, &at.0));
         for _ in 0..params.max_iterations.max(1) {
             // Backtracking: the step minimises a convex model whose gradient at 0 is H's, so it
             // is a descent direction; halve it until H falls. The clearance constraints are
             // linear, so every point between two clear postures is clear; from a posture that
             // is not (a pair already inside the safety distance), any clear candidate is taken.
+            // Each candidate's hand comes with its Jacobian, the next step's linearisation
+            // should it be taken (the first usually is).
             let restoring = !self.clear(&theta);
             let mut alpha = 1.0;
             let mut accepted = None;
             for _ in 0..30 {
                 let candidate = theta + step * alpha;
-                let hc = self.cost(&candidate);
+                let at = self.hand(&candidate);
+                let hc = self.cost_with(&candidate, &at.0);
                 if (hc < h || restoring) && self.clear(&candidate) {
-                    accepted = Some((candidate, hc));
+                    accepted = Some((candidate, hc, at));
                     break;
                 }
                 alpha *= 0.5;
             }
-            let Some((next, hn)) = accepted else { break };
+            let Some((next, hn, at)) = accepted else {
+                break;
+            };
             let moved = (next - theta).amax();
             let fell = h - hn;
             theta = next;
@@ -369,7 +383,7 @@ impl StepProblem<'_> {
             if moved < 1e-10 || fell <= 1e-14 * h.max(1e-300) {
                 break;
             }
-            step = self.linear_step(&theta).0;
+            step = self.linear_step(&theta, &at).0;
         }
         theta
     }

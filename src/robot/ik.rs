@@ -47,8 +47,25 @@ pub fn dls_step(
     rest: &[f64],
     p: &IkParams,
 ) -> Vec<f64> {
+    dls_step_at(chain, q, &chain.position_jacobian(q), target, rest, p)
+}
+
+/// [`dls_step`] from `q` with its tip position and position Jacobian `at` already known
+/// ([`Chain::position_jacobian`] at `q`): a search that measures each posture's miss from the
+/// same pass saves one forward kinematics per step.
+///
+/// # Panics
+/// When the chain does not have 4 joints (the paper's arm).
+pub fn dls_step_at(
+    chain: &Chain,
+    q: &[f64],
+    at: &(Vector3<f64>, nalgebra::Matrix3xX<f64>),
+    target: &Vector3<f64>,
+    rest: &[f64],
+    p: &IkParams,
+) -> Vec<f64> {
     assert_eq!(q.len(), 4, "the teacher's IK drives a 4-joint arm");
-    let (x, j) = chain.position_jacobian(q);
+    let (x, j) = at;
     let j = Matrix3x4::from_iterator(j.iter().copied());
     let e = target - x;
     let lambda2 = p.damping * p.damping;

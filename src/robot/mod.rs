@@ -8,7 +8,7 @@ mod model;
 
 pub use chain::Chain;
 pub use error::RobotError;
-pub use ik::{IkParams, dls_step, solve_position};
+pub use ik::{IkParams, dls_step, dls_step_at, solve_position};
 pub use model::{Geometry, Joint, JointKind, Link, Robot, Shape};
 
 /// The four controlled joints of the right arm (paper section IV-A).

@@ -269,6 +269,30 @@ impl SceneLayout {
         robot.link_poses(&base_pose(), &self.posture(robot, arm))
     }
 
+    /// [`Self::link_poses`] for many arm postures in this layout: the standing posture with
+    /// the head turned, and where the right arm's joints sit in it, found once.
+    pub fn poser<'a>(&self, robot: &'a Robot) -> Poser<'a> {
+        let arm = crate::robot::RIGHT_ARM.map(|name| robot.joint_index(name).ok());
+        let posture = self.posture(robot, &[]);
+        // The joints the arm's angles move: the arm's own and every joint below them (joints
+        // are stored parent-before-child).
+        let mut moved = vec![false; robot.links.len()];
+        let mut below_arm = Vec::new();
+        for (i, j) in robot.joints.iter().enumerate() {
+            if arm.contains(&Some(i)) || moved[j.parent] {
+                moved[j.child] = true;
+                below_arm.push(i);
+            }
+        }
+        Poser {
+            robot,
+            standing: robot.link_poses(&base_pose(), &posture),
+            posture,
+            arm,
+            below_arm,
+        }
+    }
+
     /// Every joint at the standing posture, the head at this layout's angles and the right arm
     /// at `arm` (the full joint vector for [`Robot::link_poses`]).
     pub fn posture(&self, robot: &Robot, arm: &[f64]) -> Vec<f64> {
@@ -287,6 +311,42 @@ impl SceneLayout {
             }
         }
         q
+    }
+}
+
+/// The world pose of every robot link in one layout, for any right-arm posture
+/// ([`SceneLayout::poser`]): the collision queries' hot path, which would otherwise rebuild the
+/// standing posture by joint names at every step.
+pub struct Poser<'a> {
+    robot: &'a Robot,
+    /// The layout's posture (the right arm at its standing angles).
+    posture: Vec<f64>,
+    /// Every link's world pose at `posture`.
+    standing: Vec<Isometry3<f64>>,
+    /// The right arm's joints in the robot's joint list.
+    arm: [Option<usize>; 4],
+    /// The joints whose child link the arm's angles move, parent before child.
+    below_arm: Vec<usize>,
+}
+
+impl Poser<'_> {
+    /// Every link's world pose with the right arm at `arm` (as [`SceneLayout::link_poses`],
+    /// the same numbers): the links the arm does not move are the standing ones, the others
+    /// are composed down from them as [`Robot::link_poses`] does.
+    pub fn link_poses(&self, arm: &[f64]) -> Vec<Isometry3<f64>> {
+        let angle = |i: usize| {
+            self.arm
+                .iter()
+                .zip(arm)
+                .find(|(j, _)| **j == Some(i))
+                .map_or(self.posture[i], |(_, v)| *v)
+        };
+        let mut poses = self.standing.clone();
+        for &i in &self.below_arm {
+            let j = &self.robot.joints[i];
+            poses[j.child] = poses[j.parent] * j.transform(angle(i));
+        }
+        poses
     }
 }
 

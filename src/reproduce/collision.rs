@@ -2,6 +2,7 @@ use crate::robot::{Robot, Shape};
 use crate::scene::SceneLayout;
 use crate::scene::scene_shapes;
 use nalgebra::{Isometry3, Unit, Vector3, Vector4};
+use std::sync::Arc;
 // The f64 build of parry: the f32 one's GJK puts a 22 mm box and a 16 mm cylinder in contact
 // when they are 3.7 mm apart (and reports 7.5 mm for the same pair), enough to turn a clear
 // posture into a collision and to mislead the clearance constraints.
@@ -20,7 +21,7 @@ fn to_pose(iso: &Isometry3<f64>) -> Pose {
 }
 
 /// A link's index, name and collision shapes (placed in the link frame).
-type LinkShapes = (usize, String, Vec<(Isometry3<f64>, SharedShape)>);
+type LinkShapes = (usize, Arc<str>, Vec<(Isometry3<f64>, SharedShape)>);
 
 /// A collision found at one reproduction step.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,9 +39,9 @@ pub struct Collision {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clearance {
     /// The arm link.
-    pub link: String,
+    pub link: Arc<str>,
     /// The obstacle: a robot link or a scene element.
-    pub other: String,
+    pub other: Arc<str>,
     /// Signed distance between them (m), negative when they overlap.
     pub distance: f64,
     /// The distance's gradient over the four arm joints (m/rad): `-n^T J_p`, with p the
@@ -66,7 +67,7 @@ pub struct CollisionChecker {
     /// by more than `levers . |dq|`.
     levers: Vec<Vector4<f64>>,
     body: Vec<LinkShapes>,
-    scene: Vec<(String, Pose, SharedShape)>,
+    scene: Vec<(Arc<str>, Pose, SharedShape)>,
 }
 
 fn shape(s: &Shape) -> (Isometry3<f64>, SharedShape) {
@@ -108,7 +109,7 @@ impl CollisionChecker {
         let links = |names: &[&str]| {
             names
                 .iter()
-                .filter_map(|n| robot.link_index(n).ok().map(|i| (i, n.to_string())))
+                .filter_map(|n| robot.link_index(n).ok().map(|i| (i, Arc::from(*n))))
                 .map(|(i, n)| {
                     let shapes = robot.links[i]
                         .collisions
@@ -128,7 +129,7 @@ impl CollisionChecker {
             .filter(|(name, _, _)| name != manipulated.name())
             .map(|(name, pose, s)| {
                 let (fix, sh) = shape(&s);
-                (name, to_pose(&(pose * fix)), sh)
+                (Arc::from(name), to_pose(&(pose * fix)), sh)
             })
             .collect();
         let arm = links(&ARM);
@@ -264,8 +265,8 @@ impl CollisionChecker {
                 if hits(p2, s2) {
                     out.push(Collision {
                         step,
-                        link: name.clone(),
-                        other: other.clone(),
+                        link: name.to_string(),
+                        other: other.to_string(),
                     });
                 }
             }
@@ -276,8 +277,8 @@ impl CollisionChecker {
                 {
                     out.push(Collision {
                         step,
-                        link: name.clone(),
-                        other: other.clone(),
+                        link: name.to_string(),
+                        other: other.to_string(),
                     });
                 }
             }
@@ -355,6 +356,21 @@ mod tests {
     use super::*;
     use crate::reproduce::chess_scene as setup;
 
+    #[test]
+    fn the_poser_gives_the_layout_s_link_poses_exactly() {
+        let (robot, _, mut layout) = setup();
+        layout.head = [0.3, -0.1];
+        let poser = layout.poser(&robot);
+        let hand = robot.link_index("rarm_hand").unwrap();
+        let mut hands = Vec::new();
+        for q in [[0.9, -0.3, -0.2, -1.0], [0.0; 4], [1.5, 0.2, 0.7, -0.3]] {
+            let poses = poser.link_poses(&q);
+            assert_eq!(poses, layout.link_poses(&robot, &q));
+            hands.push(poses[hand].translation.vector);
+        }
+        assert!((hands[0] - hands[1]).norm() > 0.01 && (hands[1] - hands[2]).norm() > 0.01);
+    }
+
     /// The distance of one pair at posture q (m), from a query wide enough to find it.
     fn distance(
         robot: &Robot,
@@ -367,7 +383,7 @@ mod tests {
         checker
             .clearances(&poses, 0.2, &Vector4::zeros())
             .into_iter()
-            .find(|c| c.link == pair.0 && c.other == pair.1)
+            .find(|c| &*c.link == pair.0 && &*c.other == pair.1)
     }
 
     #[test]
@@ -407,7 +423,7 @@ mod tests {
         let all = checker.clearances(&poses, 0.2, &Vector4::zeros());
         let board = all
             .iter()
-            .find(|c| c.link == "rarm_hand" && c.other == "board")
+            .find(|c| &*c.link == "rarm_hand" && &*c.other == "board")
             .unwrap();
         // A margin below the distance: not reported at rest, reported once a step may close it.
         let margin = board.distance * 0.5;
@@ -415,21 +431,21 @@ mod tests {
         assert!(
             !at_rest
                 .iter()
-                .any(|c| c.link == "rarm_hand" && c.other == "board")
+                .any(|c| &*c.link == "rarm_hand" && &*c.other == "board")
         );
         let step = Vector4::repeat(board.distance / board.gradient.abs().sum());
         let moving = checker.clearances(&poses, margin, &step);
         assert!(
             moving
                 .iter()
-                .any(|c| c.link == "rarm_hand" && c.other == "board")
+                .any(|c| &*c.link == "rarm_hand" && &*c.other == "board")
         );
         // The lever bound holds: no point of a link moves faster than its levers . |dq| per
         // radian; the hand, last in the chain, is moved by all four joints.
         let hand = &checker.levers[2];
         assert!(hand.iter().all(|l| *l > 0.02 && *l < 0.5), "{hand}");
         for c in &all {
-            let k = ARM.iter().position(|n| *n == c.link).unwrap();
+            let k = ARM.iter().position(|n| *n == &*c.link).unwrap();
             let bound = checker.levers[k].sum() + 1e-9;
             assert!(
                 c.gradient.abs().sum() <= bound,

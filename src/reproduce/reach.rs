@@ -94,8 +94,9 @@ pub fn reach(
                 lo + (hi - lo) * u[i]
             })
         }));
+    let poser = layout.poser(robot);
     let collides = |q: &Vector4<f64>| {
-        let poses = layout.link_poses(robot, q.as_slice());
+        let poses = poser.link_poses(q.as_slice());
         !checker.check(0, &poses).is_empty()
     };
     // Keeps `q` as the best posture if it is collision-free; true when it also reaches.
@@ -121,7 +122,7 @@ pub fn reach(
         let rest: Vec<f64> = start.iter().copied().collect();
         let mut q = rest.clone();
         // The tip and its Jacobian at q: the miss, and the next step's linearisation.
-        let mut at = chain.position_jacobian(&q);
+        let mut at = chain.position_jacobian_fixed(&q);
         let mut left = miss(&at.0);
         let mut stalled = 0;
         let mut checked_inside = false;
@@ -130,7 +131,7 @@ pub fn reach(
                 break;
             }
             q = dls_step_at(chain, &q, &at, &target_base, &rest, &ik);
-            at = chain.position_jacobian(&q);
+            at = chain.position_jacobian_fixed(&q);
             let now = miss(&at.0);
             // Progress below a micrometre per step for 10 steps: a limit or a singularity holds it.
             stalled = if left - now < 1e-6 { stalled + 1 } else { 0 };

@@ -284,8 +284,7 @@ impl StepProblem<'_> {
 
     /// The hand relative to the goal at `theta`, and the position Jacobian there.
     fn hand(&self, theta: &Vector4<f64>) -> Hand {
-        let (p, j3) = self.chain.position_jacobian(theta.as_slice());
-        let j = nalgebra::Matrix3x4::from_iterator(j3.iter().copied());
+        let (p, j) = self.chain.position_jacobian_fixed(theta.as_slice());
         (to_world(&p) - self.goal, j)
     }
 
@@ -465,10 +464,9 @@ pub fn reproduce(
     let start = clamp(desired.theta[0]);
     saturations += (0..4).filter(|&i| start[i] != desired.theta[0][i]).count();
     theta.push(start);
-    let mut guard = (method == Method::Avoid).then_some(ClearanceGuard {
-        robot,
+    let mut guard = (method == Method::Avoid).then(|| ClearanceGuard {
+        poser: ctx.layout.poser(robot),
         checker,
-        ctx,
         params: &solver.clearance,
         max_step,
         near: None,
@@ -595,8 +593,9 @@ fn check_collisions(
 ) -> (Vec<super::Collision>, usize) {
     let mut collisions = Vec::new();
     let mut collision_steps = 0;
+    let poser = ctx.layout.poser(robot);
     for (k, q) in theta.iter().enumerate() {
-        let poses = ctx.layout.link_poses(robot, q.as_slice());
+        let poses = poser.link_poses(q.as_slice());
         let c = checker.check(k, &poses);
         collision_steps += usize::from(!c.is_empty());
         collisions.extend(c);
@@ -627,9 +626,9 @@ fn held_joints(
 /// (those a step at the speed limit could bring within the margin), carried from one step to
 /// the next, their velocity-damper half-spaces, and the safeguard on each step.
 struct ClearanceGuard<'a> {
-    robot: &'a Robot,
+    /// The link poses of the context's layout.
+    poser: crate::scene::Poser<'a>,
     checker: &'a CollisionChecker,
-    ctx: &'a Context,
     params: &'a ClearanceParams,
     max_step: Vector4<f64>,
     /// The near pairs at the posture the next step starts from, once known.
@@ -639,7 +638,7 @@ struct ClearanceGuard<'a> {
 impl ClearanceGuard<'_> {
     /// The near pairs at posture `q`.
     fn near_at(&self, q: &Vector4<f64>) -> Vec<super::Clearance> {
-        let poses = self.ctx.layout.link_poses(self.robot, q.as_slice());
+        let poses = self.poser.link_poses(q.as_slice());
         self.checker
             .clearances(&poses, self.params.margin_m, &self.max_step)
     }

@@ -1,5 +1,5 @@
 use super::{JointKind, Robot, RobotError};
-use nalgebra::{Isometry3, Matrix3xX, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3xX, Point3, SMatrix, UnitQuaternion, Vector3};
 
 /// One step of a chain: a fixed transform, then possibly a controlled rotation.
 #[derive(Debug, Clone)]
@@ -154,6 +154,33 @@ impl Chain {
     pub fn position_jacobian(&self, q: &[f64]) -> (Vector3<f64>, Matrix3xX<f64>) {
         let (t, j, _) = self.jacobians(q, false);
         (t.translation.vector, j)
+    }
+
+    /// [`Self::position_jacobian`] for a chain of exactly `N` controlled joints, on the stack:
+    /// the form the hot loops use (every reproduction step and IK step), the same numbers.
+    ///
+    /// # Panics
+    /// When the chain does not have `N` controlled joints.
+    pub fn position_jacobian_fixed<const N: usize>(
+        &self,
+        q: &[f64],
+    ) -> (Vector3<f64>, SMatrix<f64, 3, N>) {
+        assert_eq!(self.dofs(), N, "a chain of {} joints, not {N}", self.dofs());
+        let mut t = Isometry3::identity();
+        let mut axes = [(Vector3::zeros(), Vector3::zeros()); N];
+        for s in &self.steps {
+            t *= s.origin;
+            if let Some((c, axis)) = &s.rotation {
+                axes[*c] = (t.rotation * axis.into_inner(), t.translation.vector);
+                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            }
+        }
+        let p = t.translation.vector;
+        let mut j = SMatrix::<f64, 3, N>::zeros();
+        for (c, (a, o)) in axes.iter().enumerate() {
+            j.set_column(c, &a.cross(&(p - o)));
+        }
+        (p, j)
     }
 
     /// The tip pose and its 3 x n position and orientation Jacobians, in one pass:

@@ -47,11 +47,12 @@ pub fn dls_step(
     rest: &[f64],
     p: &IkParams,
 ) -> Vec<f64> {
-    dls_step_at(chain, q, &chain.position_jacobian(q), target, rest, p)
+    assert_eq!(q.len(), 4, "the teacher's IK drives a 4-joint arm");
+    dls_step_at(chain, q, &chain.position_jacobian_fixed(q), target, rest, p)
 }
 
 /// [`dls_step`] from `q` with its tip position and position Jacobian `at` already known
-/// ([`Chain::position_jacobian`] at `q`): a search that measures each posture's miss from the
+/// ([`Chain::position_jacobian_fixed`] at `q`): a search that measures each posture's miss from the
 /// same pass saves one forward kinematics per step.
 ///
 /// # Panics
@@ -59,14 +60,13 @@ pub fn dls_step(
 pub fn dls_step_at(
     chain: &Chain,
     q: &[f64],
-    at: &(Vector3<f64>, nalgebra::Matrix3xX<f64>),
+    at: &(Vector3<f64>, Matrix3x4<f64>),
     target: &Vector3<f64>,
     rest: &[f64],
     p: &IkParams,
 ) -> Vec<f64> {
     assert_eq!(q.len(), 4, "the teacher's IK drives a 4-joint arm");
     let (x, j) = at;
-    let j = Matrix3x4::from_iterator(j.iter().copied());
     let e = target - x;
     let lambda2 = p.damping * p.damping;
     let pull = Vector4::from_fn(|i, _| p.posture_gain * (rest[i] - q[i]));

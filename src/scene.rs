@@ -334,17 +334,16 @@ impl Poser<'_> {
     /// the same numbers): the links the arm does not move are the standing ones, the others
     /// are composed down from them as [`Robot::link_poses`] does.
     pub fn link_poses(&self, arm: &[f64]) -> Vec<Isometry3<f64>> {
-        let angle = |i: usize| {
-            self.arm
-                .iter()
-                .zip(arm)
-                .find(|(j, _)| **j == Some(i))
-                .map_or(self.posture[i], |(_, v)| *v)
-        };
+        let mut q = self.posture.clone();
+        for (j, v) in self.arm.iter().zip(arm) {
+            if let Some(j) = j {
+                q[*j] = *v;
+            }
+        }
         let mut poses = self.standing.clone();
         for &i in &self.below_arm {
             let j = &self.robot.joints[i];
-            poses[j.child] = poses[j.parent] * j.transform(angle(i));
+            poses[j.child] = poses[j.parent] * j.transform(q[i]);
         }
         poses
     }

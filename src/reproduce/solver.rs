@@ -255,12 +255,12 @@ impl Default for SolverParams {
     }
 }
 
-/// One time step's problem: reach the minimum of
-/// `H(theta) = (theta - theta_d)^T Wt (theta - theta_d) + (x(theta) - x_d)^T Wx (x(theta) - x_d)`
-/// (eq. 2, x relative to the goal) over theta in the box `lo..hi` (absolute joint angles).
 /// The hand relative to the goal at a posture, and its position Jacobian there.
 type Hand = (Vector3<f64>, nalgebra::Matrix3x4<f64>);
 
+/// One time step's problem: reach the minimum of
+/// `H(theta) = (theta - theta_d)^T Wt (theta - theta_d) + (x(theta) - x_d)^T Wx (x(theta) - x_d)`
+/// (eq. 2, x relative to the goal) over theta in the box `lo..hi` (absolute joint angles).
 struct StepProblem<'a> {
     chain: &'a Chain,
     goal: &'a Vector3<f64>,
@@ -464,8 +464,10 @@ pub fn reproduce(
     let start = clamp(desired.theta[0]);
     saturations += (0..4).filter(|&i| start[i] != desired.theta[0][i]).count();
     theta.push(start);
-    let mut guard = (method == Method::Avoid).then(|| ClearanceGuard {
-        poser: ctx.layout.poser(robot),
+    // The link poses of the context's layout, for the clearance queries and the collision check.
+    let poser = ctx.layout.poser(robot);
+    let mut guard = (method == Method::Avoid).then_some(ClearanceGuard {
+        poser: &poser,
         checker,
         params: &solver.clearance,
         max_step,
@@ -508,7 +510,7 @@ pub fn reproduce(
         };
         (0..n).map(h).sum::<f64>() / n as f64
     });
-    let (collisions, collision_steps) = check_collisions(robot, checker, ctx, &theta);
+    let (collisions, collision_steps) = check_collisions(checker, &poser, &theta);
     Reproduction {
         context: ctx.name.clone(),
         method,
@@ -584,16 +586,15 @@ impl Steps<'_> {
     }
 }
 
-/// Every collision of the arm along `theta` in `ctx`, and the number of steps with one.
+/// Every collision of the arm along `theta` (link poses by `poser`, the context's layout), and
+/// the number of steps with one.
 fn check_collisions(
-    robot: &Robot,
     checker: &CollisionChecker,
-    ctx: &Context,
+    poser: &crate::scene::Poser,
     theta: &[Vector4<f64>],
 ) -> (Vec<super::Collision>, usize) {
     let mut collisions = Vec::new();
     let mut collision_steps = 0;
-    let poser = ctx.layout.poser(robot);
     for (k, q) in theta.iter().enumerate() {
         let poses = poser.link_poses(q.as_slice());
         let c = checker.check(k, &poses);
@@ -627,7 +628,7 @@ fn held_joints(
 /// the next, their velocity-damper half-spaces, and the safeguard on each step.
 struct ClearanceGuard<'a> {
     /// The link poses of the context's layout.
-    poser: crate::scene::Poser<'a>,
+    poser: &'a crate::scene::Poser<'a>,
     checker: &'a CollisionChecker,
     params: &'a ClearanceParams,
     max_step: Vector4<f64>,

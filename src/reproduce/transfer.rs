@@ -139,8 +139,7 @@ fn goal_relative_share(
 ) -> Option<f64> {
     let limits = chain.limits();
     let q = Vector4::from_fn(|i, _| theta_d[i].clamp(limits[i][0], limits[i][1]));
-    let (_, j3) = chain.position_jacobian(q.as_slice());
-    let j = Matrix3x4::from_iterator(j3.iter().copied());
+    let (_, j) = chain.position_jacobian_fixed::<4>(q.as_slice());
     let p = j * sigma_theta * j.transpose();
     // The largest generalised eigenvalue of (P, Sigma_x): max over u of u^T P u / u^T Sigma_x u.
     let l = w_x.cholesky()?.inverse().cholesky()?.l();
@@ -223,12 +222,11 @@ fn descend(
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
     let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
     for _ in 0..TRANSFER_ITERATIONS {
-        let (p, j3) = chain.position_jacobian(q.as_slice());
+        let (p, j) = chain.position_jacobian_fixed(q.as_slice());
         let residual = target - p;
         if residual.norm() < 1e-9 {
             break;
         }
-        let j = Matrix3x4::from_iterator(j3.iter().copied());
         let step = limited_step(&j, sigma, &q, &residual, limits);
         let js = j * step;
         let r2 = residual.norm_squared();
@@ -451,8 +449,7 @@ mod tests {
         // turn J_w v is orthogonal to the turn J_w n of the null direction n of J.
         let shift = Vector3::new(0.0005, -0.0003, 0.0002);
         let (v, _) = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
-        let (_, j3) = chain.position_jacobian(theta_d.as_slice());
-        let j = Matrix3x4::from_iterator(j3.iter().copied());
+        let (_, j) = chain.position_jacobian_fixed::<4>(theta_d.as_slice());
         let (_, _, jw) = chain.pose_jacobians(theta_d.as_slice());
         let jw = Matrix3x4::from_iterator(jw.iter().copied());
         assert!((j * v - shift).norm() < 0.01 * shift.norm(), "{}", j * v);
@@ -519,8 +516,7 @@ mod tests {
     fn the_share_follows_which_frame_held_the_hand_still() {
         let (_, chain, _) = crate::reproduce::chess_scene();
         let theta_d = Vector4::new(0.6, -0.5, -0.1, -1.2);
-        let (_, j3) = chain.position_jacobian(theta_d.as_slice());
-        let j = Matrix3x4::from_iterator(j3.iter().copied());
+        let (_, j) = chain.position_jacobian_fixed::<4>(theta_d.as_slice());
         let w_theta = Matrix4::identity() / 0.05f64.powi(2);
         let p = j * w_theta.try_inverse().unwrap() * j.transpose();
         let share = |sigma_x: Matrix3<f64>| {

@@ -166,15 +166,8 @@ impl Chain {
         q: &[f64],
     ) -> (Vector3<f64>, SMatrix<f64, 3, N>) {
         assert_eq!(self.dofs(), N, "a chain of {} joints, not {N}", self.dofs());
-        let mut t = Isometry3::identity();
         let mut axes = [(Vector3::zeros(), Vector3::zeros()); N];
-        for s in &self.steps {
-            t *= s.origin;
-            if let Some((c, axis)) = &s.rotation {
-                axes[*c] = (t.rotation * axis.into_inner(), t.translation.vector);
-                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
-            }
-        }
+        let t = self.walk(q, |c, a, o| axes[c] = (a, o));
         let p = t.translation.vector;
         let mut j = SMatrix::<f64, 3, N>::zeros();
         for (c, (a, o)) in axes.iter().enumerate() {
@@ -198,15 +191,8 @@ impl Chain {
         q: &[f64],
         orientation: bool,
     ) -> (Isometry3<f64>, Matrix3xX<f64>, Option<Matrix3xX<f64>>) {
-        let mut t = Isometry3::identity();
         let mut axes = Vec::with_capacity(self.dofs());
-        for s in &self.steps {
-            t *= s.origin;
-            if let Some((c, axis)) = &s.rotation {
-                axes.push((*c, t.rotation * axis.into_inner(), t.translation.vector));
-                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
-            }
-        }
+        let t = self.walk(q, |c, a, o| axes.push((c, a, o)));
         let p = t.translation.vector;
         let mut j = Matrix3xX::zeros(self.dofs());
         let mut jw = orientation.then(|| Matrix3xX::zeros(self.dofs()));
@@ -217,6 +203,24 @@ impl Chain {
             }
         }
         (t, j, jw)
+    }
+
+    /// The forward pass of the Jacobians: the tip pose at `q`, calling `joint(c, a, o)` on the
+    /// way with each controlled joint's index, world axis and origin (before its rotation).
+    fn walk(
+        &self,
+        q: &[f64],
+        mut joint: impl FnMut(usize, Vector3<f64>, Vector3<f64>),
+    ) -> Isometry3<f64> {
+        let mut t = Isometry3::identity();
+        for s in &self.steps {
+            t *= s.origin;
+            if let Some((c, axis)) = &s.rotation {
+                joint(*c, t.rotation * axis.into_inner(), t.translation.vector);
+                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            }
+        }
+        t
     }
 
     /// Transforms a point given in the tip frame into the base frame.

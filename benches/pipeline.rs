@@ -99,11 +99,13 @@ fn map(c: &mut Criterion) {
             .into_iter()
             .nth(1)
             .expect("a named context");
+        let optima = desired.optima_at(chain, &(moved.goal - moved.shift));
         group.bench_function(format!("{name}_transfer_{}", moved.name), |b| {
             b.iter(|| {
                 black_box(transferred_weights(
                     desired,
                     chain,
+                    &optima,
                     &moved.shift,
                     &moved.object_shift,
                 ))

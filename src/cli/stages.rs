@@ -52,6 +52,7 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
     };
     let teacher = Teacher::new(&scenario)?;
     let chain = Chain::right_arm(teacher.robot())?;
+    let desired = desired.with_optima(&chain, teacher.layout().goal_marker(teacher.robot()));
     Ok(Loaded {
         scenario,
         teacher,

@@ -161,14 +161,18 @@ impl<'a> Bench<'a> {
         demos: &DemoSet,
     ) -> Result<Self, PipelineError> {
         let grasp = grasp_plan(scenario, demos);
+        let robot = teacher.robot();
+        let chain = Chain::right_arm(robot).map_err(TeachError::from)?;
+        let layout = teacher.layout();
+        // theta*(t) once for every context the bench reproduces in.
         let desired = Desired::from_models(&models.theta, &models.x, scenario.reproduction.steps)?
             .with_duration(demos.mean_duration_s())
-            .with_grasp_at(grasp.at);
-        let robot = teacher.robot();
+            .with_grasp_at(grasp.at)
+            .with_optima(&chain, layout.goal_marker(robot));
         Ok(Self {
             robot,
-            chain: Chain::right_arm(robot).map_err(TeachError::from)?,
-            layout: teacher.layout(),
+            chain,
+            layout,
             urdf: scenario.robot_path(),
             desired,
             grasp,

@@ -1,6 +1,8 @@
 use crate::data::Modality;
 use crate::learn::TaskModel;
+use crate::robot::Chain;
 use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3, Vector4};
+use std::borrow::Cow;
 use thiserror::Error;
 
 /// Why a reproduction could not be set up.
@@ -42,6 +44,23 @@ pub struct Desired {
     /// When the gripper closes, on the times' scale (the demonstrations' mean), if known:
     /// before it the hand reaches for the object, after it carries the object to the goal.
     pub grasp_at: Option<f64>,
+    /// theta*(t) in the demonstrated context, once computed ([`Self::with_optima`]): made from
+    /// the fields above, so it is stale if they change afterwards.
+    pub optima: Option<Optima>,
+}
+
+/// theta*(t): the posture minimising H(t) (eq. 2) at every time in the demonstrated context,
+/// inside the joint limits, where the paper's metric holds the arm when nothing moved. The two
+/// models are learnt apart, so the hand of theta_d(t) is not at x_d(t) (at the end of the chess
+/// task up to 30 mm off on some seeds, the demonstrations' goals having varied by 25 mm);
+/// theta*(t) is the metric's reconciliation of the two, and the posture whose hand the transfer
+/// carries to a moved goal ([`super::transferred_weights`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Optima {
+    /// The demonstrated context's goal marker (world, m).
+    pub goal: Vector3<f64>,
+    /// theta*(t) at every time (rad).
+    pub theta: Vec<Vector4<f64>>,
 }
 
 /// Inverse of a covariance by Cholesky, with diagonal jitter if it is not quite positive definite.
@@ -103,7 +122,25 @@ impl Desired {
             times,
             duration_s: None,
             grasp_at: None,
+            optima: None,
         })
+    }
+
+    /// The same trajectories with theta*(t) computed for the demonstrated context whose goal
+    /// marker is `goal` (world, m), so that every context reproduced from them shares it.
+    pub fn with_optima(mut self, chain: &Chain, goal: Vector3<f64>) -> Self {
+        let theta = super::solver::demonstrated_optima(chain, &self, &goal);
+        self.optima = Some(Optima { goal, theta });
+        self
+    }
+
+    /// theta*(t) for the demonstrated context whose goal marker is `goal`: the stored one when
+    /// it was computed for that goal (to a nanometre), else computed now.
+    pub fn optima_at(&self, chain: &Chain, goal: &Vector3<f64>) -> Cow<'_, [Vector4<f64>]> {
+        match &self.optima {
+            Some(o) if (o.goal - goal).amax() <= 1e-9 => Cow::Borrowed(&o.theta),
+            _ => Cow::Owned(super::solver::demonstrated_optima(chain, self, goal)),
+        }
     }
 
     /// The same trajectories played over `duration_s` seconds.

@@ -13,7 +13,7 @@ mod transfer;
 
 pub use collision::{Clearance, Collision, CollisionChecker};
 pub use costmap::{CostMap, CostMapCell, MethodOutcome, SOLVED_M, cell_context, costmap};
-pub use desired::{Desired, ReproduceError};
+pub use desired::{Desired, Optima, ReproduceError};
 pub use reach::{Reach, ReachParams, reach};
 pub use replay::{GraspPlan, PhysicsOutcome, Reproduced, replay, replay_distinct};
 pub use solver::{

@@ -473,8 +473,10 @@ pub fn reproduce(
         max_step,
         near: None,
     });
-    let transferred = (solver.joint_weights == super::JointWeights::Transferred)
-        .then(|| super::transferred_weights(desired, chain, &ctx.shift, &ctx.object_shift));
+    let transferred = (solver.joint_weights == super::JointWeights::Transferred).then(|| {
+        let optima = desired.optima_at(chain, &(ctx.goal - ctx.shift));
+        super::transferred_weights(desired, chain, &optima, &ctx.shift, &ctx.object_shift)
+    });
     let w_theta = match (method, &transferred) {
         (Method::Avoid, Some(w)) => w,
         _ => &desired.w_theta,
@@ -531,6 +533,44 @@ pub fn reproduce(
         hand_world,
         layout: ctx.layout.clone(),
     }
+}
+
+/// Most Gauss-Newton iterations of [`demonstrated_optima`], each from theta_d(t) rather than
+/// from the previous time's posture.
+const OPTIMUM_ITERATIONS: usize = 100;
+
+/// theta*(t) ([`super::Optima`]): at every time the minimum of H(t) in the demonstrated context
+/// (goal marker `goal`, world, m) that Gauss-Newton reaches from theta_d(t) (clamped into the
+/// limits) inside the joint limits, with the demonstrated weights and no speed limit or
+/// clearance (the task as the metric wants it, not a path).
+pub(super) fn demonstrated_optima(
+    chain: &Chain,
+    desired: &Desired,
+    goal: &Vector3<f64>,
+) -> Vec<Vector4<f64>> {
+    let limits = chain.limits();
+    let params = SolverParams {
+        solver: StepSolver::GaussNewton,
+        max_iterations: OPTIMUM_ITERATIONS,
+        ..SolverParams::default()
+    };
+    (0..desired.len())
+        .map(|k| {
+            let problem = StepProblem {
+                chain,
+                goal,
+                theta_d: desired.theta[k],
+                x_d: desired.x[k],
+                wt: desired.w_theta[k],
+                wx: desired.w_x[k],
+                box_: std::array::from_fn(|i| limits[i]),
+                halfspaces: Vec::new(),
+            };
+            let start =
+                Vector4::from_fn(|i, _| desired.theta[k][i].clamp(limits[i][0], limits[i][1]));
+            problem.solve(start, &params)
+        })
+        .collect()
 }
 
 /// What every time step of one reproduction shares.
@@ -867,6 +907,166 @@ mod tests {
         }
     }
 
+    /// A still arm whose two models disagree: theta_d's hand `offset` (m) from x_d, held there
+    /// for `n` steps over 3 s.
+    fn disagreeing(
+        robot: &Robot,
+        chain: &Chain,
+        layout: &SceneLayout,
+        offset: Vector3<f64>,
+    ) -> Desired {
+        let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
+        let hand = to_world(&chain.position(q0.as_slice())) - layout.goal_marker(robot);
+        let n = 30;
+        Desired {
+            times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
+            theta: vec![q0; n],
+            w_theta: vec![random_spd4(3) * 50.0; n],
+            x: vec![hand + offset; n],
+            w_x: vec![Matrix3::identity() / 0.005f64.powi(2); n],
+            duration_s: Some(3.0),
+            grasp_at: None,
+            optima: None,
+        }
+    }
+
+    #[test]
+    fn the_demonstrated_optimum_minimises_h() {
+        let (robot, chain, layout) = crate::reproduce::chess_scene();
+        let goal = layout.goal_marker(&robot);
+        // Where the models agree, H = 0 at theta_d: the minimum itself.
+        let agree = disagreeing(&robot, &chain, &layout, Vector3::zeros());
+        let optima = demonstrated_optima(&chain, &agree, &goal);
+        assert!((optima[0] - agree.theta[0]).amax() < 1e-9, "{}", optima[0]);
+        // 20 mm apart: H's gradient vanishes at the optimum (central differences), which lies
+        // inside the limits, below H at theta_d and with the hand between the two.
+        let apart = disagreeing(&robot, &chain, &layout, Vector3::new(0.0, 0.02, 0.0));
+        let q = demonstrated_optima(&chain, &apart, &goal)[0];
+        let problem = StepProblem {
+            chain: &chain,
+            goal: &goal,
+            theta_d: apart.theta[0],
+            x_d: apart.x[0],
+            wt: apart.w_theta[0],
+            wx: apart.w_x[0],
+            box_: std::array::from_fn(|i| chain.limits()[i]),
+            halfspaces: Vec::new(),
+        };
+        let (h, h_d) = (problem.cost(&q), problem.cost(&apart.theta[0]));
+        assert!(h < 0.5 * h_d, "{h} vs {h_d}");
+        for i in 0..4 {
+            let e = Vector4::from_fn(|r, _| if r == i { 1e-6 } else { 0.0 });
+            let gradient = (problem.cost(&(q + e)) - problem.cost(&(q - e))) / 2e-6;
+            assert!(gradient.abs() < 1e-4 * h_d, "joint {i}: {gradient}");
+        }
+        let miss = (problem.hand(&q).0 - apart.x[0]).norm();
+        assert!(miss > 1e-4 && miss < 0.02, "{miss}");
+        // Stored for the demonstrated goal, it is used for it alone.
+        let stored = apart.clone().with_optima(&chain, goal);
+        assert!(matches!(
+            stored.optima_at(&chain, &goal),
+            std::borrow::Cow::Borrowed(_)
+        ));
+        let elsewhere = goal + Vector3::x() * 0.01;
+        assert!(matches!(
+            stored.optima_at(&chain, &elsewhere),
+            std::borrow::Cow::Owned(_)
+        ));
+    }
+
+    #[test]
+    fn at_the_left_edge_the_transfer_carries_the_metric_s_posture() {
+        // Chess seed 314265's last time step, as `imitate run` learnt it: the hand of theta_d
+        // ends 29 mm from x_d (the two models are learnt apart), and in the context `left` (the
+        // goal 50 mm to the robot's left) the shoulder's second joint meets its upper limit.
+        // Carrying theta_d's hand, the minimum of H' over the whole joint box is 11 mm off the
+        // moved x_d; carrying theta*'s, the metric's own posture, it is as near as where the
+        // demonstrations were given.
+        let (robot, chain, layout) = crate::reproduce::chess_scene();
+        let sym = |u: [f64; 10]| {
+            Matrix4::new(
+                u[0], u[1], u[2], u[3], u[1], u[4], u[5], u[6], u[2], u[5], u[7], u[8], u[3], u[6],
+                u[8], u[9],
+            )
+        };
+        let desired = Desired {
+            times: vec![1.0],
+            theta: vec![Vector4::new(
+                0.71651020,
+                -0.23701353,
+                -0.18014753,
+                -0.75429463,
+            )],
+            w_theta: vec![sym([
+                612.63624, 72.784861, -69.355359, 451.99593, 80.650629, 75.324599, 81.548290,
+                439.23366, 71.530676, 382.74289,
+            ])],
+            x: vec![Vector3::new(-0.0050611247, -0.0010617723, 0.016023617)],
+            w_x: vec![Matrix3::new(
+                18928.959, -1170.8137, -1510.7393, -1170.8137, 30414.431, -598.62083, -1510.7393,
+                -598.62083, 19502.106,
+            )],
+            duration_s: None,
+            grasp_at: None,
+            optima: None,
+        };
+        let goal = layout.goal_marker(&robot);
+        let left = Context::new("left", layout.with_goal([0.171, -0.05]), &layout, &robot);
+        let limits = chain.limits();
+        // The smallest H'(T) over the joint box (Gauss-Newton from 200 spread starts), and how
+        // far its hand ends from the moved x_d(T).
+        let nearest = |optima: &[Vector4<f64>]| {
+            let w = super::super::transferred_weights(
+                &desired,
+                &chain,
+                optima,
+                &left.shift,
+                &left.object_shift,
+            );
+            let problem = StepProblem {
+                chain: &chain,
+                goal: &left.goal,
+                theta_d: desired.theta[0],
+                x_d: desired.x[0],
+                wt: w[0],
+                wx: desired.w_x[0],
+                box_: std::array::from_fn(|i| limits[i]),
+                halfspaces: Vec::new(),
+            };
+            let params = SolverParams {
+                max_iterations: 200,
+                ..SolverParams::default()
+            };
+            let mut s = 7u64;
+            let mut r = || {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (s >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let best = (0..200)
+                .map(|_| {
+                    let start =
+                        Vector4::from_fn(|i, _| limits[i][0] + (limits[i][1] - limits[i][0]) * r());
+                    problem.solve(start, &params)
+                })
+                .min_by(|a, b| problem.cost(a).total_cmp(&problem.cost(b)))
+                .unwrap();
+            (problem.hand(&best).0 - desired.x[0]).norm()
+        };
+        let theta_d_hand = to_world(&chain.position(desired.theta[0].as_slice())) - goal;
+        assert!((theta_d_hand - desired.x[0]).norm() > 0.025);
+        let here = demonstrated_optima(&chain, &desired, &goal);
+        let miss_here =
+            (to_world(&chain.position(here[0].as_slice())) - goal - desired.x[0]).norm();
+        let (carried_theta_d, carried_optimum) = (nearest(&desired.theta), nearest(&here));
+        assert!(carried_theta_d > 0.01, "{carried_theta_d}");
+        assert!(
+            carried_optimum < miss_here + 0.001,
+            "{carried_optimum} vs {miss_here} in the demonstrated context"
+        );
+    }
+
     #[test]
     fn avoid_slides_along_the_board_where_the_metric_goes_through_it() {
         // x_d(t) takes the hand 60 mm straight down from above the board, through it, with
@@ -888,6 +1088,7 @@ mod tests {
             w_x: vec![Matrix3::identity() * 1e4; n],
             duration_s: Some(3.0),
             grasp_at: None,
+            optima: None,
         };
         let params = SolverParams::default();
         let metric = reproduce(

@@ -3,13 +3,18 @@
 //! The hand path is encoded relative to the goal, so placing x_d(t) at a moved goal carries it
 //! over whole. The joint angles are absolute: theta_d(t) and W_theta(t) say how the arm was held
 //! at the demonstrated goal, and to put the hand on the same path at a goal moved by `dg` the
-//! joints must move by about `v(t)` with `J(theta_d(t)) v(t) = dg`, a change the five
-//! demonstrations, all given around one goal, could not show. [`transferred_weights`] adds that
+//! joints must move by about `v(t)` with `J(theta*(t)) v(t) = dg`, a change the five
+//! demonstrations, all given around one goal, could not show. theta*(t) is where the metric
+//! holds the arm in the demonstrated context ([`super::Optima`]), not theta_d(t): the two models
+//! are learnt apart and the hand of theta_d(t) may end centimetres from x_d(t), so carrying it
+//! would relax W_theta along the change of the wrong hand, and the metric would have to make up
+//! the difference along directions W_theta' does not relax (at the chess map's left edge, with
+//! the shoulder at its limit, the hand then ended 11-14 mm off). [`transferred_weights`] adds that
 //! uncertainty to the demonstrated covariance, `Sigma_theta'(t) = Sigma_theta(t) + v v^T` (the
 //! goal's displacement propagated through the arm's kinematics), choosing the `v` the
 //! demonstrations make likeliest: to first order the Sigma_theta-weighted least-norm solution
 //! `v = Sigma J^T (J Sigma J^T)^-1 dg`, iterated to the exact one, then turned about the
-//! reached hand point so that the hand keeps the orientation it had at theta_d (the grip is
+//! reached hand point so that the hand keeps the orientation it had at theta* (the grip is
 //! carried to the moved goal as a translation, see `keep_orientation`). Its inverse, by
 //! Sherman-Morrison, `W' = W - (W v)(W v)^T / (1 + v^T W v)`, relaxes W_theta along `v` only:
 //! the metric keeps the demonstrated posture in every other joint direction (the elbow's swivel,
@@ -46,7 +51,7 @@ pub enum JointWeights {
 
 /// W_theta(t) at every time of `desired`, carried to a goal moved by `shift` (world, m): see the
 /// module's documentation. `v(t)` is found by iterating the Sigma-weighted least-norm step from
-/// theta_d(t) (held inside the joint limits) until the hand has moved by `shift`, so that the
+/// `optima[k]` (theta*(t), [`Desired::optima_at`]) until the hand has moved by `shift`, so that the
 /// relaxed direction ends where the arm reaches exactly, not only to first order. Where the
 /// moved hand is out of reach, the change that gets nearest would follow the reach boundary by
 /// joint swings the demonstrations never showed (near full reach, the upper arm turning about
@@ -64,6 +69,7 @@ pub enum JointWeights {
 pub fn transferred_weights(
     desired: &Desired,
     chain: &Chain,
+    optima: &[Vector4<f64>],
     shift: &Vector3<f64>,
     object_shift: &Vector3<f64>,
 ) -> Vec<Matrix4<f64>> {
@@ -81,7 +87,7 @@ pub fn transferred_weights(
         _ => shift,
     };
     // Each time's joint change starts from the previous time's (the path is smooth, so the
-    // iterations are few), or from theta_d(t) alone when that is nearer.
+    // iterations are few), or from theta*(t) alone when that is nearer.
     let mut previous: Option<Vector4<f64>> = None;
     // The last joint change that reached its moved hand exactly.
     let mut last_reached: Option<Vector4<f64>> = None;
@@ -102,10 +108,10 @@ pub fn transferred_weights(
                 return *w;
             };
             let share = goal_relative_share(chain, theta_d, &sigma, &desired.w_x[k]);
-            let (v, miss) = transfer(chain, theta_d, &sigma, shift, previous);
+            let (v, miss) = transfer(chain, &optima[k], &sigma, shift, previous);
             // A change carried on through a time where the moved hand left the arm's reach can
             // end on another posture branch (1 rad a joint away for a 56 mm move): the next
-            // time starts afresh from theta_d.
+            // time starts afresh from theta*.
             previous = (miss <= REACHED_M).then_some(v);
             // Where the moved hand leaves the arm's reach, the change that gets nearest follows
             // the reach boundary by swings the demonstrations never showed (the upper arm
@@ -176,38 +182,38 @@ const TRANSFER_ITERATIONS: usize = 30;
 /// rank-deficient step finite.
 const DAMPING: f64 = 1e-6;
 
-/// The joint change `v` that moves the hand of theta_d (inside the joint limits) by `shift`:
-/// damped Gauss-Newton steps `S J^T (J S J^T + mu I)^-1 (target - f(q))` from `q = theta_d`, `S`
-/// Sigma restricted to the joints not held at a limit (a joint whose step would cross its limit
-/// is held there and the step re-solved without it, so that the others make up its share), each
-/// step halved until the hand comes nearer the target; `v = q - theta_d`. Where the moved hand
-/// is out of reach it ends as near as the limits allow; then the hand's orientation is brought
-/// back towards theta_d's about the reached point ([`keep_orientation`]) and the hand point
-/// polished back onto the target. Starts from `guess` (a joint change from theta_d, the
-/// previous time's where it reached) when that puts the hand nearer. `sigma` is
+/// The joint change `v` that moves the hand of `from` (theta*(t), inside the joint limits) by
+/// `shift`: damped Gauss-Newton steps `S J^T (J S J^T + mu I)^-1 (target - f(q))` from
+/// `q = from`, `S` Sigma restricted to the joints not held at a limit (a joint whose step would
+/// cross its limit is held there and the step re-solved without it, so that the others make up
+/// its share), each step halved until the hand comes nearer the target; `v = q - from`. Where
+/// the moved hand is out of reach it ends as near as the limits allow; then the hand's
+/// orientation is brought back towards `from`'s about the reached point ([`keep_orientation`])
+/// and the hand point polished back onto the target. Starts from `guess` (a joint change from
+/// `from`, the previous time's where it reached) when that puts the hand nearer. `sigma` is
 /// Sigma_theta(t).
 fn transfer(
     chain: &Chain,
-    theta_d: &Vector4<f64>,
+    from: &Vector4<f64>,
     sigma: &Matrix4<f64>,
     shift: &Vector3<f64>,
     guess: Option<Vector4<f64>>,
 ) -> (Vector4<f64>, f64) {
     let limits = chain.limits();
     let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
-    let start = clamp(*theta_d);
+    let start = clamp(*from);
     let target = chain.position(start.as_slice()) + shift;
     let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
-    let from = match guess.map(|v| clamp(theta_d + v)) {
+    let from_guess = match guess.map(|v| clamp(start + v)) {
         Some(g) if miss(&g) < miss(&start) => g,
         _ => start,
     };
-    let chosen = descend(chain, from, &target, sigma);
+    let chosen = descend(chain, from_guess, &target, sigma);
     let held = chain.tip_pose(start.as_slice()).rotation;
     let turned = keep_orientation(chain, chosen, &target, &held, sigma);
     // The turn leaves the hand up to a tenth of a millimetre off: polished back.
     let q = descend(chain, turned, &target, sigma);
-    (q - theta_d, miss(&q))
+    (q - start, miss(&q))
 }
 
 /// Damped Gauss-Newton steps of the transfer from `q` towards the moved hand `target` (see
@@ -488,10 +494,11 @@ mod tests {
             w_x: vec![w_x; n],
             duration_s: None,
             grasp_at: None,
+            optima: None,
         };
         let q = chain.position(theta[0].as_slice());
         let shift = (q - chain.position(&[0.6, -0.5, -0.1, 0.0])).normalize() * -0.04;
-        let got = transferred_weights(&desired, &chain, &shift, &shift);
+        let got = transferred_weights(&desired, &chain, &desired.theta, &shift, &shift);
         // The same steps one by one: each time's change from the previous one's where that
         // reached (afresh otherwise), and whether it reached.
         let (mut previous, mut reached, mut kept) = (None, None, 0);
@@ -554,13 +561,20 @@ mod tests {
             w_x: vec![nalgebra::Matrix3::identity(); 2],
             duration_s: None,
             grasp_at: None,
+            optima: None,
         };
         assert_eq!(
-            transferred_weights(&desired, &chain, &Vector3::zeros(), &Vector3::zeros()),
+            transferred_weights(
+                &desired,
+                &chain,
+                &desired.theta,
+                &Vector3::zeros(),
+                &Vector3::zeros()
+            ),
             desired.w_theta
         );
         let shift = Vector3::new(0.02, 0.0, 0.0);
-        let moved = transferred_weights(&desired, &chain, &shift, &shift);
+        let moved = transferred_weights(&desired, &chain, &desired.theta, &shift, &shift);
         assert!(
             moved
                 .iter()
@@ -585,12 +599,13 @@ mod tests {
             w_x: vec![Matrix3::identity() / 0.005f64.powi(2); n],
             duration_s: None,
             grasp_at: Some(0.5),
+            optima: None,
         };
         let shift = Vector3::new(0.0, 0.03, 0.0);
         // The sugar's case: the object stays, the goal moves. Before the grasp (times 0 to
         // 3/7) the paper's weights; from it on, what the goal's shift alone gives the times
         // from the grasp on, started afresh there.
-        let got = transferred_weights(&desired, &chain, &shift, &Vector3::zeros());
+        let got = transferred_weights(&desired, &chain, &desired.theta, &shift, &Vector3::zeros());
         let first = desired.times.iter().position(|&t| t >= 0.5).unwrap();
         assert_eq!(first, 4);
         assert_eq!(&got[..first], &desired.w_theta[..first]);
@@ -605,7 +620,7 @@ mod tests {
         };
         assert_eq!(
             &got[first..],
-            &transferred_weights(&after, &chain, &shift, &shift)[..]
+            &transferred_weights(&after, &chain, &after.theta, &shift, &shift)[..]
         );
         assert!(got[first..].iter().all(|g| (g - w).amax() > 1e-6));
         // The chess case: the object moved with the goal (to rounding), the grasp changes
@@ -616,8 +631,8 @@ mod tests {
             ..desired.clone()
         };
         assert_eq!(
-            transferred_weights(&desired, &chain, &shift, &along),
-            transferred_weights(&without, &chain, &shift, &shift)
+            transferred_weights(&desired, &chain, &desired.theta, &shift, &along),
+            transferred_weights(&without, &chain, &without.theta, &shift, &shift)
         );
     }
 }

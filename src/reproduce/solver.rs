@@ -1037,17 +1037,12 @@ mod tests {
                 max_iterations: 200,
                 ..SolverParams::default()
             };
-            let mut s = 7u64;
-            let mut r = || {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (s >> 11) as f64 / (1u64 << 53) as f64
-            };
+            use rand::RngExt;
+            let mut rng = crate::seed::stream(7, "test", 0);
             let best = (0..200)
                 .map(|_| {
                     let start =
-                        Vector4::from_fn(|i, _| limits[i][0] + (limits[i][1] - limits[i][0]) * r());
+                        Vector4::from_fn(|i, _| rng.random_range(limits[i][0]..limits[i][1]));
                     problem.solve(start, &params)
                 })
                 .min_by(|a, b| problem.cost(a).total_cmp(&problem.cost(b)))

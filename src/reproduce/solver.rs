@@ -274,7 +274,29 @@ struct StepProblem<'a> {
     halfspaces: Vec<crate::qp::HalfSpace<4>>,
 }
 
-impl StepProblem<'_> {
+impl<'a> StepProblem<'a> {
+    /// Time `k` of `desired` minimised with joint weights `wt` over the whole joint box: no
+    /// speed limit, no clearance (the task as the metric wants it at that time, not a path).
+    fn over_limits(
+        chain: &'a Chain,
+        goal: &'a Vector3<f64>,
+        desired: &Desired,
+        k: usize,
+        wt: Matrix4<f64>,
+    ) -> Self {
+        let limits = chain.limits();
+        Self {
+            chain,
+            goal,
+            theta_d: desired.theta[k],
+            x_d: desired.x[k],
+            wt,
+            wx: desired.w_x[k],
+            box_: std::array::from_fn(|i| limits[i]),
+            halfspaces: Vec::new(),
+        }
+    }
+
     /// Whether `theta` satisfies every clearance constraint (to the QP solver's accuracy).
     fn clear(&self, theta: &Vector4<f64>) -> bool {
         self.halfspaces
@@ -556,16 +578,7 @@ pub(super) fn demonstrated_optima(
     };
     (0..desired.len())
         .map(|k| {
-            let problem = StepProblem {
-                chain,
-                goal,
-                theta_d: desired.theta[k],
-                x_d: desired.x[k],
-                wt: desired.w_theta[k],
-                wx: desired.w_x[k],
-                box_: std::array::from_fn(|i| limits[i]),
-                halfspaces: Vec::new(),
-            };
+            let problem = StepProblem::over_limits(chain, goal, desired, k, desired.w_theta[k]);
             let start =
                 Vector4::from_fn(|i, _| desired.theta[k][i].clamp(limits[i][0], limits[i][1]));
             problem.solve(start, &params)
@@ -908,7 +921,7 @@ mod tests {
     }
 
     /// A still arm whose two models disagree: theta_d's hand `offset` (m) from x_d, held there
-    /// for `n` steps over 3 s.
+    /// for 30 steps over 3 s.
     fn disagreeing(
         robot: &Robot,
         chain: &Chain,
@@ -942,16 +955,7 @@ mod tests {
         // inside the limits, below H at theta_d and with the hand between the two.
         let apart = disagreeing(&robot, &chain, &layout, Vector3::new(0.0, 0.02, 0.0));
         let q = demonstrated_optima(&chain, &apart, &goal)[0];
-        let problem = StepProblem {
-            chain: &chain,
-            goal: &goal,
-            theta_d: apart.theta[0],
-            x_d: apart.x[0],
-            wt: apart.w_theta[0],
-            wx: apart.w_x[0],
-            box_: std::array::from_fn(|i| chain.limits()[i]),
-            halfspaces: Vec::new(),
-        };
+        let problem = StepProblem::over_limits(&chain, &goal, &apart, 0, apart.w_theta[0]);
         let (h, h_d) = (problem.cost(&q), problem.cost(&apart.theta[0]));
         assert!(h < 0.5 * h_d, "{h} vs {h_d}");
         for i in 0..4 {
@@ -1023,16 +1027,7 @@ mod tests {
                 &left.shift,
                 &left.object_shift,
             );
-            let problem = StepProblem {
-                chain: &chain,
-                goal: &left.goal,
-                theta_d: desired.theta[0],
-                x_d: desired.x[0],
-                wt: w[0],
-                wx: desired.w_x[0],
-                box_: std::array::from_fn(|i| limits[i]),
-                halfspaces: Vec::new(),
-            };
+            let problem = StepProblem::over_limits(&chain, &left.goal, &desired, 0, w[0]);
             let params = SolverParams {
                 max_iterations: 200,
                 ..SolverParams::default()

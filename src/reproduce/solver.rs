@@ -474,7 +474,7 @@ pub fn reproduce(
     solver: &SolverParams,
 ) -> Reproduction {
     let limits = chain.limits();
-    let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
+    let clamp = |q: Vector4<f64>| chain.clamp_to_limits(&q);
     let world = |q: &Vector4<f64>| to_world(&chain.position(q.as_slice()));
     let n = desired.len();
     let max_step = match desired.step_s() {
@@ -570,7 +570,6 @@ pub(super) fn demonstrated_optima(
     desired: &Desired,
     goal: &Vector3<f64>,
 ) -> Vec<Vector4<f64>> {
-    let limits = chain.limits();
     let params = SolverParams {
         solver: StepSolver::GaussNewton,
         max_iterations: OPTIMUM_ITERATIONS,
@@ -579,8 +578,7 @@ pub(super) fn demonstrated_optima(
     (0..desired.len())
         .map(|k| {
             let problem = StepProblem::over_limits(chain, goal, desired, k, desired.w_theta[k]);
-            let start =
-                Vector4::from_fn(|i, _| desired.theta[k][i].clamp(limits[i][0], limits[i][1]));
+            let start = chain.clamp_to_limits(&desired.theta[k]);
             problem.solve(start, &params)
         })
         .collect()

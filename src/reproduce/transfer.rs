@@ -143,8 +143,7 @@ fn goal_relative_share(
     sigma_theta: &Matrix4<f64>,
     w_x: &Matrix3<f64>,
 ) -> Option<f64> {
-    let limits = chain.limits();
-    let q = Vector4::from_fn(|i, _| theta_d[i].clamp(limits[i][0], limits[i][1]));
+    let q = chain.clamp_to_limits(theta_d);
     let (_, j) = chain.position_jacobian_fixed::<4>(q.as_slice());
     let p = j * sigma_theta * j.transpose();
     // The largest generalised eigenvalue of (P, Sigma_x): max over u of u^T P u / u^T Sigma_x u.
@@ -199,8 +198,7 @@ fn transfer(
     shift: &Vector3<f64>,
     guess: Option<Vector4<f64>>,
 ) -> (Vector4<f64>, f64) {
-    let limits = chain.limits();
-    let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
+    let clamp = |q: Vector4<f64>| chain.clamp_to_limits(&q);
     let start = clamp(*from);
     let target = chain.position(start.as_slice()) + shift;
     let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
@@ -225,7 +223,7 @@ fn descend(
     sigma: &Matrix4<f64>,
 ) -> Vector4<f64> {
     let limits = chain.limits();
-    let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
+    let clamp = |q: Vector4<f64>| chain.clamp_to_limits(&q);
     let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
     for _ in 0..TRANSFER_ITERATIONS {
         let (p, j) = chain.position_jacobian_fixed(q.as_slice());
@@ -287,7 +285,7 @@ fn keep_orientation(
     sigma: &Matrix4<f64>,
 ) -> Vector4<f64> {
     let limits = chain.limits();
-    let clamp = |q: Vector4<f64>| Vector4::from_fn(|i, _| q[i].clamp(limits[i][0], limits[i][1]));
+    let clamp = |q: Vector4<f64>| chain.clamp_to_limits(&q);
     // The orientation error left and the hand point's miss, from one forward kinematics.
     let errors = |q: &Vector4<f64>| {
         let pose = chain.tip_pose(q.as_slice());

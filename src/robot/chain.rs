@@ -1,5 +1,5 @@
 use super::{JointKind, Robot, RobotError};
-use nalgebra::{Isometry3, Matrix3xX, Point3, SMatrix, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3xX, Point3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 /// One step of a chain: a fixed transform, then possibly a controlled rotation.
 #[derive(Debug, Clone)]
@@ -226,6 +226,15 @@ impl Chain {
     /// Transforms a point given in the tip frame into the base frame.
     pub fn tip_point(&self, q: &[f64], local: &Point3<f64>) -> Point3<f64> {
         self.tip_pose(q) * local
+    }
+
+    /// `q` with every controlled position clamped into its limits.
+    ///
+    /// # Panics
+    /// When the chain does not have `N` controlled joints.
+    pub fn clamp_to_limits<const N: usize>(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
+        assert_eq!(self.dofs(), N, "a chain of {} joints, not {N}", self.dofs());
+        SVector::from_fn(|i, _| q[i].clamp(self.limits[i][0], self.limits[i][1]))
     }
 
     /// True when every controlled position is within its limits (inclusive, with `tol`).

@@ -15,4 +15,5 @@ pub mod scene;
 pub mod seed;
 pub mod sim;
 pub mod sweep;
+pub mod task;
 pub mod teach;

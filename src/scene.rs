@@ -1,10 +1,11 @@
-//! The scene as data: where the table, the board, the pieces, the sugar and the robot's waist
-//! are in each context, and the solid shapes the physics world and the collision checker are
-//! both built from. Pure geometry: no physics engine here (that is [`crate::sim`]).
+//! The scene of a task ([`crate::task`]) in each context: where its objects and the robot's
+//! waist are, and the solid shapes the physics world and the collision checker are both built
+//! from. Pure geometry: no physics engine here (that is [`crate::sim`]).
 
 use crate::robot::Robot;
-use crate::scenario::{Scene, Task};
+use crate::task::{PlaceFrame, Role, ShapeKind, Task, Vary};
 use nalgebra::{Isometry3, Point3, Vector3};
+use std::sync::Arc;
 
 /// Height of the waist (the robot's root) above the floor (m), from the HOAP-2 figures (robots/hoap2.urdf).
 pub const WAIST_HEIGHT_M: f64 = 0.29;
@@ -47,219 +48,149 @@ pub fn standing_posture(robot: &Robot) -> Vec<f64> {
     q
 }
 
-/// The movable objects of the scene.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ObjectKind {
-    /// The white queen (pushed to the goal).
-    Queen,
-    /// The black knight (an obstacle on one side of the goal).
-    Knight,
-    /// The black bishop (an obstacle on the other side).
-    Bishop,
-    /// The sugar cube.
-    Sugar,
-}
-
-impl ObjectKind {
-    /// Lower-case name used in files and entity paths.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Queen => "queen",
-            Self::Knight => "knight",
-            Self::Bishop => "bishop",
-            Self::Sugar => "sugar",
-        }
-    }
-
-    /// Whether the arm must leave it in place (the knight and the bishop beside the goal).
-    pub fn is_obstacle(self) -> bool {
-        matches!(self, Self::Knight | Self::Bishop)
-    }
-}
-
-/// Board thickness (m).
-pub const BOARD_THICKNESS_M: f64 = 0.005;
-/// Chess piece radius (m).
-pub const PIECE_RADIUS_M: f64 = 0.008;
-/// Queen height (m).
-pub const QUEEN_HEIGHT_M: f64 = 0.04;
-/// Knight and bishop height (m).
-pub const MINOR_HEIGHT_M: f64 = 0.032;
-/// Sugar cube side (m).
-pub const SUGAR_SIDE_M: f64 = 0.012;
-/// Table thickness (m).
-pub const TABLE_THICKNESS_M: f64 = 0.02;
-
-/// Where everything is, in the world frame (x forward, y left, z up, m), for one context.
+/// Where everything is, in the world frame (x forward, y left, z up, m), for one context of a
+/// task ([`Task`]): each object's [x, y] (heights come from the supports they stand on), the
+/// goal frame's [x, y], and the joints a context turns.
 ///
-/// In a chess context the goal square moves on the board and the queen, knight and bishop move
-/// with it (a translation on the board, since the hand path is encoded relative to the goal).
+/// A context that moves the goal moves the objects that follow it (the pieces around the
+/// goal square), as a translation on their support, since the hand path is encoded relative
+/// to the goal; a demonstration's placement moves everything placed relative to the goal (the
+/// board set down anew).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneLayout {
     /// The task.
-    pub task: Task,
-    /// Table top height.
-    pub table_height_m: f64,
-    /// Table centre [x, y] and half size [x, y].
-    pub table_center: [f64; 2],
-    /// Table half extents [x, y].
-    pub table_half: [f64; 2],
-    /// Board centre [x, y] (chess).
-    pub board_center: [f64; 2],
-    /// Square side.
-    pub square_m: f64,
-    /// Goal square centre [x, y] (chess).
-    pub goal: [f64; 2],
-    /// Queen start [x, y].
-    pub queen: [f64; 2],
-    /// Knight [x, y].
-    pub knight: [f64; 2],
-    /// Bishop [x, y].
-    pub bishop: [f64; 2],
-    /// Sugar [x, y].
-    pub sugar: [f64; 2],
-    /// Head pan and tilt (rad): moves the mouth (sugar goal).
-    pub head: [f64; 2],
+    pub task: Arc<Task>,
+    /// Each object's centre [x, y], in the task's order (a marker's: unused).
+    pub xy: Vec<[f64; 2]>,
+    /// The goal frame's [x, y] (a goal on a support; else unused).
+    pub goal_xy: [f64; 2],
+    /// The values of the joints a context turns (`vary = "joints"`; else unused).
+    pub joints: [f64; 2],
 }
 
 impl SceneLayout {
-    /// The layout of the demonstrations.
-    pub fn demonstrated(task: Task, s: &Scene) -> Self {
-        let sq = s.square_m;
-        // The goal square is the one just nearer the robot than the board's centre (fifth rank):
-        // with the queen two ranks nearer and the knight and bishop one rank beyond, goals can
-        // move two squares in every direction on the board.
-        let board_center = [s.goal[0] + 0.5 * sq, s.goal[1] + 0.5 * sq];
+    /// The layout of the demonstrations, as the task describes it.
+    pub fn demonstrated(task: Arc<Task>) -> Self {
+        let goal = task.def.goal.at.unwrap_or([0.0, 0.0]);
+        let xy = task
+            .def
+            .objects
+            .iter()
+            .map(|o| match o.relative_to {
+                PlaceFrame::World => o.at,
+                PlaceFrame::Goal => [goal[0] + o.at[0], goal[1] + o.at[1]],
+            })
+            .collect();
+        let joints = task.def.context.at.unwrap_or([0.0, 0.0]);
         Self {
             task,
-            table_height_m: s.table_height_m,
-            table_center: [0.195, -0.05],
-            table_half: [0.16, 0.22],
-            board_center,
-            square_m: sq,
-            goal: s.goal,
-            queen: [s.goal[0] + s.queen_offset[0], s.goal[1] + s.queen_offset[1]],
-            // One square to either side of the goal, one rank beyond it: the goal square lies
-            // between them, and the hand, which trails behind the queen it pushes, passes clear.
-            knight: [s.goal[0] + sq, s.goal[1] + sq],
-            bishop: [s.goal[0] + sq, s.goal[1] - sq],
-            sugar: s.sugar,
-            head: s.head,
+            xy,
+            goal_xy: goal,
+            joints,
         }
     }
 
-    /// The same layout with the goal square (and the pieces with it) at `goal`.
+    /// The same layout with the goal at `goal` and the objects that follow it moved along.
     pub fn with_goal(&self, goal: [f64; 2]) -> Self {
-        let d = [goal[0] - self.goal[0], goal[1] - self.goal[1]];
-        let mv = |p: [f64; 2]| [p[0] + d[0], p[1] + d[1]];
+        self.goal_moved(goal, |o| o.follows_goal())
+    }
+
+    /// The same layout with the goal at `goal` and everything placed relative to it moved
+    /// along (the board set down anew for a demonstration).
+    pub fn with_goal_set_anew(&self, goal: [f64; 2]) -> Self {
+        self.goal_moved(goal, |o| o.relative_to == PlaceFrame::Goal)
+    }
+
+    fn goal_moved(&self, goal: [f64; 2], moves: impl Fn(&crate::task::ObjectDef) -> bool) -> Self {
+        let d = [goal[0] - self.goal_xy[0], goal[1] - self.goal_xy[1]];
+        let xy = self
+            .xy
+            .iter()
+            .zip(&self.task.def.objects)
+            .map(|(p, o)| {
+                if moves(o) {
+                    [p[0] + d[0], p[1] + d[1]]
+                } else {
+                    *p
+                }
+            })
+            .collect();
         Self {
-            goal,
-            queen: mv(self.queen),
-            knight: mv(self.knight),
-            bishop: mv(self.bishop),
+            xy,
+            goal_xy: goal,
             ..self.clone()
         }
     }
 
-    /// The whole chess set-up (board, goal, pieces) translated by `d` = [dx, dy] on the table, as
-    /// when the board is set down anew.
-    pub fn shifted(&self, d: [f64; 2]) -> Self {
-        let mut l = self.with_goal([self.goal[0] + d[0], self.goal[1] + d[1]]);
-        l.board_center = [self.board_center[0] + d[0], self.board_center[1] + d[1]];
-        l
-    }
-
-    /// What a context of this task varies, the cost map's coordinates of this layout: the goal
-    /// square's centre (chess) or the head's pan and tilt (sugar).
+    /// What a context of this task varies, the cost map's coordinates of this layout: the
+    /// goal's [x, y] or the joints' values.
     pub fn context_coords(&self) -> [f64; 2] {
-        match self.task {
-            Task::Chess => self.goal,
-            Task::Sugar => self.head,
+        match self.task.def.context.vary {
+            Vary::Goal => self.goal_xy,
+            Vary::Joints => self.joints,
         }
     }
 
-    /// The same layout with what a context varies at `coords` ([`Self::context_coords`]): the
-    /// goal moved there (chess) or the head turned there (sugar).
+    /// The same layout with what a context varies at `coords` ([`Self::context_coords`]).
     pub fn with_context_coords(&self, coords: [f64; 2]) -> Self {
-        match self.task {
-            Task::Chess => self.with_goal(coords),
-            Task::Sugar => self.with_head(coords),
+        match self.task.def.context.vary {
+            Vary::Goal => self.with_goal(coords),
+            Vary::Joints => self.with_joints(coords),
         }
     }
 
-    /// The same layout with the head at `head` = [pan, tilt].
-    pub fn with_head(&self, head: [f64; 2]) -> Self {
+    /// The same layout with the context's joints at `joints`.
+    pub fn with_joints(&self, joints: [f64; 2]) -> Self {
         Self {
-            head,
+            joints,
             ..self.clone()
         }
     }
 
-    /// Height of the board's top surface.
-    pub fn board_top(&self) -> f64 {
-        self.table_height_m + BOARD_THICKNESS_M
+    /// Height of object `i`'s top when at rest (m).
+    pub fn top(&self, i: usize) -> f64 {
+        self.task.top_z[i]
     }
 
-    /// Centre of an object at rest in this layout.
-    pub fn object_center(&self, kind: ObjectKind) -> Vector3<f64> {
-        let z = self.board_top();
-        match kind {
-            ObjectKind::Queen => {
-                Vector3::new(self.queen[0], self.queen[1], z + QUEEN_HEIGHT_M / 2.0)
-            }
-            ObjectKind::Knight => {
-                Vector3::new(self.knight[0], self.knight[1], z + MINOR_HEIGHT_M / 2.0)
-            }
-            ObjectKind::Bishop => {
-                Vector3::new(self.bishop[0], self.bishop[1], z + MINOR_HEIGHT_M / 2.0)
-            }
-            ObjectKind::Sugar => Vector3::new(
-                self.sugar[0],
-                self.sugar[1],
-                self.table_height_m + SUGAR_SIDE_M / 2.0,
-            ),
-        }
+    /// Centre of object `i` at rest in this layout.
+    pub fn object_center(&self, i: usize) -> Vector3<f64> {
+        Vector3::new(self.xy[i][0], self.xy[i][1], self.task.center_z[i])
     }
 
-    /// The goal point for the object: the queen's centre on the goal square (chess).
-    pub fn chess_goal(&self) -> Vector3<f64> {
-        Vector3::new(
-            self.goal[0],
-            self.goal[1],
-            self.board_top() + QUEEN_HEIGHT_M / 2.0,
-        )
+    /// The object the task moves (its index in the task's objects).
+    pub fn task_object(&self) -> usize {
+        self.task.moved
     }
 
-    /// The object the task moves: the queen (chess) or the sugar.
-    pub fn task_object(&self) -> ObjectKind {
-        match self.task {
-            Task::Chess => ObjectKind::Queen,
-            Task::Sugar => ObjectKind::Sugar,
-        }
-    }
-
-    /// The objects present in this task's scene.
-    pub fn objects(&self) -> &'static [ObjectKind] {
-        match self.task {
-            Task::Chess => &[ObjectKind::Queen, ObjectKind::Knight, ObjectKind::Bishop],
-            Task::Sugar => &[ObjectKind::Sugar],
-        }
+    /// The loose objects of the scene (the moved one and the obstacles): the physics world's
+    /// dynamic bodies.
+    pub fn objects(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.xy.len())
+            .filter(|&i| matches!(self.task.def.objects[i].role, Role::Moved | Role::Obstacle))
     }
 }
 
 impl SceneLayout {
-    /// The marker the vision system tracks, world frame: chess, the queen's centre on the goal
-    /// square; sugar, the mouth marker on the lips at the layout's head pan and tilt.
+    /// The goal frame's origin in the world, the point the vision system measures the hand
+    /// from: on a support, the goal's [x, y] at the height the moved object's centre rests at
+    /// there; a marker, its link's origin at this layout's posture.
     pub fn goal_marker(&self, robot: &Robot) -> Vector3<f64> {
-        match self.task {
-            Task::Chess => self.chess_goal(),
-            Task::Sugar => {
-                // The arm does not move the mouth: the standing posture's will do.
+        let t = &self.task;
+        match (t.goal_support, t.goal_marker) {
+            (Some(s), _) => Vector3::new(
+                self.goal_xy[0],
+                self.goal_xy[1],
+                self.top(s) + t.def.objects[t.moved].height_m() / 2.0,
+            ),
+            (None, Some(m)) => {
+                // The arm does not move a marker off the arm: the standing posture's will do.
                 let poses = self.link_poses(robot, &[]);
+                let link = t.def.objects[m].link.as_deref().unwrap_or_default();
                 robot
-                    .link_index("mouth_marker")
+                    .link_index(link)
                     .map_or_else(|_| Vector3::zeros(), |i| poses[i].translation.vector)
             }
+            (None, None) => Vector3::zeros(),
         }
     }
 
@@ -293,14 +224,26 @@ impl SceneLayout {
         }
     }
 
-    /// Every joint at the standing posture, the head at this layout's angles and the right arm
-    /// at `arm` (the full joint vector for [`Robot::link_poses`]).
+    /// The context's joints and their values in this layout (none unless the task's context
+    /// turns joints).
+    pub fn context_joints(&self) -> Vec<(&str, f64)> {
+        let c = &self.task.def.context;
+        match c.vary {
+            Vary::Goal => Vec::new(),
+            Vary::Joints => c
+                .joints
+                .iter()
+                .map(String::as_str)
+                .zip(self.joints)
+                .collect(),
+        }
+    }
+
+    /// Every joint at the standing posture, the context's joints at this layout's values and
+    /// the right arm at `arm` (the full joint vector for [`Robot::link_poses`]).
     pub fn posture(&self, robot: &Robot, arm: &[f64]) -> Vec<f64> {
         let mut q = standing_posture(robot);
-        for (name, v) in [
-            ("head_joint_1", self.head[0]),
-            ("head_joint_2", self.head[1]),
-        ] {
+        for (name, v) in self.context_joints() {
             if let Ok(j) = robot.joint_index(name) {
                 q[j] = v;
             }
@@ -349,59 +292,32 @@ impl Poser<'_> {
     }
 }
 
-/// The scene's solid shapes at rest: name, world pose, shape (cylinders along their local z).
-/// The one description both the physics world and the collision checker are built from.
+/// The scene's solid shapes at rest: name, world pose, shape (cylinders along their local z),
+/// in the task's order, markers left out. The one description both the physics world and the
+/// collision checker are built from.
 pub fn scene_shapes(layout: &SceneLayout) -> Vec<(String, Isometry3<f64>, crate::robot::Shape)> {
     use crate::robot::Shape;
-    let mut out = vec![(
-        "table".to_string(),
-        Isometry3::translation(
-            layout.table_center[0],
-            layout.table_center[1],
-            layout.table_height_m - TABLE_THICKNESS_M / 2.0,
-        ),
-        Shape::Box {
-            half_extents: Vector3::new(
-                layout.table_half[0],
-                layout.table_half[1],
-                TABLE_THICKNESS_M / 2.0,
-            ),
-        },
-    )];
-    if layout.task == Task::Chess {
-        let half = 4.0 * layout.square_m;
-        out.push((
-            "board".into(),
-            Isometry3::translation(
-                layout.board_center[0],
-                layout.board_center[1],
-                layout.table_height_m + BOARD_THICKNESS_M / 2.0,
-            ),
-            Shape::Box {
-                half_extents: Vector3::new(half, half, BOARD_THICKNESS_M / 2.0),
+    let objects = &layout.task.def.objects;
+    let mut out = Vec::with_capacity(objects.len());
+    for (i, o) in objects.iter().enumerate() {
+        let shape = match o.shape {
+            None => continue,
+            Some(ShapeKind::Box) => {
+                let s = o.size.expect("a checked box has a size");
+                Shape::Box {
+                    half_extents: Vector3::new(s[0] / 2.0, s[1] / 2.0, s[2] / 2.0),
+                }
+            }
+            Some(ShapeKind::Cylinder) => Shape::Cylinder {
+                radius: o.radius.expect("a checked cylinder has a radius"),
+                half_length: o.height.expect("a checked cylinder has a height") / 2.0,
             },
-        ));
-    }
-    for &kind in layout.objects() {
-        let c = layout.object_center(kind);
-        let shape = match kind {
-            ObjectKind::Queen => Shape::Cylinder {
-                radius: PIECE_RADIUS_M,
-                half_length: QUEEN_HEIGHT_M / 2.0,
-            },
-            ObjectKind::Knight | ObjectKind::Bishop => Shape::Cylinder {
-                radius: PIECE_RADIUS_M,
-                half_length: MINOR_HEIGHT_M / 2.0,
-            },
-            ObjectKind::Sugar => Shape::Box {
-                half_extents: Vector3::repeat(SUGAR_SIDE_M / 2.0),
+            Some(ShapeKind::Sphere) => Shape::Sphere {
+                radius: o.radius.expect("a checked sphere has a radius"),
             },
         };
-        out.push((
-            kind.name().to_string(),
-            Isometry3::translation(c.x, c.y, c.z),
-            shape,
-        ));
+        let c = layout.object_center(i);
+        out.push((o.name.clone(), Isometry3::translation(c.x, c.y, c.z), shape));
     }
     out
 }

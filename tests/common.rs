@@ -48,6 +48,20 @@ pub fn scenario(name: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")).join(format!("{name}.toml"))
 }
 
+/// The lines that name the chess task and the task it is told apart from, by absolute paths
+/// (for scenario files written to a scratch folder): two lines.
+pub fn chess_task_lines() -> String {
+    let tasks = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/tasks");
+    format!("task = \"{tasks}/chess.toml\"\nother_task = \"{tasks}/sugar.toml\"\n")
+}
+
+/// A shipped scenario's text with its task files made absolute paths, so that it runs from a
+/// scratch folder.
+pub fn with_absolute_tasks(text: &str) -> String {
+    let tasks = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/tasks/");
+    text.replace("task = \"tasks/", &format!("task = \"{tasks}"))
+}
+
 /// `imitate --quiet --threads T run scenarios/<name>.toml --out OUT --cells N`.
 pub fn run_scenario(name: &str, out: &Path, threads: &str, cells: &str) -> Output {
     imitate([

@@ -207,7 +207,10 @@ fn a_bad_scenario_is_a_one_line_error_with_the_field() {
     let s = dir.join("bad.toml");
     std::fs::write(
         &s,
-        "name = \"b\"\ntask = \"chess\"\n\n[demonstrations]\ncount = 0\n",
+        format!(
+            "name = \"b\"\n{}\n[demonstrations]\ncount = 0\n",
+            chess_task_lines()
+        ),
     )
     .unwrap();
     let o = imitate([
@@ -219,7 +222,7 @@ fn a_bad_scenario_is_a_one_line_error_with_the_field() {
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
     assert!(
-        e.contains("bad.toml") && e.contains("line 5") && e.contains("demonstrations.count"),
+        e.contains("bad.toml") && e.contains("line 6") && e.contains("demonstrations.count"),
         "{e}"
     );
     assert!(!dir.join("out").exists());
@@ -238,13 +241,13 @@ fn a_bad_margin_stops_the_run_before_anything_runs() {
         ("[costmap]\ncells = 0\n", "costmap.cells"),
     ] {
         let s = dir.join("bad.toml");
-        std::fs::write(&s, format!("name = \"b\"\ntask = \"chess\"\n\n{text}")).unwrap();
+        std::fs::write(&s, format!("name = \"b\"\n{}\n{text}", chess_task_lines())).unwrap();
         let out = dir.join("out");
         let o = imitate(["run", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(2), "{text}");
         let e = stderr(&o);
         assert!(
-            e.contains("bad.toml") && e.contains("line 5") && e.contains(field),
+            e.contains("bad.toml") && e.contains("line 6") && e.contains(field),
             "{text}: {e}"
         );
         assert_eq!(e.trim().lines().count(), 1, "{e}");

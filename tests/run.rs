@@ -317,7 +317,7 @@ fn a_failed_check_exits_with_1() {
         ),
     );
     let s = dir.join("strict.toml");
-    std::fs::write(&s, text).unwrap();
+    std::fs::write(&s, with_absolute_tasks(&text)).unwrap();
     let out = imitate([
         "--quiet",
         "run",

@@ -197,7 +197,7 @@ fn write_sweep_files(work: &Path) -> (PathBuf, PathBuf) {
     let doomed_urdf = work.join("doomed/hoap2.urdf");
     std::fs::create_dir_all(doomed_urdf.parent().unwrap()).unwrap();
     std::fs::copy(&urdf, &doomed_urdf).unwrap();
-    let chess = std::fs::read_to_string(scenario("chess")).unwrap();
+    let chess = with_absolute_tasks(&std::fs::read_to_string(scenario("chess")).unwrap());
     let with = |name: &str, robot: &Path| {
         // The top-level name and robot replaced (those before the first table).
         let table = chess.find("\n[").unwrap();

@@ -40,7 +40,7 @@ pub fn demos(a: DemosArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         for d in &demos {
             let s = &d.summary;
             eprintln!(
-                "demo {}: {:.2} s, {} samples, final error {:.1} mm, largest tracking error {:.1} mm, contacts with knight/bishop: {}{}",
+                "demo {}: {:.2} s, {} samples, final error {:.1} mm, largest tracking error {:.1} mm, contacts with obstacles: {}{}",
                 s.index,
                 s.duration_s,
                 s.samples,

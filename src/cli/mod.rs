@@ -1,5 +1,6 @@
 //! Commands of the `imitate` binary; each is a thin shell over one library stage.
 
+mod check;
 mod demos;
 mod learn;
 mod progress;
@@ -25,6 +26,10 @@ pub enum Command {
     /// summary.json, fig_sweep.png); exit code 1 when a check's rate is below the rate the
     /// scenario requires (`[checks] min_pass_rate`, `min_pass_rates`).
     Sweep(sweep::SweepArgs),
+    /// Check a scenario and its tasks without running anything: every field, every name the
+    /// task refers to (objects, robot links and joints), and that the moved object and the goal
+    /// are within the arm's reach; prints what it found (exit 2 at the first problem).
+    Check(check::CheckArgs),
     /// Run the scripted kinesthetic teacher of a scenario in physics and write the demonstrations
     /// (`theta_<i>.csv`, `x_<i>.csv`, time-normalised; `raw/` at the sensor rate; `summary.json`).
     Demos(demos::DemosArgs),
@@ -60,6 +65,7 @@ pub fn run(command: Command, quiet: bool) -> anyhow::Result<ExitCode> {
         Command::Run(a) => run::run(a, quiet),
         Command::Sweep(a) => sweep::sweep(a, quiet),
         Command::Demos(a) => demos::demos(a, quiet),
+        Command::Check(a) => check::check(a),
         Command::Reproduce(a) => stages::reproduce_cmd(a),
         Command::Costmap(a) => stages::costmap_cmd(a, quiet),
         Command::View(a) => stages::view(a),

@@ -47,7 +47,7 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     )?;
     let s = &report.summary;
     println!(
-        "scenario {} ({:?}): K = {} (theta), {} (x); {:.1} s",
+        "scenario {} (task {}): K = {} (theta), {} (x); {:.1} s",
         s.scenario,
         s.task,
         s.states.theta,
@@ -86,11 +86,10 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     }
     for c in &s.checks {
         println!(
-            "  [{}] {} = {} (threshold {})",
+            "  [{}] {} = {}",
             if c.passed { "pass" } else { "FAIL" },
             c.name,
-            c.value,
-            c.threshold
+            c.describe()
         );
     }
     println!("results in {}", out.display());

@@ -18,6 +18,66 @@ pub struct Check {
     pub passed: bool,
 }
 
+impl Check {
+    /// The value and its bound as a person reads them: a length in mm (`8.3 mm (at most 10
+    /// mm)`), a rate in percent, a count or a yes/no against what is required. `summary.json`
+    /// keeps the full-precision numbers.
+    pub fn describe(&self) -> String {
+        let length = self.name.ends_with("_m");
+        let rate = self.name.ends_with("_rate");
+        let show = |v: &Value| -> String {
+            match v {
+                Value::Bool(b) => if *b { "yes" } else { "no" }.to_string(),
+                Value::Number(n) if n.is_i64() || n.is_u64() => n.to_string(),
+                Value::Number(n) => {
+                    let x = n.as_f64().unwrap_or(f64::NAN);
+                    if length {
+                        format!("{} mm", short(x * 1000.0))
+                    } else if rate {
+                        format!("{} %", short(x * 100.0))
+                    } else {
+                        short(x)
+                    }
+                }
+                other => other.to_string(),
+            }
+        };
+        let bound = match &self.threshold {
+            Value::Object(o) if o.contains_key("at_least") => {
+                format!("at least {}", show(&o["at_least"]))
+            }
+            Value::Array(r) if r.len() == 2 => {
+                format!("between {} and {}", show(&r[0]), show(&r[1]))
+            }
+            Value::Number(_) if !matches!(self.value, Value::Number(ref n) if n.is_i64() || n.is_u64()) =>
+            {
+                format!("at most {}", show(&self.threshold))
+            }
+            other => format!("required {}", show(other)),
+        };
+        format!("{} ({bound})", show(&self.value))
+    }
+}
+
+/// A number with at most three decimals and no trailing zeros.
+fn short(x: f64) -> String {
+    if !x.is_finite() {
+        return x.to_string();
+    }
+    let s = if x.abs() >= 100.0 {
+        format!("{x:.0}")
+    } else if x.abs() >= 10.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.3}")
+    };
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 fn at_most(name: &str, value: f64, threshold: f64) -> Check {
     Check {
         name: name.into(),
@@ -171,7 +231,7 @@ fn context_physics(c: &Checks, s: &Summary) -> Vec<Check> {
             p.object_error_m,
             t,
         ));
-        if s.task.has_obstacles() {
+        if s.has_obstacles {
             out.push(equals(
                 &format!("{}.physics_obstacles_moved", e.name),
                 p.obstacles_moved,
@@ -243,8 +303,14 @@ mod tests {
     use super::*;
     use crate::pipeline::{CostMapSummary, MapPhysics, RecognitionEntry, States};
     use crate::reproduce::PhysicsOutcome;
-    use crate::scenario::Task;
     use crate::teach::DemoSummary;
+
+    /// The test tasks: one with obstacles (a pushed piece between two others), one without.
+    #[derive(Clone, Copy)]
+    enum Task {
+        WithObstacles,
+        Free,
+    }
 
     fn physics(object_error_m: f64, obstacles_moved: bool) -> PhysicsOutcome {
         PhysicsOutcome {
@@ -289,11 +355,47 @@ mod tests {
         }
     }
 
+    #[test]
+    fn checks_read_in_the_units_a_person_reads() {
+        assert_eq!(
+            at_most("demonstrated.physics_error_m", 0.008300278413418311, 0.01).describe(),
+            "8.3 mm (at most 10 mm)"
+        );
+        assert_eq!(
+            at_least("costmap.avoid_solved_rate", 0.9631, 0.95).describe(),
+            "96.3 % (at least 95 %)"
+        );
+        assert_eq!(
+            equals("left.collisions", 2usize, 0).describe(),
+            "2 (required 0)"
+        );
+        assert_eq!(
+            equals("recognition.other_task_accepted", false, false).describe(),
+            "no (required no)"
+        );
+        assert_eq!(
+            at_most("demonstrated.mean_cost", 0.1441438, 5.0).describe(),
+            "0.144 (at most 5)"
+        );
+        let states = Check {
+            name: "states.theta".into(),
+            value: json!(11),
+            threshold: json!([3, 15]),
+            passed: true,
+        };
+        assert_eq!(states.describe(), "11 (between 3 and 15)");
+        assert_eq!(
+            at_least("states.x_spread_ratio", 10.4695, 2.0).describe(),
+            "10.5 (at least 2)"
+        );
+    }
+
     /// A run of `task` with two named contexts judged by `avoid`, a baseline at each.
     fn summary(task: Task) -> Summary {
         Summary {
             scenario: "test".into(),
-            task,
+            task: "test".into(),
+            has_obstacles: matches!(task, Task::WithObstacles),
             seed: 1,
             states: States {
                 theta: 4,
@@ -369,7 +471,7 @@ mod tests {
 
     #[test]
     fn nothing_configured_nothing_checked() {
-        assert!(evaluate(&Checks::default(), &summary(Task::Chess)).is_empty());
+        assert!(evaluate(&Checks::default(), &summary(Task::WithObstacles)).is_empty());
     }
 
     #[test]
@@ -379,11 +481,11 @@ mod tests {
             min_x_spread_ratio: Some(2.0),
             ..Checks::default()
         };
-        let checks = evaluate(&c, &summary(Task::Chess));
+        let checks = evaluate(&c, &summary(Task::WithObstacles));
         assert_eq!(checks[0].threshold, json!([3, 15]));
         assert_eq!(checks[2].threshold, json!({"at_least": 2.0}));
         assert_eq!(
-            verdicts(&c, &summary(Task::Chess)),
+            verdicts(&c, &summary(Task::WithObstacles)),
             named(&[
                 ("states.theta", true),
                 ("states.x", false),
@@ -399,7 +501,7 @@ mod tests {
             ..Checks::default()
         };
         assert_eq!(
-            verdicts(&c, &summary(Task::Chess)),
+            verdicts(&c, &summary(Task::WithObstacles)),
             named(&[
                 ("demos.worst_final_error_m", true),
                 ("demos.obstacles_touched", false)
@@ -413,7 +515,7 @@ mod tests {
             recognition: Some(true),
             ..Checks::default()
         };
-        let mut s = summary(Task::Chess);
+        let mut s = summary(Task::WithObstacles);
         // The other task's joint angles are rejected: it does not belong, whatever x says.
         assert_eq!(
             verdicts(&c, &s),
@@ -440,7 +542,7 @@ mod tests {
             recognition_by: Some(vec![Modality::X]),
             ..Checks::default()
         };
-        let mut s = summary(Task::Chess);
+        let mut s = summary(Task::WithObstacles);
         // The other task's hand path is accepted: by x alone it belongs, whatever theta says.
         assert_eq!(
             verdicts(&c, &s),
@@ -474,7 +576,7 @@ mod tests {
             ..Checks::default()
         };
         assert_eq!(
-            verdicts(&c, &summary(Task::Chess)),
+            verdicts(&c, &summary(Task::WithObstacles)),
             named(&[
                 ("demonstrated.physics_error_m", false),
                 ("demonstrated.physics_obstacles_moved", true),
@@ -484,7 +586,7 @@ mod tests {
         );
         // The sugar scene has no obstacles to move.
         assert_eq!(
-            verdicts(&c, &summary(Task::Sugar)),
+            verdicts(&c, &summary(Task::Free)),
             named(&[
                 ("demonstrated.physics_error_m", false),
                 ("left.physics_error_m", true)
@@ -502,7 +604,7 @@ mod tests {
             ..Checks::default()
         };
         assert_eq!(
-            verdicts(&c, &summary(Task::Chess)),
+            verdicts(&c, &summary(Task::WithObstacles)),
             named(&[
                 ("demonstrated.mean_cost", true),
                 ("demonstrated.final_error_m", true),
@@ -522,7 +624,7 @@ mod tests {
             metric_beats_baselines: Some(true),
             ..Checks::default()
         };
-        let mut s = summary(Task::Chess);
+        let mut s = summary(Task::WithObstacles);
         // By the paper's H the joints baseline ties at "left"; with the weights transferred to
         // the context (what the judged method minimised there) it costs more.
         for (e, moved) in s.contexts.iter_mut().zip([1.0, 2.0, 3.0, 7.0]) {
@@ -551,11 +653,11 @@ mod tests {
             map_physics_rate: Some(0.7),
             ..Checks::default()
         };
-        let checks = evaluate(&c, &summary(Task::Chess));
+        let checks = evaluate(&c, &summary(Task::WithObstacles));
         // No reachable cell: nothing to solve, the rate is 1.
         assert_eq!(checks[2].value, json!(1.0));
         assert_eq!(
-            verdicts(&c, &summary(Task::Chess)),
+            verdicts(&c, &summary(Task::WithObstacles)),
             named(&[
                 ("costmap.worst_final_error_m", false),
                 ("costmap.avoid_collisions", false),

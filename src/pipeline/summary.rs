@@ -4,7 +4,7 @@ use super::Check;
 use crate::data::Modality;
 use crate::record::Artifacts;
 use crate::reproduce::{CostMap, Method, PhysicsOutcome, ReplayedCell, Reproduced};
-use crate::scenario::{Scenario, Task};
+use crate::scenario::Scenario;
 use crate::teach::DemoSummary;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -92,7 +92,7 @@ pub struct MapPhysics {
     pub pass_rate: f64,
     /// The goal distance judged (m): `checks.context_physics_error_m`, else 0.015.
     pub threshold_m: f64,
-    /// Replays in which the knight or the bishop moved (chess).
+    /// Replays in which an obstacle moved.
     pub obstacles_moved: usize,
     /// The largest end distance of the object from its goal (m).
     pub worst_object_error_m: f64,
@@ -118,8 +118,11 @@ pub struct States {
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,
-    /// Task.
-    pub task: Task,
+    /// The task's name.
+    pub task: String,
+    /// Whether the task has obstacles (checked not moved).
+    #[serde(skip)]
+    pub has_obstacles: bool,
     /// The seed of every random stream.
     pub seed: u64,
     /// States chosen by BIC.
@@ -157,7 +160,8 @@ pub fn summarize(
     let costmap = costmap_summary(&a.costmap, &a.costmap_physics, threshold_m, seconds);
     let mut summary = Summary {
         scenario: scenario.name.clone(),
-        task: scenario.task,
+        task: scenario.task.def().name.clone(),
+        has_obstacles: scenario.task().has_obstacles(),
         seed: scenario.seed,
         states: States {
             theta: a.models.theta.states,

@@ -111,7 +111,7 @@ pub fn write_artifacts(dir: &Path, a: &Artifacts) -> Result<f64, RecordError> {
     write_file(&dir.join("costmap.csv"), costmap_csv(&a.costmap))?;
     write_file(
         &dir.join("costmap_physics.csv"),
-        costmap_physics_csv(a.costmap.task, &a.costmap_physics),
+        costmap_physics_csv(&a.costmap.task, &a.costmap_physics),
     )?;
     write_figures(dir, a)?;
     #[cfg(feature = "rerun")]

@@ -12,7 +12,7 @@ use super::Artifacts;
 use super::cost_color_plain as cost_color;
 use crate::data::Modality;
 use crate::reproduce::{Method, Reproduction};
-use crate::scenario::Task;
+use crate::task::Task;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -347,7 +347,7 @@ fn costmap_figure(root: &Area, a: &Artifacts, method: Method) -> DrawResult {
         .collect();
     map_panel(&map_area, map, method, &metric, (lo, hi))?;
     cost_scale(&scale_area, lo, hi)?;
-    example_paths(&right, map.task, &metric)
+    example_paths(&right, &map.task, &metric)
 }
 
 /// The map: a cell per context coloured by mean H, cells out of reach veiled, cells ending off
@@ -554,7 +554,7 @@ fn cost_scale(scale_area: &Area, lo: f64, hi: f64) -> DrawResult {
 
 /// Up to three example hand paths of the named contexts (the demonstrated one left out): the
 /// reproduced x', x_d placed at the goal and f(theta_d).
-fn example_paths(right: &Area, task: Task, metric: &[&Reproduction]) -> DrawResult {
+fn example_paths(right: &Area, task: &Task, metric: &[&Reproduction]) -> DrawResult {
     // Three example paths.
     let examples: Vec<_> = metric
         .iter()
@@ -563,7 +563,7 @@ fn example_paths(right: &Area, task: Task, metric: &[&Reproduction]) -> DrawResu
         .collect();
     let panels = right.split_evenly((examples.len().max(1), 1));
     for (panel, r) in panels.iter().zip(&examples) {
-        let proj = |v: &nalgebra::Vector3<f64>| task.path_plane(v);
+        let proj = |v: &nalgebra::Vector3<f64>| task.path_plane().project(v);
         let all: Vec<(f64, f64)> = r
             .hand_world
             .iter()
@@ -591,7 +591,7 @@ fn example_paths(right: &Area, task: Task, metric: &[&Reproduction]) -> DrawResu
                 ("sans-serif", 15),
             )
             .build_cartesian_2d(ax0 - px..ax1 + px, ay0 - py..ay1 + py)?;
-        let [pxd, pyd] = task.path_plane_labels();
+        let [pxd, pyd] = task.path_plane().labels();
         c.configure_mesh()
             .x_desc(pxd)
             .y_desc(pyd)

@@ -1,6 +1,7 @@
 //! The Rerun recording of a run (feature `rerun`). Entity paths (stable; see README.md):
 //!
-//! - `world/table`, `world/board`: the scene, static; `world/robot/<link>`: the robot's body
+//! - `world/<fixture>` (`world/table`, `world/board`): the task's fixtures, static;
+//!   `world/robot/<link>`: the robot's body
 //!   (everything but the right arm) at its standing posture, static;
 //! - `demos/<i>/arm/<link>`, `demos/<i>/objects/<name>`: the right arm and the objects of
 //!   demonstration i, posed on the `sim_time` timeline (s from its start) and on `step`
@@ -17,7 +18,8 @@
 //! - `reproductions/<context>/physics/arm/<link>`, `.../physics/objects/<name>` and
 //!   `.../physics/hand`: the metric reproduction replayed in rapier3d (the arm as its motors
 //!   moved it, the objects, the hand's path), on `sim_time` at 15 Hz;
-//! - `costmap/grid` (cells in the board plane, or the pan-tilt plane in front of the face;
+//! - `costmap/grid` (cells where the task's `[display]` puts them: at the goals on the goal's
+//!   support, or in a plane such as the pan-tilt plane in front of the face;
 //!   cells out of the arm's reach veiled towards white),
 //!   `costmap/image` (the map as an image), `costmap/contexts` (the named contexts).
 
@@ -25,7 +27,6 @@ use super::Artifacts;
 use super::cost_color_plain as cost_color;
 use crate::data::Modality;
 use crate::robot::{Robot, Shape};
-use crate::scenario::Task;
 use crate::scene::{SceneLayout, scene_shapes};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rerun::{RecordingStream, RecordingStreamBuilder};
@@ -230,14 +231,13 @@ fn log_run(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
     let (robot, layout) = (&a.robot, &a.layout);
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     // Scene and body, static.
+    let objects = &layout.task.def.objects;
     for (name, p, shape) in scene_shapes(layout) {
-        if matches!(name.as_str(), "table" | "board") {
-            let color = if name == "table" {
-                [160, 120, 80]
-            } else {
-                [230, 230, 210]
-            };
-            log_shape(rec, &format!("world/{name}"), &p, &shape, color)?;
+        if let Some(o) = objects
+            .iter()
+            .find(|o| o.name == name && o.role == crate::task::Role::Fixture)
+        {
+            log_shape(rec, &format!("world/{name}"), &p, &shape, o.color)?;
         }
     }
     let poses = layout.link_poses(robot, a.desired.theta[0].as_slice());
@@ -363,11 +363,13 @@ fn log_object_shapes(
     let shapes = scene_shapes(layout);
     for (name, _, _) in &fr.objects {
         if let Some((_, _, shape)) = shapes.iter().find(|(n, _, _)| n == name) {
-            let color = if name == "queen" || name == "sugar" {
-                [250, 250, 250]
-            } else {
-                [40, 40, 40]
-            };
+            let color = layout
+                .task
+                .def
+                .objects
+                .iter()
+                .find(|o| o.name == *name)
+                .map_or([150, 150, 150], |o| o.color);
             log_shape(
                 rec,
                 &format!("{prefix}/objects/{name}/shape"),
@@ -563,7 +565,7 @@ fn log_replay(
 fn log_costmap(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
     let map = &a.costmap;
     let colors = cell_colors(map, a.judged_method);
-    let placement = MapPlacement::new(map, a.layout.board_top());
+    let placement = MapPlacement::new(map, &a.layout);
     let centers: Vec<[f32; 3]> = map
         .cells
         .iter()
@@ -638,17 +640,18 @@ fn map_image(colors: &[[u8; 3]], n1: usize, n2: usize) -> Vec<u8> {
     bytes
 }
 
-/// Where the map's cells are drawn in the world: chess, on the board where each goal is;
-/// sugar, the pan-tilt plane 0.12 m in front of the face at 0.05 m per radian.
+/// Where the map's cells are drawn in the world: `origin + a * axes[0] + b * axes[1]` for map
+/// coordinates (a, b), the task's `[display] map_origin` and `map_axes`, by default at the goal
+/// positions 0.5 mm above the goal's support.
 struct MapPlacement {
-    task: Task,
-    board_top: f64,
+    origin: [f64; 3],
+    axes: [[f64; 3]; 2],
     /// A cell's box half sizes.
     half: [f32; 3],
 }
 
 impl MapPlacement {
-    fn new(map: &crate::reproduce::CostMap, board_top: f64) -> Self {
+    fn new(map: &crate::reproduce::CostMap, layout: &SceneLayout) -> Self {
         let step = |v: &[f64]| {
             if v.len() > 1 {
                 (v[1] - v[0]).abs()
@@ -656,30 +659,21 @@ impl MapPlacement {
                 0.01
             }
         };
-        let half = match map.task {
-            Task::Chess => [
-                f(step(&map.first) / 2.0),
-                f(step(&map.second) / 2.0),
-                0.0002,
-            ],
-            Task::Sugar => [
-                0.0002,
-                f(0.05 * step(&map.first) / 2.0),
-                f(0.05 * step(&map.second) / 2.0),
-            ],
-        };
-        Self {
-            task: map.task,
-            board_top,
-            half,
-        }
+        let d = &layout.task.def.display;
+        let top = layout.task.goal_support.map_or(0.0, |s| layout.top(s));
+        let origin = d.map_origin.unwrap_or([0.0, 0.0, top + 0.0005]);
+        let axes = d.map_axes.unwrap_or([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+        let (s1, s2) = (step(&map.first), step(&map.second));
+        // Each world axis the map spans gets half a cell; the others a thin slab.
+        let half = std::array::from_fn(|k| {
+            let h = axes[0][k].abs() * s1 / 2.0 + axes[1][k].abs() * s2 / 2.0;
+            if h == 0.0 { 0.0002 } else { f(h) }
+        });
+        Self { origin, axes, half }
     }
 
     /// The centre of the cell at map coordinates (`a`, `b`).
     fn place(&self, a: f64, b: f64) -> [f32; 3] {
-        match self.task {
-            Task::Chess => [f(a), f(b), f(self.board_top + 0.0005)],
-            Task::Sugar => [0.15, f(0.05 * a), f(0.45 - 0.05 * b)],
-        }
+        std::array::from_fn(|k| f(self.origin[k] + self.axes[0][k] * a + self.axes[1][k] * b))
     }
 }

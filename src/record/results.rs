@@ -1,5 +1,5 @@
 use crate::reproduce::{CostMap, Desired, Reproduction};
-use crate::scenario::Task;
+use crate::task::Task;
 use std::fmt::Write as _;
 
 /// `desired.csv`: `t`, `theta1..theta4`, `x1..x3` (relative to the goal), then the upper
@@ -67,9 +67,9 @@ pub fn reproductions_csv<R: std::borrow::Borrow<Reproduction>>(reps: &[R]) -> St
 }
 
 /// `costmap_physics.csv`: the cost map's subsample replayed in physics, one row per cell and
-/// method: `goal1,goal2` (chess) or `pan,tilt` (sugar), then
+/// method: the task's two context columns (`[context] columns`: `goal1,goal2`, `pan,tilt`), then
 /// `method,grasped,object_error_m,obstacles_moved` (`grasped`, `obstacles_moved` 0/1).
-pub fn costmap_physics_csv(task: Task, cells: &[crate::reproduce::ReplayedCell]) -> String {
+pub fn costmap_physics_csv(task: &Task, cells: &[crate::reproduce::ReplayedCell]) -> String {
     let mut out = task.map_columns().join(",");
     out.push_str(",method,grasped,object_error_m,obstacles_moved\n");
     for c in cells {
@@ -88,7 +88,7 @@ pub fn costmap_physics_csv(task: Task, cells: &[crate::reproduce::ReplayedCell])
     out
 }
 
-/// `costmap.csv`: `goal1,goal2` (chess, world m) or `pan,tilt` (sugar, rad), then
+/// `costmap.csv`: the task's two context columns (`[context] columns`), then
 /// `mean_cost,final_error,collisions,saturations,reachable,reach_error` (the metric's
 /// reproduction; `reachable` 0/1, the reference's miss in m, `inf` when every posture tried
 /// collides), then `avoid_mean_cost,avoid_final_error,avoid_collisions` (the collision-aware

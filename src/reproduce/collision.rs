@@ -30,7 +30,7 @@ pub struct Collision {
     pub step: usize,
     /// The arm link.
     pub link: String,
-    /// What it hits: a robot link or a scene element (`table`, `board`, `knight`, `bishop`).
+    /// What it hits: a robot link or a scene object (a fixture, an obstacle) by name.
     pub other: String,
 }
 
@@ -123,10 +123,10 @@ impl CollisionChecker {
                 })
                 .collect::<Vec<_>>()
         };
-        let manipulated = layout.task_object();
+        let manipulated = layout.task.moved_name().to_string();
         let scene = scene_shapes(layout)
             .into_iter()
-            .filter(|(name, _, _)| name != manipulated.name())
+            .filter(|(name, _, _)| *name != manipulated)
             .map(|(name, pose, s)| {
                 let (fix, sh) = shape(&s);
                 (Arc::from(name), to_pose(&(pose * fix)), sh)
@@ -359,7 +359,7 @@ mod tests {
     #[test]
     fn the_poser_gives_the_layout_s_link_poses_exactly() {
         let (robot, _, mut layout) = setup();
-        layout.head = [0.3, -0.1];
+        layout.joints = [0.3, -0.1];
         let poser = layout.poser(&robot);
         let hand = robot.link_index("rarm_hand").unwrap();
         let mut hands = Vec::new();
@@ -394,7 +394,8 @@ mod tests {
         let checker = CollisionChecker::new(&robot, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let hand = crate::scene::to_world(&chain.position(q.as_slice())).z;
-        assert!(hand > layout.board_top(), "the posture is above the board");
+        let board = layout.task.def.object_index("board").unwrap();
+        assert!(hand > layout.top(board), "the posture is above the board");
         for pair in [("rarm_hand", "board"), ("rarm_forearm", "table")] {
             let c = distance(&robot, &layout, &checker, &q, pair).expect("pair within 0.2 m");
             assert!(c.distance > 0.0, "{pair:?} separated");

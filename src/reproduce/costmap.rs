@@ -3,14 +3,15 @@ use super::{
 };
 use crate::progress::Progress;
 use crate::robot::{Chain, Robot};
-use crate::scenario::Task;
 use crate::scene::SceneLayout;
+use crate::task::{Task, Vary};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// One cell of a cost map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostMapCell {
-    /// Chess: goal [x, y] (world, m); sugar: head [pan, tilt] (rad).
+    /// What the task's context varies, at this cell (a goal's [x, y] in m, joints in rad).
     pub coords: [f64; 2],
     /// Mean H of the metric reproduction.
     pub mean_cost: f64,
@@ -89,13 +90,65 @@ impl CostMapCell {
 #[derive(Debug, Clone)]
 pub struct CostMap {
     /// The task.
-    pub task: Task,
-    /// Values of the first coordinate (goal x, or pan).
+    pub task: Arc<Task>,
+    /// Values of the first coordinate (what the context varies: a goal's x, a joint).
     pub first: Vec<f64>,
-    /// Values of the second coordinate (goal y, or tilt).
+    /// Values of the second coordinate.
     pub second: Vec<f64>,
     /// Cells, the first coordinate outer: cell (i, j) at `i * second.len() + j`.
     pub cells: Vec<CostMapCell>,
+}
+
+/// The ranges of the cost map's two coordinates: the task's `[context.map] range` if given;
+/// else, for a goal moved on a support (`keep_on`), the goals that keep every object following
+/// the goal (and the goal itself) on that support, each centre at least `margin_m` inside its
+/// edges; for joints, their limits from the URDF.
+pub fn map_ranges(robot: &Robot, layout: &SceneLayout) -> [[f64; 2]; 2] {
+    let def = &layout.task.def;
+    let map = &def.context.map;
+    if let Some(r) = map.range {
+        return r;
+    }
+    match def.context.vary {
+        Vary::Goal => {
+            let support = map
+                .keep_on
+                .as_ref()
+                .and_then(|s| def.object_index(s))
+                .expect("a checked task names the map's support");
+            let c = layout.xy[support];
+            let size = def.objects[support].size.unwrap_or([0.0; 3]);
+            // The offsets of the objects that follow the goal, as the task places them.
+            let offsets: Vec<[f64; 2]> = def
+                .objects
+                .iter()
+                .filter(|o| o.follows_goal() && o.on.as_deref() == Some(support_name(def, support)))
+                .map(|o| o.at)
+                .collect();
+            let axis = |k: usize| {
+                let half = size[k] / 2.0;
+                let below = offsets.iter().map(|o| -o[k]).fold(0.0f64, f64::max);
+                let above = offsets.iter().map(|o| o[k]).fold(0.0f64, f64::max);
+                [
+                    c[k] - half + (map.margin_m + below),
+                    c[k] + half - (map.margin_m + above),
+                ]
+            };
+            [axis(0), axis(1)]
+        }
+        Vary::Joints => {
+            let limit = |name: &str| {
+                robot
+                    .joint_limits(name)
+                    .unwrap_or([-std::f64::consts::PI, std::f64::consts::PI])
+            };
+            [limit(&def.context.joints[0]), limit(&def.context.joints[1])]
+        }
+    }
+}
+
+fn support_name(def: &crate::task::TaskDef, i: usize) -> &str {
+    &def.objects[i].name
 }
 
 fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -110,8 +163,7 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The context of a cost-map cell at `coords`: the goal moved there (chess) or the head turned
-/// there (sugar).
+/// The context of a cost-map cell at `coords`: what the task's context varies set there.
 pub fn cell_context(robot: &Robot, layout: &SceneLayout, coords: [f64; 2]) -> Context {
     Context::new("cell", layout.with_context_coords(coords), layout, robot)
 }
@@ -119,9 +171,7 @@ pub fn cell_context(robot: &Robot, layout: &SceneLayout, coords: [f64; 2]) -> Co
 /// The metric reproduction and the collision-aware one over an `n x n` grid of contexts, in parallel (each cell is
 /// independent, results gathered in order, so the map does not depend on the thread count).
 ///
-/// Chess: goal squares over the board, kept where the queen's start (two squares nearer the
-/// robot) and the knight and bishop (one square to either side) stay on the board. Sugar: head
-/// pan x tilt over the head's limits. Each cell also gets its reachability reference
+/// The grid spans [`map_ranges`]. Each cell also gets its reachability reference
 /// ([`reach`], started from the collision-aware and the metric reproductions' last postures,
 /// then theta_d(T), then its own spread of starts). `progress`
 /// advances as each cell finishes.
@@ -134,29 +184,8 @@ pub fn costmap(
     solver: &SolverParams,
     progress: &dyn Progress,
 ) -> CostMap {
-    let (first, second) = match layout.task {
-        Task::Chess => {
-            let (sq, half) = (layout.square_m, 4.0 * layout.square_m);
-            let [cx, cy] = layout.board_center;
-            let dq = [
-                layout.goal[0] - layout.queen[0],
-                layout.goal[1] - layout.queen[1],
-            ];
-            // The knight and bishop stand one rank beyond the goal.
-            let x_lo = cx - half + 0.5 * sq + dq[0].max(0.0);
-            let x_hi = cx + half - 1.5 * sq + dq[0].min(0.0);
-            (
-                linspace(x_lo, x_hi, n),
-                linspace(cy - half + 1.5 * sq, cy + half - 1.5 * sq, n),
-            )
-        }
-        Task::Sugar => {
-            // Head pan x tilt over the limits the URDF gives.
-            let pan = robot.joint_limits("head_joint_1").unwrap_or([-1.0, 1.0]);
-            let tilt = robot.joint_limits("head_joint_2").unwrap_or([-0.25, 1.0]);
-            (linspace(pan[0], pan[1], n), linspace(tilt[0], tilt[1], n))
-        }
-    };
+    let [r1, r2] = map_ranges(robot, layout);
+    let (first, second) = (linspace(r1[0], r1[1], n), linspace(r2[0], r2[1], n));
     let coords: Vec<[f64; 2]> = first
         .iter()
         .flat_map(|a| second.iter().map(move |b| [*a, *b]))
@@ -211,7 +240,7 @@ pub fn costmap(
         })
         .collect();
     CostMap {
-        task: layout.task,
+        task: layout.task.clone(),
         first,
         second,
         cells,

@@ -12,7 +12,9 @@ mod subsample;
 mod transfer;
 
 pub use collision::{Clearance, Collision, CollisionChecker};
-pub use costmap::{CostMap, CostMapCell, MethodOutcome, SOLVED_M, cell_context, costmap};
+pub use costmap::{
+    CostMap, CostMapCell, MethodOutcome, SOLVED_M, cell_context, costmap, map_ranges,
+};
 pub use desired::{Desired, Optima, ReproduceError};
 pub use reach::{Reach, ReachParams, reach};
 pub use replay::{GraspPlan, PhysicsOutcome, Reproduced, replay, replay_distinct};
@@ -35,6 +37,6 @@ fn chess_scene() -> (
     let s = crate::scenario::Scenario::from_file(std::path::Path::new(path)).unwrap();
     let robot = crate::robot::Robot::from_file(&s.robot_path()).unwrap();
     let chain = crate::robot::Chain::right_arm(&robot).unwrap();
-    let layout = crate::scene::SceneLayout::demonstrated(s.task, &s.scene);
+    let layout = crate::scene::SceneLayout::demonstrated(s.task());
     (robot, chain, layout)
 }

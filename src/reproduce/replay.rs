@@ -1,8 +1,6 @@
 use super::{Context, Reproduction};
 use crate::progress::Progress;
 use crate::robot::Robot;
-use crate::scenario::Task;
-use crate::scene::ObjectKind;
 use crate::sim::{Frame, SceneWatch, SimError, World, WorldParams};
 use nalgebra::{Vector3, Vector4};
 use rayon::prelude::*;
@@ -30,10 +28,10 @@ pub struct GraspPlan {
 pub struct PhysicsOutcome {
     /// Whether the gripper closed on the object.
     pub grasped: bool,
-    /// Chess: horizontal distance of the queen's centre from the goal square's centre; sugar:
-    /// distance of the sugar's centre from the mouth marker (m), at the end.
+    /// Distance of the moved object's centre from the goal at the end (m), as the task's
+    /// `[outcome] distance` measures it.
     pub object_error_m: f64,
-    /// Chess: whether the knight or the bishop moved by more than 1 mm.
+    /// Whether an obstacle moved by more than 1 mm.
     pub obstacles_moved: bool,
     /// Hand-point-to-object-centre distance when the gripper closed (or at the closest approach
     /// in the grasp window if it did not) (m).
@@ -41,7 +39,8 @@ pub struct PhysicsOutcome {
     /// How far the object's centre was from where the demonstrators held it, in the hand frame,
     /// when the gripper closed (or at the closest approach if it did not) (m).
     pub grasp_miss_m: f64,
-    /// Physics steps in which an arm link touched the table, the board, the knight or the bishop.
+    /// Physics steps in which an arm link touched anything but the moved object (a fixture, an
+    /// obstacle).
     pub contact_steps: u64,
     /// Replay duration (s).
     pub duration_s: f64,
@@ -118,7 +117,7 @@ pub fn replay_distinct(
 /// [`grasp_at` - 0.15, `grasp_at` + 0.1] of normalised time around the demonstrations' mean grasp
 /// time, the gripper closes when the object is closest to where the demonstrators' grip held it
 /// (in the hand frame), if within the plan's capture range, and centres it there;
-/// the chess piece is released at the end.
+/// the object is released at the end if the task's script releases it.
 pub fn replay(
     urdf: &Path,
     robot: &Robot,
@@ -156,7 +155,7 @@ pub fn replay(
         contact_steps += u64::from(contacts.iter().any(|c| c.object != Some(object)));
         frames.keep(&world);
     }
-    if ctx.layout.task == Task::Chess {
+    if ctx.layout.task.releases() {
         world.open();
     }
     let last = rep.theta[rep.theta.len() - 1];
@@ -228,7 +227,7 @@ impl Gripper {
     /// within reach in the window around the demonstrated grasp time (the user's "close" of the
     /// paper's hard-coded gripper), at the closest approach: within reach and no longer getting
     /// closer (or at the window's end).
-    fn consider(&mut self, world: &mut World, object: ObjectKind, u: f64, du: f64) {
+    fn consider(&mut self, world: &mut World, object: usize, u: f64, du: f64) {
         if self.grasped || u < self.window[0] || u > self.window[1] {
             return;
         }

@@ -57,13 +57,14 @@ pub struct Context {
     /// demonstrated context.
     pub shift: Vector3<f64>,
     /// How far the object the task moves (the queen, the sugar) moved from where the
-    /// demonstrations found it (world, m): the goal's shift in chess, none in sugar.
+    /// demonstrations found it (world, m): the goal's shift where the object follows the goal,
+    /// none where it stays (a cube on the table brought to a marker).
     pub object_shift: Vector3<f64>,
 }
 
 impl Context {
-    /// "demonstrated" (the demonstrations' layout) and the scenario's named contexts: the goal
-    /// square moved on the board (chess) or the head turned (sugar).
+    /// "demonstrated" (the demonstrations' layout) and the scenario's named contexts: what the
+    /// task's context varies set to each one's value (the goal moved, joints turned).
     pub fn named(
         scenario: &crate::scenario::Scenario,
         base: &SceneLayout,
@@ -71,11 +72,7 @@ impl Context {
     ) -> Vec<Self> {
         let mut out = vec![Self::new(DEMONSTRATED, base.clone(), base, robot)];
         for c in &scenario.contexts {
-            let layout = match (c.goal, c.head) {
-                (Some(g), _) => base.with_goal(g),
-                (None, Some(h)) => base.with_head(h),
-                (None, None) => base.clone(),
-            };
+            let layout = base.with_context_coords(c.coords());
             out.push(Self::new(c.name.clone(), layout, base, robot));
         }
         out

@@ -24,7 +24,7 @@ pub struct ReplayedCell {
     pub grasped: bool,
     /// The object's distance from its goal at the end (m), as [`super::PhysicsOutcome`].
     pub object_error_m: f64,
-    /// Chess: whether the knight or the bishop moved by more than 1 mm.
+    /// Whether an obstacle moved by more than 1 mm.
     pub obstacles_moved: bool,
 }
 

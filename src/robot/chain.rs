@@ -237,6 +237,30 @@ impl Chain {
         SVector::from_fn(|i, _| q[i].clamp(self.limits[i][0], self.limits[i][1]))
     }
 
+    /// The first controlled joint's position in the base frame at `q`, and the chain's reach
+    /// from it: the sum of the distances between successive joint origins down to the tip, an
+    /// upper bound of how far the tip gets from that joint in any posture.
+    pub fn reach_from_first_joint(&self, q: &[f64]) -> (Vector3<f64>, f64) {
+        let mut t = Isometry3::identity();
+        let mut first: Option<Vector3<f64>> = None;
+        let mut last = Vector3::zeros();
+        let mut reach = 0.0;
+        for s in &self.steps {
+            t *= s.origin;
+            let p = t.translation.vector;
+            match first {
+                Some(_) => reach += (p - last).norm(),
+                None if s.rotation.is_some() => first = Some(p),
+                None => {}
+            }
+            last = p;
+            if let Some((c, axis)) = &s.rotation {
+                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            }
+        }
+        (first.unwrap_or(last), reach)
+    }
+
     /// True when every controlled position is within its limits (inclusive, with `tol`).
     pub fn within_limits(&self, q: &[f64], tol: f64) -> bool {
         q.iter()

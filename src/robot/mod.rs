@@ -18,3 +18,20 @@ pub const RIGHT_ARM: [&str; 4] = [
     "rarm_joint_3",
     "rarm_joint_4",
 ];
+
+/// Levenshtein distance between two names: how the nearest link or joint names are found for
+/// an error message.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}

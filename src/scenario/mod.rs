@@ -7,6 +7,6 @@ mod validate;
 
 pub use error::ScenarioError;
 pub use schema::{
-    Checks, CostMapConfig, Demonstrations, Learning, NamedContext, Reproduction, Scenario, Scene,
-    Sensors, Task,
+    Checks, CostMapConfig, Demonstrations, Learning, NamedContext, Reproduction, Scenario, Sensors,
+    TaskRef, one_line,
 };

@@ -4,71 +4,52 @@ use crate::learn::LearnParams;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// Which task the teacher demonstrates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Task {
-    /// Reach, grasp and push the white queen to the square between the black knight and bishop.
-    Chess,
-    /// Grasp the sugar on the table and bring it to the mouth.
-    Sugar,
+/// A task description: a task file's path (relative to the scenario file's folder), or the
+/// description itself (what a scenario holds once read, and how sweep plans keep it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum TaskRef {
+    /// `task = "tasks/chess.toml"`.
+    File(PathBuf),
+    /// The description, read.
+    Inline(Box<crate::task::TaskDef>),
 }
 
-impl Task {
-    /// Whether the scene has obstacles the arm must leave in place (chess: the knight and the
-    /// bishop beside the goal square).
-    pub fn has_obstacles(self) -> bool {
-        self == Task::Chess
-    }
-
-    /// What a context varies, so the names of a cost map's two coordinates as CSV columns:
-    /// the goal square's centre (chess) or the head's pan and tilt (sugar).
-    pub fn map_columns(self) -> [&'static str; 2] {
+impl TaskRef {
+    /// The description (a scenario read by [`Scenario::from_str_at`] holds it).
+    pub fn def(&self) -> &crate::task::TaskDef {
         match self {
-            Task::Chess => ["goal1", "goal2"],
-            Task::Sugar => ["pan", "tilt"],
+            Self::Inline(d) => d,
+            Self::File(p) => panic!("task file {} not read", p.display()),
         }
     }
 
-    /// The cost map's two coordinates as axis labels, with units.
-    pub fn map_axis_labels(self) -> [&'static str; 2] {
-        match self {
-            Task::Chess => ["goal x (m, forward)", "goal y (m, left)"],
-            Task::Sugar => ["head pan (rad)", "head tilt (rad, down)"],
+    /// Reads the task file, if this names one, relative to the folder of `scenario` (whose
+    /// `text` gives the line of `key` in a message when the file cannot be read).
+    fn resolve(&mut self, scenario: &Path, text: &str, key: &str) -> Result<(), ScenarioError> {
+        if let Self::File(p) = self {
+            let dir = scenario.parent().unwrap_or(Path::new("."));
+            let path = if p.is_absolute() {
+                p.clone()
+            } else {
+                dir.join(&p)
+            };
+            let def = crate::task::TaskDef::from_file(&path).map_err(|e| match e {
+                ScenarioError::Io { path, source } => ScenarioError::OutOfRange {
+                    path: scenario.into(),
+                    line: crate::task::line_in(text, "", None, key),
+                    field: key.into(),
+                    value: format!("{:?}", p.display().to_string()),
+                    expected: format!(
+                        "a task file, relative to the scenario's folder ({} cannot be read: {source})",
+                        path.display()
+                    ),
+                },
+                other => other,
+            })?;
+            *self = Self::Inline(Box::new(def));
         }
-    }
-
-    /// What the cost map ranges over, as a title.
-    pub fn map_title(self) -> &'static str {
-        match self {
-            Task::Chess => "Cost H over goal positions on the board",
-            Task::Sugar => "Cost H over head orientations",
-        }
-    }
-
-    /// The plane a hand path of this task is drawn in (world frame): seen from above for chess
-    /// (x, y), from the side for sugar (x, z), with its axis labels.
-    pub fn path_plane(self, p: &nalgebra::Vector3<f64>) -> (f64, f64) {
-        match self {
-            Task::Chess => (p.x, p.y),
-            Task::Sugar => (p.x, p.z),
-        }
-    }
-
-    /// The axis labels of [`Self::path_plane`].
-    pub fn path_plane_labels(self) -> [&'static str; 2] {
-        match self {
-            Task::Chess => ["x (m)", "y (m)"],
-            Task::Sugar => ["x (m)", "z (m)"],
-        }
-    }
-
-    /// The other task: the one whose demonstration the recognition must reject.
-    pub fn other(self) -> Task {
-        match self {
-            Task::Chess => Task::Sugar,
-            Task::Sugar => Task::Chess,
-        }
+        Ok(())
     }
 }
 
@@ -88,13 +69,11 @@ pub struct Demonstrations {
     /// Spread of the demonstrator's habitual humeral rotation (rad, default 0.2): the redundant
     /// degree of freedom (elbow swivel) differs between demonstrations, in joint space only.
     pub posture_spread_rad: f64,
-    /// Chess: spread of the goal square's placement between demonstrations (m per axis, default
-    /// 0.025): the board is set up anew each time, so the joint angles at the goal vary while
-    /// the hand relative to the goal does not.
-    pub goal_spread_m: f64,
-    /// Sugar: spread of the head's pan and tilt between demonstrations (rad, default 0.15),
-    /// which moves the mouth for the same reason.
-    pub head_spread_rad: f64,
+    /// Spread of what a context varies between demonstrations, in the task's units (m for a
+    /// goal's position, rad for joints): overrides the task's `[context] spread` for this
+    /// scenario's own teacher (default: the task's). The joint angles at the goal then vary
+    /// while the hand relative to the goal does not.
+    pub context_spread: Option<f64>,
     /// Jitter of the approach via-point (m, default 0.03): the loosely constrained phase.
     pub approach_jitter_m: f64,
     /// Jitter of the grasp and goal waypoints (m, default 0.001): the tightly constrained phases.
@@ -103,9 +82,9 @@ pub struct Demonstrations {
     pub tremor_m: f64,
     /// Relative spread of segment durations (default 0.15).
     pub duration_spread: f64,
-    /// A demonstration meets the task when its object ends within this distance of its goal
-    /// (chess: the queen's centre from the square's, horizontally; sugar: the sugar from the
-    /// mouth marker) and the knight and bishop are untouched (m, default 0.01).
+    /// A demonstration meets the task when its moved object ends within this distance of its
+    /// goal (as the task's `[outcome] distance` measures it) and no obstacle was touched or
+    /// moved (m, default 0.01).
     pub success_error_m: f64,
     /// How many times the teacher may redo a demonstration that did not meet the task, with a
     /// fresh draw of its variation (default 3); `redone` in demos/summary.json counts them.
@@ -119,8 +98,7 @@ impl Default for Demonstrations {
             samples: None,
             start_spread_rad: 0.25,
             posture_spread_rad: 0.2,
-            goal_spread_m: 0.025,
-            head_spread_rad: 0.15,
+            context_spread: None,
             approach_jitter_m: 0.03,
             grasp_jitter_m: 0.001,
             tremor_m: 0.0008,
@@ -154,51 +132,26 @@ impl Default for Sensors {
     }
 }
 
-/// The scene layout in the world frame (x forward, y left, z up, origin on the floor under the
-/// waist; metres).
+/// A named reproduction context: what the task's context varies, set by its name
+/// (`goal = [x, y]`, `head = [pan, tilt]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Scene {
-    /// Height of the table top above the floor (default 0.28).
-    pub table_height_m: f64,
-    /// Side of one chessboard square (default 0.025).
-    pub square_m: f64,
-    /// Goal square centre [x, y] for the demonstrations (default [0.171, -0.10]: 0.205 m ahead
-    /// of the right shoulder).
-    pub goal: [f64; 2],
-    /// Queen start relative to the goal, [x, y] (default [-0.05, 0]: two squares nearer the robot).
-    pub queen_offset: [f64; 2],
-    /// Sugar cube centre [x, y] on the table (default [0.10, -0.13]).
-    pub sugar: [f64; 2],
-    /// Head pan and tilt during the demonstrations (rad, default [0, 0]).
-    pub head: [f64; 2],
-}
-
-impl Default for Scene {
-    fn default() -> Self {
-        Self {
-            table_height_m: 0.28,
-            square_m: 0.025,
-            goal: [0.171, -0.10],
-            queen_offset: [-0.05, 0.0],
-            sugar: [0.10, -0.13],
-            head: [0.0, 0.0],
-        }
-    }
-}
-
-/// A named reproduction context: a new goal (chess) or head orientation (sugar).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct NamedContext {
     /// Name used in results files.
     pub name: String,
-    /// Chess: goal square centre [x, y] (m).
-    #[serde(default)]
-    pub goal: Option<[f64; 2]>,
-    /// Sugar: head [pan, tilt] (rad).
-    #[serde(default)]
-    pub head: Option<[f64; 2]>,
+    /// The value of what the context varies, under the task's `[context] name`; exactly one.
+    #[serde(flatten)]
+    pub set: std::collections::BTreeMap<String, [f64; 2]>,
+}
+
+impl NamedContext {
+    /// The context's coordinates (checked present when the scenario was read).
+    pub fn coords(&self) -> [f64; 2] {
+        *self
+            .set
+            .values()
+            .next()
+            .expect("a checked context sets one value")
+    }
 }
 
 /// The cost map grid.
@@ -397,6 +350,15 @@ impl Checks {
     }
 }
 
+/// A parser's message on one line (toml's span a few lines long).
+pub fn one_line(message: &str) -> String {
+    message
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// Whether `name` matches `pattern`, where `*` matches any run of characters (none included).
 pub fn glob_match(pattern: &str, name: &str) -> bool {
     let parts: Vec<&str> = pattern.split('*').collect();
@@ -423,8 +385,11 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
 pub struct Scenario {
     /// Name of the results folder (`results/<name>/`).
     pub name: String,
-    /// The task.
-    pub task: Task,
+    /// The task: its file (relative to this file's folder), read into its description.
+    pub task: TaskRef,
+    /// The task whose demonstration recognition must reject (`recognition.other_task_accepted`),
+    /// taught by a teacher of its own with this scenario's demonstrator.
+    pub other_task: TaskRef,
     /// Seed of every random stream.
     #[serde(default)]
     pub seed: u64,
@@ -437,9 +402,6 @@ pub struct Scenario {
     /// Sensor settings.
     #[serde(default)]
     pub sensors: Sensors,
-    /// Scene layout.
-    #[serde(default)]
-    pub scene: Scene,
     /// Reproduction contexts.
     #[serde(default)]
     pub contexts: Vec<NamedContext>,
@@ -504,16 +466,30 @@ impl Scenario {
     pub fn from_str_at(text: &str, path: &Path) -> Result<Self, ScenarioError> {
         let mut s: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             path: path.into(),
-            message: e
-                .to_string()
-                .lines()
-                .filter(|l| !l.trim().is_empty())
-                .collect::<Vec<_>>()
-                .join(" "),
+            message: one_line(&e.to_string()),
         })?;
         s.source = path.into();
+        s.task.resolve(path, text, "task")?;
+        s.other_task.resolve(path, text, "other_task")?;
         s.validate(text)?;
         Ok(s)
+    }
+
+    /// The task, with what the code derives from its description.
+    pub fn task(&self) -> std::sync::Arc<crate::task::Task> {
+        std::sync::Arc::new(crate::task::Task::new(self.task.def().clone()))
+    }
+
+    /// The other task (the one recognition must reject).
+    pub fn other_task(&self) -> std::sync::Arc<crate::task::Task> {
+        std::sync::Arc::new(crate::task::Task::new(self.other_task.def().clone()))
+    }
+
+    /// The spread of the context's coordinates between this scenario's demonstrations.
+    pub fn context_spread(&self) -> f64 {
+        self.demonstrations
+            .context_spread
+            .unwrap_or(self.task.def().context.spread)
     }
 
     /// The robot file, resolved against the scenario's folder.
@@ -534,20 +510,29 @@ mod tests {
     use super::*;
 
     fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-        Scenario::from_str_at(text, Path::new("s.toml"))
+        // Beside the shipped scenarios, so that `tasks/chess.toml` is found.
+        Scenario::from_str_at(
+            text,
+            Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/s.toml")),
+        )
     }
 
     #[test]
     fn minimal_scenario_takes_defaults() {
-        let s = parse("name = \"c\"\ntask = \"chess\"\n").unwrap();
+        let s =
+            parse("name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n")
+                .unwrap();
         assert_eq!(s.demonstrations.count, 5);
         assert_eq!(s.demonstrations.samples, None);
-        assert_eq!(s.robot_path(), PathBuf::from("../robots/hoap2.urdf"));
+        assert!(s.robot_path().ends_with("scenarios/../robots/hoap2.urdf"));
+        assert_eq!(s.task.def().name, "chess");
+        assert_eq!(s.other_task.def().name, "sugar");
+        assert_eq!(s.context_spread(), 0.025);
     }
 
     #[test]
     fn samples_is_the_sensors_own_unless_given_and_then_checked() {
-        let base = "name = \"c\"\ntask = \"chess\"\n[demonstrations]\n";
+        let base = "name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n[demonstrations]\n";
         let s = parse(&format!("{base}samples = 100\n")).unwrap();
         assert_eq!(s.demonstrations.samples, Some(100));
         let e = parse(&format!("{base}samples = 5\n"))
@@ -561,20 +546,20 @@ mod tests {
 
     #[test]
     fn unknown_key_names_the_key_and_line() {
-        let e = parse("name = \"c\"\ntask = \"chess\"\n[demonstrations]\ncuont = 3\n")
+        let e = parse("name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n[demonstrations]\ncuont = 3\n")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("cuont") && e.contains("line 4"), "{e}");
+        assert!(e.contains("cuont") && e.contains("line 5"), "{e}");
     }
 
     #[test]
     fn out_of_range_names_field_and_line() {
-        let e = parse("name = \"c\"\ntask = \"chess\"\n\n[demonstrations]\ncount = 1\n")
+        let e = parse("name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n\n[demonstrations]\ncount = 1\n")
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("demonstrations.count")
-                && e.contains("line 5")
+                && e.contains("line 6")
                 && e.contains("between 2 and 100"),
             "{e}"
         );
@@ -582,7 +567,7 @@ mod tests {
 
     #[test]
     fn the_collision_aware_settings_are_checked_with_field_and_line() {
-        let base = "name = \"c\"\ntask = \"chess\"\n[reproduction]\n";
+        let base = "name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n[reproduction]\n";
         let s = parse(base).unwrap();
         assert_eq!(s.reproduction.method, crate::reproduce::Method::Avoid);
         assert_eq!(
@@ -598,7 +583,7 @@ mod tests {
             s.reproduction.solver_params().clearance,
             crate::reproduce::ClearanceParams::default()
         );
-        let head = "name = \"c\"\ntask = \"chess\"\n";
+        let head = "name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n";
         for (body, field, expected) in [
             (
                 "[reproduction]\nmargin_m = -0.01",
@@ -654,7 +639,7 @@ mod tests {
         ] {
             let e = parse(&format!("{head}{body}\n")).unwrap_err().to_string();
             assert!(
-                e.contains(field) && e.contains("line 4") && e.contains(expected),
+                e.contains(field) && e.contains("line 5") && e.contains(expected),
                 "{body}: {e}"
             );
         }
@@ -662,7 +647,7 @@ mod tests {
 
     #[test]
     fn recognition_settings_parse_and_bad_ones_name_field_and_line() {
-        let head = "name = \"c\"\ntask = \"chess\"\n";
+        let head = "name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n";
         let s = parse(head).unwrap();
         assert_eq!(s.learning.recognition, crate::learn::Emissions::Fitted);
         assert_eq!(s.checks.recognition_modalities(), Modality::ALL.to_vec());
@@ -696,7 +681,7 @@ mod tests {
         ] {
             let e = parse(&format!("{head}{body}\n")).unwrap_err().to_string();
             assert!(
-                e.contains(field) && e.contains("line 4") && e.contains(expected),
+                e.contains(field) && e.contains("line 5") && e.contains(expected),
                 "{body}: {e}"
             );
         }
@@ -704,7 +689,7 @@ mod tests {
 
     #[test]
     fn unknown_task_is_an_error() {
-        let e = parse("name = \"c\"\ntask = \"juggle\"\n")
+        let e = parse("name = \"c\"\ntask = \"juggle\"\nother_task = \"tasks/sugar.toml\"\n")
             .unwrap_err()
             .to_string();
         assert!(e.contains("juggle") && e.contains("line 2"), "{e}");
@@ -713,7 +698,7 @@ mod tests {
     #[test]
     fn required_rates_by_pattern_longest_first() {
         let s = parse(
-            "name = \"c\"\ntask = \"chess\"\n[checks]\nmin_pass_rate = 0.95\n[checks.min_pass_rates]\n\"demos.*\" = 1.0\n\"*.final_error_m\" = 0.9\n\"left.final_error_m\" = 0.5\n",
+            "name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n[checks]\nmin_pass_rate = 0.95\n[checks.min_pass_rates]\n\"demos.*\" = 1.0\n\"*.final_error_m\" = 0.9\n\"left.final_error_m\" = 0.5\n",
         )
         .unwrap();
         let c = &s.checks;
@@ -729,19 +714,19 @@ mod tests {
     #[test]
     fn a_rate_outside_zero_one_names_the_field_and_line() {
         let e = parse(
-            "name = \"c\"\ntask = \"chess\"\n[checks]\n[checks.min_pass_rates]\n\"demos.*\" = 1.5\n",
+            "name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n[checks]\n[checks.min_pass_rates]\n\"demos.*\" = 1.5\n",
         )
         .unwrap_err()
         .to_string();
         assert!(
-            e.contains("checks.min_pass_rates.\"demos.*\"") && e.contains("line 5"),
+            e.contains("checks.min_pass_rates.\"demos.*\"") && e.contains("line 6"),
             "{e}"
         );
-        let e = parse("name = \"c\"\ntask = \"chess\"\n[checks]\nmin_pass_rate = -0.1\n")
+        let e = parse("name = \"c\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n[checks]\nmin_pass_rate = -0.1\n")
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("checks.min_pass_rate") && e.contains("line 4"),
+            e.contains("checks.min_pass_rate") && e.contains("line 5"),
             "{e}"
         );
     }
@@ -749,10 +734,13 @@ mod tests {
     #[test]
     fn context_must_match_task() {
         let e = parse(
-            "name = \"c\"\ntask = \"sugar\"\n[[contexts]]\nname = \"x\"\ngoal = [0.1, 0.0]\n",
+            "name = \"c\"\ntask = \"tasks/sugar.toml\"\nother_task = \"tasks/chess.toml\"\n[[contexts]]\nname = \"x\"\ngoal = [0.1, 0.0]\n",
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("contexts[0]") && e.contains("head"), "{e}");
+        assert!(
+            e.contains("contexts[0].goal") && e.contains("only `head`") && e.contains("line 5"),
+            "{e}"
+        );
     }
 }

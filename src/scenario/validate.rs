@@ -2,9 +2,7 @@
 //! file, the field's path, its line and what was expected.
 
 use super::ScenarioError;
-use super::schema::{
-    Checks, CostMapConfig, Demonstrations, Reproduction, Scenario, Scene, Sensors, Task,
-};
+use super::schema::{Checks, CostMapConfig, Demonstrations, Reproduction, Scenario, Sensors};
 use crate::data::Modality;
 use std::path::Path;
 
@@ -64,8 +62,17 @@ impl Scenario {
             ));
         }
         self.demonstrations.validate(&f)?;
+        if let Some(v) = self.demonstrations.context_spread
+            && !(v.is_finite() && v >= 0.0 && v <= 1.0)
+        {
+            return Err(f.err(
+                "demonstrations",
+                "context_spread",
+                v.to_string(),
+                "a standard deviation between 0 and 1 (m or rad, as the task's context varies)",
+            ));
+        }
         self.sensors.validate(&f)?;
-        self.scene.validate(&f)?;
         self.validate_learning(&f)?;
         self.reproduction.validate(&f)?;
         self.checks.validate(&f)?;
@@ -96,35 +103,77 @@ impl Scenario {
         Ok(())
     }
 
-    /// Each named context moves what its task varies: the goal (chess) or the head (sugar).
+    /// Each named context sets what its task varies, by the task's name for it, and nothing
+    /// else; names are unique and not "demonstrated".
     fn validate_contexts(&self, f: &Fields) -> Result<(), ScenarioError> {
+        let ctx = &self.task.def().context;
         for (i, c) in self.contexts.iter().enumerate() {
-            let (ok, want) = match self.task {
-                Task::Chess => (
-                    c.goal.is_some() && c.head.is_none(),
-                    "a chess context needs `goal = [x, y]` and no `head`",
-                ),
-                Task::Sugar => (
-                    c.head.is_some() && c.goal.is_none(),
-                    "a sugar context needs `head = [pan, tilt]` and no `goal`",
-                ),
+            let line = line_of_array(f.text, "contexts", i, "name");
+            let fail = |field: String, value: String, expected: String| ScenarioError::OutOfRange {
+                path: f.path.into(),
+                line,
+                field,
+                value,
+                expected,
             };
-            if !ok {
-                return Err(ScenarioError::OutOfRange {
-                    path: f.path.into(),
-                    line: f
-                        .text
-                        .lines()
-                        .position(|l| l.contains(&format!("\"{}\"", c.name)))
-                        .map_or(0, |p| p + 1),
-                    field: format!("contexts[{i}]"),
-                    value: c.name.clone(),
-                    expected: want.into(),
-                });
+            if c.name.is_empty()
+                || c.name == crate::reproduce::DEMONSTRATED
+                || self.contexts[..i].iter().any(|o| o.name == c.name)
+            {
+                return Err(fail(
+                    format!("contexts[{i}].name"),
+                    format!("{:?}", c.name),
+                    format!(
+                        "a name of its own (not \"{}\", which is always added)",
+                        crate::reproduce::DEMONSTRATED
+                    ),
+                ));
+            }
+            if let Some(k) = c.set.keys().find(|k| **k != ctx.name) {
+                return Err(fail(
+                    format!("contexts[{i}].{k}"),
+                    format!("{:?}", c.set[k]),
+                    format!(
+                        "only `{}` = [{}, {}]: the task `{}` varies its {} and has no `{k}`",
+                        ctx.name,
+                        ctx.columns[0],
+                        ctx.columns[1],
+                        self.task.def().name,
+                        ctx.name
+                    ),
+                ));
+            }
+            match c.set.get(&ctx.name) {
+                None => {
+                    return Err(fail(
+                        format!("contexts[{i}]"),
+                        c.name.clone(),
+                        format!(
+                            "`{} = [{}, {}]`, what the task `{}` varies",
+                            ctx.name,
+                            ctx.columns[0],
+                            ctx.columns[1],
+                            self.task.def().name
+                        ),
+                    ));
+                }
+                Some(v) if v.iter().any(|x| !x.is_finite()) => {
+                    return Err(fail(
+                        format!("contexts[{i}].{}", ctx.name),
+                        format!("{v:?}"),
+                        "two finite numbers".into(),
+                    ));
+                }
+                Some(_) => {}
             }
         }
         Ok(())
     }
+}
+
+/// The 1-based line of `key` in the `index`-th `[[table]]`, or of its header, or 0.
+fn line_of_array(text: &str, table: &str, index: usize, key: &str) -> usize {
+    crate::task::line_in(text, table, Some(index), key)
 }
 
 impl Demonstrations {
@@ -141,8 +190,6 @@ impl Demonstrations {
         for (key, v, max) in [
             ("start_spread_rad", self.start_spread_rad, 1.0),
             ("posture_spread_rad", self.posture_spread_rad, 1.0),
-            ("goal_spread_m", self.goal_spread_m, 0.05),
-            ("head_spread_rad", self.head_spread_rad, 0.3),
             ("approach_jitter_m", self.approach_jitter_m, 0.1),
             ("grasp_jitter_m", self.grasp_jitter_m, 0.01),
             ("tremor_m", self.tremor_m, 0.01),
@@ -189,51 +236,6 @@ impl Sensors {
                 "vision_noise_m",
                 self.vision_noise_m,
                 "between 0 and 0.1",
-            ));
-        }
-        Ok(())
-    }
-}
-
-impl Scene {
-    // The head's range below is the HOAP-2's, as hoap2.md gives it (1.0472 is 60 degrees, not
-    // pi/3 to the last digit); the URDF's own limits apply again where the head is moved.
-    #[allow(clippy::approx_constant)]
-    fn validate(&self, f: &Fields) -> Result<(), ScenarioError> {
-        let err = |key: &str, value: String, expected: &str| f.err("scene", key, value, expected);
-        if !(self.table_height_m >= 0.15 && self.table_height_m <= 0.36) {
-            return Err(err(
-                "table_height_m",
-                self.table_height_m.to_string(),
-                "between 0.15 and 0.36 (the robot's waist is at 0.29)",
-            ));
-        }
-        if !(self.square_m >= 0.015 && self.square_m <= 0.06) {
-            return Err(err(
-                "square_m",
-                self.square_m.to_string(),
-                "between 0.015 and 0.06",
-            ));
-        }
-        for (key, v) in [
-            ("goal", self.goal),
-            ("sugar", self.sugar),
-            ("queen_offset", self.queen_offset),
-        ] {
-            if v.iter().any(|x| !x.is_finite() || x.abs() > 0.5) {
-                return Err(err(
-                    key,
-                    format!("{v:?}"),
-                    "[x, y] within 0.5 m of the robot",
-                ));
-            }
-        }
-        let [pan, tilt] = self.head;
-        if !(-1.0472..=1.0472).contains(&pan) || !(-0.2618..=1.0472).contains(&tilt) {
-            return Err(err(
-                "head",
-                format!("{:?}", self.head),
-                "[pan, tilt] within the head's limits [-1.0472, 1.0472] x [-0.2618, 1.0472]",
             ));
         }
         Ok(())

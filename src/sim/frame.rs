@@ -28,7 +28,7 @@ impl Frame {
                 let p = world.object_pose(k).expect("present");
                 let r = p.rotation.quaternion();
                 (
-                    k.name().to_string(),
+                    world.object_name(k).to_string(),
                     [p.translation.x, p.translation.y, p.translation.z],
                     [r.i, r.j, r.k, r.w],
                 )

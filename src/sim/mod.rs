@@ -1,8 +1,8 @@
 //! The rapier3d world: the HOAP-2 loaded by rapier3d-urdf, fixed at its waist, every joint but
 //! the right arm's locked at its posture and the arm (a multibody of its own links on the fixed
 //! torso) driven along a commanded trajectory by position motors;
-//! the table, the chessboard with the white queen, black knight and bishop, or the sugar cube
-//! (laid out by [`crate::scene`]). Stepping at [`WorldParams::dt_s`] (1000 Hz), grasping by a
+//! the task's objects (fixtures fixed, the moved object and the obstacles loose; laid out by
+//! [`crate::scene`]). Stepping at [`WorldParams::dt_s`] (1000 Hz), grasping by a
 //! fixed joint, contacts reported; a run's outcome measured once ([`SceneWatch`]) for the
 //! teacher and the replay alike.
 

@@ -2,8 +2,8 @@
 //! the task's object ended relative to its goal, and whether an obstacle moved.
 
 use super::World;
-use crate::scenario::Task;
-use crate::scene::{ObjectKind, SceneLayout};
+use crate::scene::SceneLayout;
+use crate::task::Distance;
 use nalgebra::Vector3;
 
 /// An obstacle that moved by more than this (m) counts as knocked.
@@ -12,10 +12,10 @@ pub const OBSTACLE_MOVED_M: f64 = 0.001;
 /// The scene at the start of a run, to measure the run's outcome against at its end.
 #[derive(Debug, Clone)]
 pub struct SceneWatch {
-    task: Task,
-    object: ObjectKind,
+    distance: Distance,
+    object: usize,
     /// Each obstacle and where it stood at the start.
-    obstacles: Vec<(ObjectKind, Vector3<f64>)>,
+    obstacles: Vec<(usize, Vector3<f64>)>,
 }
 
 impl SceneWatch {
@@ -24,33 +24,33 @@ impl SceneWatch {
         let obstacles = world
             .object_kinds()
             .into_iter()
-            .filter(|k| k.is_obstacle())
+            .filter(|&k| layout.task.is_obstacle(k))
             .map(|k| (k, world.object_pose(k).expect("present").translation.vector))
             .collect();
         Self {
-            task: layout.task,
+            distance: layout.task.def.outcome.distance,
             object: layout.task_object(),
             obstacles,
         }
     }
 
-    /// The object the task moves (the queen or the sugar).
-    pub fn object(&self) -> ObjectKind {
+    /// The object the task moves (its index in the task's objects).
+    pub fn object(&self) -> usize {
         self.object
     }
 
-    /// How far the task's object is from `goal` now (m): chess, the horizontal distance of the
-    /// queen's centre from the goal square's centre; sugar, the distance of the sugar's centre
-    /// from the mouth marker.
+    /// How far the task's object is from `goal` now (m): the distance of its centre, in 3-D or
+    /// in the horizontal plane (a pushed piece's from its square's centre) as the task's
+    /// `[outcome] distance` says.
     pub fn object_error_m(&self, world: &World, goal: &Vector3<f64>) -> f64 {
         let p = world
             .object_pose(self.object)
             .expect("present")
             .translation
             .vector;
-        match self.task {
-            Task::Chess => ((p.x - goal.x).powi(2) + (p.y - goal.y).powi(2)).sqrt(),
-            Task::Sugar => (p - goal).norm(),
+        match self.distance {
+            Distance::Horizontal => ((p.x - goal.x).powi(2) + (p.y - goal.y).powi(2)).sqrt(),
+            Distance::Full => (p - goal).norm(),
         }
     }
 

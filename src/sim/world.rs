@@ -1,10 +1,12 @@
 use super::SimError;
 use crate::robot::{JointKind, RIGHT_ARM, Robot, Shape};
-use crate::scene::{ObjectKind, SceneLayout, base_pose, standing_posture};
+use crate::scene::{SceneLayout, base_pose, standing_posture};
+use crate::task::{Role, Task};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Settings of the simulated world.
 #[derive(Debug, Clone)]
@@ -37,10 +39,10 @@ pub struct Contact {
     pub time_s: f64,
     /// The arm link's URDF name.
     pub link: String,
-    /// What it touched: `table`, `board` or an object name.
+    /// What it touched: an object's name (a fixture's too).
     pub other: String,
-    /// The movable object it touched, if it was one.
-    pub object: Option<ObjectKind>,
+    /// The loose object it touched (its index in the task's objects), if it was one.
+    pub object: Option<usize>,
 }
 
 /// An f64 nalgebra isometry as rapier's and parry3d's f32 pose.
@@ -71,7 +73,7 @@ fn from_pose(p: &Pose) -> Isometry3<f64> {
 ///
 /// The robot's waist is fixed 0.29 m above the floor; the right arm's four joints are driven by
 /// position motors with velocity feed-forward; every other joint is held at the standing posture
-/// (the head at the layout's pan/tilt) for the whole run.
+/// (a context's joints at the layout's values) for the whole run.
 pub struct World {
     physics: PhysicsWorld,
     robot: Robot,
@@ -87,11 +89,13 @@ pub struct World {
     hand_link: usize,
     /// The hand point in the hand link's frame.
     hand_point: Isometry3<f64>,
-    mouth_link: usize,
     arm_colliders: Vec<(ColliderHandle, String)>,
     scenery: Vec<(ColliderHandle, String)>,
-    objects: Vec<(ObjectKind, RigidBodyHandle, ColliderHandle)>,
-    grasp: Option<(ObjectKind, ImpulseJointHandle)>,
+    /// The task whose scene this is (object names and roles).
+    task: Arc<Task>,
+    /// The loose objects: index in the task's objects, body, collider.
+    objects: Vec<(usize, RigidBodyHandle, ColliderHandle)>,
+    grasp: Option<(usize, ImpulseJointHandle)>,
     params: WorldParams,
     steps: u64,
 }
@@ -124,7 +128,6 @@ impl World {
             .parent_joint(hand_point_link)
             .expect("hand point has a parent joint")]
         .origin;
-        let mouth_link = find_link(robot, "mouth_marker")?;
         let arm_colliders = ["rarm_link1", "rarm_upper_arm", "rarm_forearm", "rarm_hand"]
             .iter()
             .map(|n| find_link(robot, n).map(|i| (i, *n)))
@@ -146,9 +149,9 @@ impl World {
             targets,
             hand_link,
             hand_point,
-            mouth_link,
             arm_colliders,
             scenery: Vec::new(),
+            task: layout.task.clone(),
             objects: Vec::new(),
             grasp: None,
             params,
@@ -242,6 +245,8 @@ impl World {
         }
     }
 
+    /// The task's solids: fixtures as fixed bodies, the moved object and the obstacles as
+    /// dynamic ones, each with its friction and density.
     fn build_scene(&mut self, layout: &SceneLayout) {
         for (name, pose, shape) in crate::scene::scene_shapes(layout) {
             let builder = match shape {
@@ -257,24 +262,28 @@ impl World {
                 ),
                 Shape::Sphere { radius } => ColliderBuilder::ball(radius as f32),
             };
-            let kind = layout.objects().iter().copied().find(|k| k.name() == name);
-            let (friction, density) = match kind {
-                None if name == "board" => (0.3, 0.0),
-                None => (0.6, 0.0),
-                Some(ObjectKind::Sugar) => (0.6, 1600.0),
-                Some(_) => (0.4, 1200.0),
-            };
-            let body = match kind {
-                Some(_) => RigidBodyBuilder::dynamic().can_sleep(false),
-                None => RigidBodyBuilder::fixed(),
+            let i = layout
+                .task
+                .def
+                .object_index(&name)
+                .expect("a scene shape is a task object");
+            let o = &layout.task.def.objects[i];
+            let loose = o.role != Role::Fixture;
+            let density = if loose { o.density_kg_m3 } else { 0.0 };
+            let body = if loose {
+                RigidBodyBuilder::dynamic().can_sleep(false)
+            } else {
+                RigidBodyBuilder::fixed()
             }
             .pose(to_pose(&pose));
-            let (handle, collider) = self
-                .physics
-                .insert(body, builder.friction(friction).density(density));
-            match kind {
-                Some(k) => self.objects.push((k, handle, collider)),
-                None => self.scenery.push((collider, name)),
+            let (handle, collider) = self.physics.insert(
+                body,
+                builder.friction(o.friction as f32).density(density as f32),
+            );
+            if loose {
+                self.objects.push((i, handle, collider));
+            } else {
+                self.scenery.push((collider, name));
             }
         }
     }
@@ -283,7 +292,7 @@ impl World {
     /// does not knock it over on the way in: the hand link's colliders and `kind`'s never touch
     /// (a solid box stands in for the hand, whose open fingers would surround the piece). Once
     /// closed, the grasp holds the object to the hand; every other contact stays.
-    fn open_fingers_around(&mut self, kind: ObjectKind) {
+    fn open_fingers_around(&mut self, kind: usize) {
         const HAND: Group = Group::GROUP_2;
         for (c, link) in &self.arm_colliders {
             if link == "rarm_hand"
@@ -360,7 +369,7 @@ impl World {
         self.arm_contacts()
     }
 
-    /// Contacts of the right arm's links with the table, the board and the objects (the grasped
+    /// Contacts of the right arm's links with the fixtures and the loose objects (the grasped
     /// object excluded).
     pub fn arm_contacts(&self) -> Vec<Contact> {
         let mut out = Vec::new();
@@ -373,7 +382,7 @@ impl World {
                 self.objects
                     .iter()
                     .filter(|o| Some(o.0) != grasped)
-                    .map(|o| (o.2, o.0.name(), Some(o.0))),
+                    .map(|o| (o.2, self.task.def.objects[o.0].name.as_str(), Some(o.0))),
             );
         for (other, name, object) in others {
             for (arm, link) in &self.arm_colliders {
@@ -452,40 +461,35 @@ impl World {
             .vector
     }
 
-    /// The mouth marker (on the lips) in the world frame; it moves with head pan and tilt.
-    pub fn mouth(&self) -> Vector3<f64> {
-        self.link_pose(self.mouth_link).translation.vector
-    }
-
     /// The waist (root) pose.
     pub fn base(&self) -> Isometry3<f64> {
         self.base
     }
 
-    /// World pose of an object.
-    pub fn object_pose(&self, kind: ObjectKind) -> Option<Isometry3<f64>> {
+    /// World pose of loose object `kind` (its index in the task's objects).
+    pub fn object_pose(&self, kind: usize) -> Option<Isometry3<f64>> {
         self.objects
             .iter()
             .find(|o| o.0 == kind)
             .map(|o| from_pose(self.physics.bodies[o.1].position()))
     }
 
-    /// The kinds of objects in the world.
-    pub fn object_kinds(&self) -> Vec<ObjectKind> {
+    /// The loose objects in the world (indices in the task's objects).
+    pub fn object_kinds(&self) -> Vec<usize> {
         self.objects.iter().map(|o| o.0).collect()
     }
 
     /// "Close" the gripper on `kind`: fixes the object to the hand where it is, if the hand point
     /// is within the grasp tolerance of its centre (the paper's hard-coded gripper). Returns
     /// whether it grasped.
-    pub fn close(&mut self, kind: ObjectKind) -> bool {
+    pub fn close(&mut self, kind: usize) -> bool {
         self.close_at(kind, None)
     }
 
     /// Like [`Self::close`], but the gripper brings the object's centre to `offset` (m, in the
     /// hand link's frame) as it closes, as a gripper centres what it grasps; its orientation
     /// relative to the hand is kept.
-    pub fn close_at(&mut self, kind: ObjectKind, offset: Option<Vector3<f64>>) -> bool {
+    pub fn close_at(&mut self, kind: usize, offset: Option<Vector3<f64>>) -> bool {
         let Some(&(_, body, _)) = self.objects.iter().find(|o| o.0 == kind) else {
             return false;
         };
@@ -523,7 +527,7 @@ impl World {
     }
 
     /// The centre of `kind` in the hand link's frame (m).
-    pub fn offset_in_hand(&self, kind: ObjectKind) -> Option<Vector3<f64>> {
+    pub fn offset_in_hand(&self, kind: usize) -> Option<Vector3<f64>> {
         let obj = self.object_pose(kind)?;
         Some(
             (self.link_pose(self.hand_link).inverse() * obj)
@@ -533,8 +537,13 @@ impl World {
     }
 
     /// The object held, if any.
-    pub fn grasped(&self) -> Option<ObjectKind> {
+    pub fn grasped(&self) -> Option<usize> {
         self.grasp.map(|g| g.0)
+    }
+
+    /// The name of object `kind` (its index in the task's objects).
+    pub fn object_name(&self, kind: usize) -> &str {
+        &self.task.def.objects[kind].name
     }
 }
 
@@ -584,8 +593,8 @@ fn load_urdf(urdf_path: &Path) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> 
     })
 }
 
-/// Every joint's target at the start: the standing posture, the head at the layout's pan and
-/// tilt, the right arm (joints `arm`) at `arm_start`.
+/// Every joint's target at the start: the standing posture, the context's joints at the
+/// layout's values, the right arm (joints `arm`) at `arm_start`.
 fn start_targets(
     robot: &Robot,
     layout: &SceneLayout,
@@ -593,10 +602,7 @@ fn start_targets(
     arm_start: [f64; 4],
 ) -> Result<Vec<f64>, SimError> {
     let mut targets = standing_posture(robot);
-    for (name, v) in [
-        ("head_joint_1", layout.head[0]),
-        ("head_joint_2", layout.head[1]),
-    ] {
+    for (name, v) in layout.context_joints() {
         targets[find_joint(robot, name)?] = v;
     }
     for (k, &j) in arm.iter().enumerate() {
@@ -606,7 +612,7 @@ fn start_targets(
 }
 
 /// Every joint but the four driven ones is held at its posture for the whole run (legs, waist,
-/// left arm, gripper, and the head at the context's pan/tilt): they become fixed joints with the
+/// left arm, gripper, and a context's joints at its values): they become fixed joints with the
 /// posture angle baked into the joint frame. The multibody then has 4 degrees of freedom instead
 /// of 25, which makes its mass matrix 40x cheaper to update; [`World::fix_still_links`] then
 /// takes the links those joints carry out of it.

@@ -24,7 +24,7 @@ pub use stats::{Spread, quantile, worst};
 pub use tables::{checks_csv, runs_csv, summary_json, write_sweep};
 
 use crate::pipeline::{Check, execute};
-use crate::scenario::{Scenario, Task};
+use crate::scenario::Scenario;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -186,8 +186,8 @@ pub struct ContextSpread {
 pub struct SweepReport {
     /// Scenario name.
     pub scenario: String,
-    /// Task.
-    pub task: Task,
+    /// The task's name.
+    pub task: String,
     /// The seeds.
     pub seeds: SeedRange,
     /// Cost-map cells per axis of every run.
@@ -264,7 +264,7 @@ pub fn summarise(
     let contexts = context_spreads(&completed);
     SweepReport {
         scenario: scenario.name.clone(),
-        task: scenario.task,
+        task: scenario.task.def().name.clone(),
         seeds,
         cells,
         rows,
@@ -444,8 +444,10 @@ mod tests {
 
     fn scenario(extra: &str) -> Scenario {
         Scenario::from_str_at(
-            &format!("name = \"s\"\ntask = \"chess\"\n[checks]\n{extra}"),
-            Path::new("s.toml"),
+            &format!(
+                "name = \"s\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n[checks]\n{extra}"
+            ),
+            Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/s.toml")),
         )
         .unwrap()
     }

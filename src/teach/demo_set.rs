@@ -24,7 +24,10 @@ impl DemoSet {
         let scenario = teacher.scenario();
         let count = scenario.demonstrations.count;
         let mut other_scenario = scenario.clone();
-        other_scenario.task = scenario.task.other();
+        other_scenario.task = scenario.other_task.clone();
+        other_scenario.other_task = scenario.task.clone();
+        // The other task is demonstrated with its own spread, not this scenario's override.
+        other_scenario.demonstrations.context_spread = None;
         other_scenario.seed = seed::other_task(scenario.seed);
         let other_teacher = Teacher::new(&other_scenario)?;
         let mut all: Vec<Demonstration> = (1..=count + 2)

@@ -1,5 +1,6 @@
 //! The scripted kinesthetic teacher (paper sections II and IV-A): it moves the simulated right
-//! arm through the chess or sugar task with human-like variation, and the simulated sensors
+//! arm through a task's script (its phases, [`crate::task`]) with human-like variation, and the
+//! simulated sensors
 //! record what a real HOAP-2 would: joint encoders at 1000 Hz (209 pulses per degree),
 //! downsampled to the 15 Hz of the vision system, which tracks the hand relative to the goal
 //! marker with about 10 mm accuracy.

@@ -1,10 +1,11 @@
 use super::{MinimumJerk, Tremor, quantize_encoder, vision_sample};
 use crate::data::{Modality, Sequence};
 use crate::robot::{Chain, IkParams, Robot, RobotError, dls_step, solve_position};
-use crate::scenario::{Scenario, Sensors, Task};
-use crate::scene::{ObjectKind, SceneLayout, to_base, to_world};
+use crate::scenario::{Scenario, ScenarioError, Sensors};
+use crate::scene::{SceneLayout, to_base, to_world};
 use crate::seed;
 use crate::sim::{Contact, Frame, SceneWatch, SimError, World, WorldParams};
+use crate::task::{GripAction, PointDef, PointFrame, Task, Vary};
 use nalgebra::Vector3;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -12,6 +13,7 @@ use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::PathBuf;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why demonstrations could not be produced.
@@ -23,6 +25,9 @@ pub enum TeachError {
     /// The world.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The task does not fit the robot (a link or joint it names, the arm's reach).
+    #[error(transparent)]
+    Task(#[from] ScenarioError),
     /// The script could not grasp the object (the layout puts it out of reach).
     #[error(
         "demonstration {index}: the hand did not get within the grasp tolerance of the {object} ({distance_m:.4} m away); move it within the arm's reach"
@@ -31,22 +36,12 @@ pub enum TeachError {
         /// Demonstration number (1-based).
         index: usize,
         /// The object.
-        object: &'static str,
+        object: String,
         /// Hand-to-object distance at the grasp.
         distance_m: f64,
     },
 }
 
-/// The nominal "ready" posture the start postures spread around (rad): arm forward and down
-/// above the table, elbow bent.
-const READY_DEG: [f64; 4] = [55.0, -25.0, 0.0, -70.0];
-/// Rest posture the IK's null-space pull keeps the arm near (deg).
-const REST_DEG: [f64; 4] = [40.0, -25.0, -10.0, -80.0];
-/// Posture near which the mouth marker is reached (deg; the HOAP-2 figures (robots/hoap2.urdf)): the null-space
-/// pull steers the arm to this branch while it brings the sugar up.
-const MOUTH_DEG: [f64; 4] = [-38.0, -17.0, -87.0, -113.0];
-
-/// How high the sugar is lifted off the table before it is brought to the mouth.
 /// How quickly the demonstrator settles the arm's redundant posture (the elbow's swivel) on the
 /// one they prefer (s): the time constant of the null-space pull, about a human arm's corrective
 /// movement time. A faster pull snaps the elbow across whenever the preferred posture's branch
@@ -55,7 +50,6 @@ const MOUTH_DEG: [f64; 4] = [-38.0, -17.0, -87.0, -113.0];
 const POSTURE_TIME_S: f64 = 0.2;
 /// IK steps per millisecond of the teacher's loop.
 const IK_CALLS_PER_STEP: usize = 2;
-const LIFT_M: Vector3<f64> = Vector3::new(0.0, 0.0, 0.05);
 
 /// A point the script takes the arm through, with the rest posture (deg) there.
 enum Waypoint {
@@ -77,8 +71,8 @@ impl Waypoint {
 
 /// How the demonstrator takes hold of the task's object.
 struct Grip {
-    /// The object.
-    object: ObjectKind,
+    /// The object (its index in the task's objects).
+    object: usize,
     /// Hand point relative to the object's centre when holding it (m, world axes).
     grasp_offset: Vector3<f64>,
     /// Where the hand comes from before it closes, relative to the grasp point (m).
@@ -92,9 +86,9 @@ pub struct ContactSpan {
     pub link: String,
     /// What it touched.
     pub other: String,
-    /// The movable object it touched, if it was one.
+    /// The loose object it touched (its index in the task's objects), if it was one.
     #[serde(skip)]
-    pub object: Option<ObjectKind>,
+    pub object: Option<usize>,
     /// First time (s).
     pub first_s: f64,
     /// Physics steps in contact.
@@ -110,12 +104,12 @@ pub struct DemoSummary {
     pub duration_s: f64,
     /// Samples at the vision rate.
     pub samples: usize,
-    /// Chess: horizontal distance of the queen's centre from the goal square's centre; sugar:
-    /// distance of the sugar's centre from the mouth (m), at the end.
+    /// Distance of the moved object's centre from the goal at the end (m), as the task's
+    /// `[outcome] distance` measures it.
     pub final_error_m: f64,
-    /// Whether the arm touched the knight or the bishop.
+    /// Whether the arm touched an obstacle.
     pub obstacle_contact: bool,
-    /// Whether the knight or the bishop moved by more than 1 mm.
+    /// Whether an obstacle moved by more than 1 mm.
     pub obstacles_moved: bool,
     /// Every contact of the arm with the scene.
     pub contacts: Vec<ContactSpan>,
@@ -135,13 +129,13 @@ pub struct DemoSummary {
 pub struct Demonstration {
     /// 1-based number.
     pub index: usize,
-    /// Encoders: `theta1..theta4` (rad) at the sensor rate, t in seconds from the start.
+    /// Encoders: the arm's joint angles (rad) at the sensor rate, t in seconds from the start.
     pub joints: Sequence,
     /// Vision: `x1..x3`, the hand relative to the goal marker (m), same times.
     pub hand: Sequence,
     /// World state at the same times.
     pub frames: Vec<Frame>,
-    /// The goal marker (chess: the queen's centre on the goal square; sugar: the mouth), world frame.
+    /// The goal frame's origin, world frame.
     pub goal_marker: [f64; 3],
     /// Outcome.
     pub summary: DemoSummary,
@@ -173,13 +167,13 @@ enum Guide {
     /// The hand point follows the path.
     Hand(MinimumJerk),
     /// The held object's centre follows the path (the teacher watches the object).
-    Object(MinimumJerk, ObjectKind),
+    Object(MinimumJerk, usize),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Action {
     None,
-    Close(ObjectKind),
+    Close(usize),
     Open,
 }
 
@@ -193,8 +187,15 @@ struct Phase {
 }
 
 impl Phase {
-    /// The hand point moves from `from` to `to` (detour `bump`) in `duration_s`.
-    fn hand(from: Vector3<f64>, to: Vector3<f64>, bump: Vector3<f64>, duration_s: f64) -> Self {
+    /// The hand point moves from `from` to `to` (detour `bump`) in `duration_s`, the null
+    /// space pulling towards `rest_deg`.
+    fn hand(
+        from: Vector3<f64>,
+        to: Vector3<f64>,
+        bump: Vector3<f64>,
+        duration_s: f64,
+        rest_deg: [f64; 4],
+    ) -> Self {
         Self {
             guide: Guide::Hand(MinimumJerk {
                 from,
@@ -204,17 +205,18 @@ impl Phase {
             }),
             at_start: Action::None,
             at_end: Action::None,
-            rest_deg: REST_DEG,
+            rest_deg,
         }
     }
 
     /// The held object's centre moves from `from` to `to` (detour `bump`) in `duration_s`.
     fn object(
-        kind: ObjectKind,
+        kind: usize,
         from: Vector3<f64>,
         to: Vector3<f64>,
         bump: Vector3<f64>,
         duration_s: f64,
+        rest_deg: [f64; 4],
     ) -> Self {
         Self {
             guide: Guide::Object(
@@ -226,20 +228,8 @@ impl Phase {
                 },
                 kind,
             ),
-            ..Self::hand(from, to, bump, duration_s)
+            ..Self::hand(from, to, bump, duration_s, rest_deg)
         }
-    }
-
-    fn starting_with(self, at_start: Action) -> Self {
-        Self { at_start, ..self }
-    }
-
-    fn ending_with(self, at_end: Action) -> Self {
-        Self { at_end, ..self }
-    }
-
-    fn resting_near(self, rest_deg: [f64; 4]) -> Self {
-        Self { rest_deg, ..self }
     }
 
     fn duration(&self) -> f64 {
@@ -252,6 +242,7 @@ impl Phase {
 /// The scripted kinesthetic teacher of one scenario.
 pub struct Teacher {
     scenario: Scenario,
+    task: Arc<Task>,
     urdf: PathBuf,
     robot: Robot,
     chain: Chain,
@@ -264,9 +255,12 @@ impl Teacher {
         let urdf = scenario.robot_path();
         let robot = Robot::from_file(&urdf)?;
         let chain = Chain::right_arm(&robot)?;
-        let layout = SceneLayout::demonstrated(scenario.task, &scenario.scene);
+        let task = scenario.task();
+        let layout = SceneLayout::demonstrated(task.clone());
+        crate::task::reach_report(&task, &robot, &chain, &layout)?;
         Ok(Self {
             scenario: scenario.clone(),
+            task,
             urdf,
             robot,
             chain,
@@ -277,6 +271,11 @@ impl Teacher {
     /// The scenario it teaches.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+
+    /// The task it teaches.
+    pub fn task(&self) -> &Arc<Task> {
+        &self.task
     }
 
     /// The demonstrated layout.
@@ -303,27 +302,37 @@ impl Teacher {
             .collect()
     }
 
+    /// The teacher's ready posture (deg).
+    fn ready_deg(&self) -> [f64; 4] {
+        arm4(&self.task.def.teacher.ready_deg)
+    }
+
     /// The start posture of demonstration `index`: the ready posture plus Gaussian spread,
-    /// redrawn until the hand is clear above the table and in front of the body.
+    /// redrawn until the hand is inside the task's start box (`[teacher] start_min_m`,
+    /// `start_max_m`: clear above the table, in front of the body).
     fn start_posture(&self, rng: &mut ChaCha8Rng) -> [f64; 4] {
         let spread = Normal::new(
             0.0,
             self.scenario.demonstrations.start_spread_rad.max(1e-12),
         )
         .expect("valid");
-        let clear_z = self.layout.board_top() + 0.08;
+        let ready = self.ready_deg();
+        let (lo_box, hi_box) = (
+            self.task.def.teacher.start_min_m,
+            self.task.def.teacher.start_max_m,
+        );
         for _ in 0..1000 {
             let mut q = [0.0; 4];
             for k in 0..4 {
                 let [lo, hi] = self.chain.limits()[k];
-                q[k] = (READY_DEG[k].to_radians() + spread.sample(rng)).clamp(lo + 0.05, hi - 0.05);
+                q[k] = (ready[k].to_radians() + spread.sample(rng)).clamp(lo + 0.05, hi - 0.05);
             }
             let p = to_world(&self.chain.position(&q));
-            if p.z > clear_z && p.x > 0.03 && p.y < 0.0 {
+            if (0..3).all(|k| p[k] > lo_box[k] && p[k] < hi_box[k]) {
                 return q;
             }
         }
-        READY_DEG.map(f64::to_radians)
+        ready.map(f64::to_radians)
     }
 
     fn jitter(rng: &mut ChaCha8Rng, sd: f64) -> Vector3<f64> {
@@ -331,42 +340,65 @@ impl Teacher {
         Vector3::new(n.sample(rng), n.sample(rng), n.sample(rng))
     }
 
-    /// How the demonstrator takes hold of the task's object.
+    /// How the demonstrator takes hold of the task's object (`[grip]`).
     fn grip(&self) -> Grip {
-        match self.scenario.task {
-            Task::Chess => Grip {
-                object: ObjectKind::Queen,
-                grasp_offset: Vector3::new(-0.011, 0.0, 0.015),
-                pre_offset: Vector3::new(0.0, 0.0, 0.03),
-            },
-            Task::Sugar => Grip {
-                object: ObjectKind::Sugar,
-                grasp_offset: Vector3::new(-0.007, 0.0, 0.012),
-                pre_offset: Vector3::new(0.0, 0.0, 0.03),
-            },
+        let g = &self.task.def.grip;
+        Grip {
+            object: self.task.moved,
+            grasp_offset: Vector3::from(g.hand_offset_m),
+            pre_offset: Vector3::from(g.approach_offset_m),
         }
     }
 
+    /// The posture (deg) the null space pulls towards in phase `i` by default: the phase's
+    /// own `rest_deg`, else the teacher's.
+    fn rest_deg(&self, i: usize) -> [f64; 4] {
+        let def = &self.task.def;
+        arm4(
+            def.phases[i]
+                .rest_deg
+                .as_ref()
+                .unwrap_or(&def.teacher.rest_deg),
+        )
+    }
+
     /// The points the script takes the arm through in `layout` (world frame, no jitter), each
-    /// with the posture the IK's null space pulls towards there: the hand above the object and
-    /// at the grasp, then the held object's centre at the goal (chess), or lifted and at the
-    /// mouth (sugar).
-    fn waypoints(&self, layout: &SceneLayout) -> Vec<Waypoint> {
+    /// with the posture the IK's null space pulls towards there: the end of every phase that
+    /// moves (the grasp point where the gripper closes), and for each phase the index of the
+    /// waypoint it ends at (a phase that holds: the one before it).
+    fn waypoints(&self, layout: &SceneLayout) -> (Vec<Waypoint>, Vec<usize>) {
         let g = self.grip();
         let c = layout.object_center(g.object);
         let grasp = c + g.grasp_offset;
-        let mut out = vec![
-            Waypoint::Hand(grasp + g.pre_offset, REST_DEG),
-            Waypoint::Grasp(grasp, c, REST_DEG),
-        ];
-        match self.scenario.task {
-            Task::Chess => out.push(Waypoint::Object(layout.chess_goal(), REST_DEG)),
-            Task::Sugar => {
-                out.push(Waypoint::Object(c + LIFT_M, REST_DEG));
-                out.push(Waypoint::Object(layout.goal_marker(&self.robot), MOUTH_DEG));
+        let pre = grasp + g.pre_offset;
+        let goal = layout.goal_marker(&self.robot);
+        let mut out: Vec<Waypoint> = Vec::new();
+        let mut ends = Vec::with_capacity(self.task.def.phases.len());
+        for (i, phase) in self.task.def.phases.iter().enumerate() {
+            if phase.at_start == Some(GripAction::Close)
+                && let Some(Waypoint::Hand(hand, rest)) = out.last()
+            {
+                let (hand, rest) = (*hand, *rest);
+                *out.last_mut().expect("present") = Waypoint::Grasp(hand, c, rest);
             }
+            if let Some(to) = &phase.to {
+                let frames = Frames {
+                    layout,
+                    object: c,
+                    goal,
+                    grasp,
+                    pre,
+                };
+                let p = point(to, &frames);
+                let rest = self.rest_deg(i);
+                out.push(match phase.guide {
+                    crate::task::Guide::Hand => Waypoint::Hand(p, rest),
+                    crate::task::Guide::Object => Waypoint::Object(p, rest),
+                });
+            }
+            ends.push(out.len().saturating_sub(1));
         }
-        out
+        (out, ends)
     }
 
     /// Whether the arm can take its hand through every waypoint of `layout` in the script's
@@ -385,10 +417,10 @@ impl Teacher {
     /// arm gets there.
     pub fn reach_postures(&self, layout: &SceneLayout) -> Option<Vec<[f64; 4]>> {
         let ik = IkParams::default();
-        let mut q = READY_DEG.map(f64::to_radians).to_vec();
+        let mut q = self.ready_deg().map(f64::to_radians).to_vec();
         let mut holding: Option<Chain> = None;
         let mut out = Vec::new();
-        for w in self.waypoints(layout) {
+        for w in self.waypoints(layout).0 {
             let (point, rest_deg) = w.point_and_rest();
             let chain = match (&w, &holding) {
                 (Waypoint::Object(..), Some(held)) => held,
@@ -414,9 +446,11 @@ impl Teacher {
         Some(out)
     }
 
-    /// The script: task-space phases from the start hand position. Near the mouth the null
-    /// space pulls towards the posture that reaches it (`reach`, from [`Self::reach_postures`];
-    /// without one, the HOAP-2 figures' mouth posture).
+    /// The script: the task's phases from the start hand position, with this demonstration's
+    /// variation. Durations come from `rng` in phase order; the grasp and pre-grasp points'
+    /// jitter, then each phase's end-point jitter and detour, from a stream of their own. A
+    /// phase with `rest_reached` pulls towards the posture that reaches its end (`reach`,
+    /// from [`Self::reach_postures`]; without one, its `rest_deg`).
     fn script(
         &self,
         layout: &SceneLayout,
@@ -425,68 +459,100 @@ impl Teacher {
         rng: &mut ChaCha8Rng,
     ) -> Vec<Phase> {
         let d = &self.scenario.demonstrations;
+        let def = &self.task.def;
         let mut rng2 = seed::stream(self.scenario.seed, "teach-jitter", rng.random::<u64>());
-        let mut dur =
-            |base: f64| base * (1.0 + d.duration_spread * (2.0 * rng.random::<f64>() - 1.0));
+        let durations: Vec<f64> = def
+            .phases
+            .iter()
+            .map(|p| {
+                if p.vary_duration {
+                    p.duration_s * (1.0 + d.duration_spread * (2.0 * rng.random::<f64>() - 1.0))
+                } else {
+                    p.duration_s
+                }
+            })
+            .collect();
         let Grip {
             object,
             grasp_offset,
             pre_offset,
         } = self.grip();
-        // The demonstrator pauses while the gripper closes: longer on the sugar, which is picked
-        // up, than on the queen, which is pushed on.
-        let pause = match self.scenario.task {
-            Task::Chess => 0.3,
-            Task::Sugar => 0.6,
+        let jitter = |rng: &mut ChaCha8Rng, scale: Option<f64>| {
+            scale.map(|k| Self::jitter(rng, d.grasp_jitter_m * k))
         };
-        let (d_approach, d_descend, d_grasp) = (dur(1.3), dur(0.55), dur(pause));
         let c = layout.object_center(object);
-        let grasp = c + grasp_offset + Self::jitter(&mut rng2, d.grasp_jitter_m);
-        let pre = grasp + pre_offset + Self::jitter(&mut rng2, d.grasp_jitter_m * 3.0);
-        let mut bump = Self::jitter(&mut rng2, d.approach_jitter_m);
-        bump.z = bump.z.abs();
-        let z = Vector3::zeros();
-        let mut phases = vec![
-            Phase::hand(start, pre, bump, d_approach),
-            Phase::hand(pre, grasp, z, d_descend),
-            Phase::hand(grasp, grasp, z, d_grasp).starting_with(Action::Close(object)),
-        ];
-        match self.scenario.task {
-            Task::Chess => {
-                // Pushed along the board: the queen's path stays 1 mm above its resting height,
-                // so that it slides on its felt instead of being pressed into the board when the
-                // hand's orientation changes (a 4-DOF arm cannot keep it).
-                let skim = Vector3::new(0.0, 0.0, 0.001);
-                let goal = layout.chess_goal()
-                    + skim
-                    + Self::jitter(&mut rng2, d.grasp_jitter_m)
-                        .component_mul(&Vector3::new(1.0, 1.0, 0.0));
-                phases.push(Phase::object(object, c + skim, goal, z, dur(1.3)));
-                phases.push(Phase::object(object, goal, goal, z, 0.25).ending_with(Action::Open));
+        let grasp = c + grasp_offset;
+        let grasp = match jitter(&mut rng2, def.grip.jitter) {
+            Some(j) => grasp + j,
+            None => grasp,
+        };
+        let pre = grasp + pre_offset;
+        let pre = match jitter(&mut rng2, def.grip.approach_jitter) {
+            Some(j) => pre + j,
+            None => pre,
+        };
+        let goal = layout.goal_marker(&self.robot);
+        let frames = Frames {
+            layout,
+            object: c,
+            goal,
+            grasp,
+            pre,
+        };
+        let ends = self.waypoints(layout).1;
+        let mut prev = start;
+        let mut phases = Vec::with_capacity(def.phases.len());
+        for (i, p) in def.phases.iter().enumerate() {
+            let raise = Vector3::from(p.raise_m);
+            let from = match &p.from {
+                Some(f) => point(f, &frames) + raise,
+                None => prev,
+            };
+            let to = match &p.to {
+                Some(t) => {
+                    let mut to = point(t, &frames) + raise;
+                    if let Some(j) = jitter(&mut rng2, t.jitter) {
+                        to += j.component_mul(&Vector3::from(t.jitter_axes));
+                    }
+                    to
+                }
+                None => from,
+            };
+            let bump = match p.detour {
+                Some(k) => {
+                    let mut b = Self::jitter(&mut rng2, d.approach_jitter_m * k);
+                    b.z = b.z.abs();
+                    b
+                }
+                None => Vector3::zeros(),
+            };
+            let rest = match (p.rest_reached, reach.and_then(|r| r.get(ends[i]))) {
+                (true, Some(q)) => q.map(f64::to_degrees),
+                _ => self.rest_deg(i),
+            };
+            let mut phase = match p.guide {
+                crate::task::Guide::Hand => Phase::hand(from, to, bump, durations[i], rest),
+                crate::task::Guide::Object => {
+                    Phase::object(object, from, to, bump, durations[i], rest)
+                }
+            };
+            phase.at_start = match p.at_start {
+                Some(GripAction::Close) => Action::Close(object),
+                Some(GripAction::Open) => Action::Open,
+                None => Action::None,
+            };
+            if p.at_end == Some(GripAction::Open) {
+                phase.at_end = Action::Open;
             }
-            Task::Sugar => {
-                let lift = c + LIFT_M;
-                let mouth = layout.goal_marker(&self.robot);
-                let near = mouth + Self::jitter(&mut rng2, d.grasp_jitter_m);
-                let mut bring_bump = Self::jitter(&mut rng2, d.approach_jitter_m * 0.3);
-                bring_bump.z = bring_bump.z.abs();
-                phases.push(Phase::object(object, c, lift, z, dur(0.6)));
-                let at_mouth = reach
-                    .and_then(|p| p.last())
-                    .map_or(MOUTH_DEG, |q| q.map(f64::to_degrees));
-                phases.push(
-                    Phase::object(object, lift, near, bring_bump, dur(1.3)).resting_near(at_mouth),
-                );
-                phases.push(Phase::object(object, near, near, z, 0.5).resting_near(at_mouth));
-            }
+            prev = to;
+            phases.push(phase);
         }
         phases
     }
 
-    /// The layout of one demonstration: the demonstrated one with the goal (chess) or the head
-    /// (sugar) placed with the scenario's spread, drawn again (up to 100 times, then the
-    /// demonstrated layout itself) until the robot can reach every waypoint of the task
-    /// ([`Self::reachable`]).
+    /// The layout of one demonstration: the demonstrated one with what a context varies placed
+    /// with the scenario's spread, drawn again (up to 100 times, then the demonstrated layout
+    /// itself) until the robot can reach every waypoint of the task ([`Self::reachable`]).
     fn demonstration_layout(&self, rng: &mut ChaCha8Rng) -> (SceneLayout, Option<Vec<[f64; 4]>>) {
         for _ in 0..100 {
             let layout = self.draw_layout(rng);
@@ -498,28 +564,28 @@ impl Teacher {
         (self.layout.clone(), p)
     }
 
-    /// One draw of the demonstration's goal (chess) or head (sugar) placement.
+    /// One draw of the demonstration's placement: the goal with everything placed relative to
+    /// it moved by the spread (the board set down anew), or the context's joints turned by it
+    /// within their limits.
     fn draw_layout(&self, rng: &mut ChaCha8Rng) -> SceneLayout {
-        let d = &self.scenario.demonstrations;
-        match self.scenario.task {
-            Task::Chess => {
-                let n = Normal::new(0.0, d.goal_spread_m.max(1e-12)).expect("valid");
-                self.layout.shifted([n.sample(rng), n.sample(rng)])
+        let n = Normal::new(0.0, self.scenario.context_spread().max(1e-12)).expect("valid");
+        let at = self.layout.context_coords();
+        match self.task.def.context.vary {
+            Vary::Goal => {
+                let d = [n.sample(rng), n.sample(rng)];
+                self.layout.with_goal_set_anew([at[0] + d[0], at[1] + d[1]])
             }
-            Task::Sugar => {
-                let n = Normal::new(0.0, d.head_spread_rad.max(1e-12)).expect("valid");
-                let h = self.layout.head;
-                let pan = self
-                    .robot
-                    .joint_limits("head_joint_1")
-                    .unwrap_or([-1.0, 1.0]);
-                let tilt = self
-                    .robot
-                    .joint_limits("head_joint_2")
-                    .unwrap_or([-0.25, 1.0]);
-                self.layout.with_head([
-                    (h[0] + n.sample(rng)).clamp(pan[0], pan[1]),
-                    (h[1] + n.sample(rng)).clamp(tilt[0], tilt[1]),
+            Vary::Joints => {
+                let joints = &self.task.def.context.joints;
+                let limit = |k: usize| {
+                    self.robot
+                        .joint_limits(&joints[k])
+                        .unwrap_or([f64::NEG_INFINITY, f64::INFINITY])
+                };
+                let (a, b) = (limit(0), limit(1));
+                self.layout.with_joints([
+                    (at[0] + n.sample(rng)).clamp(a[0], a[1]),
+                    (at[1] + n.sample(rng)).clamp(b[0], b[1]),
                 ])
             }
         }
@@ -531,7 +597,7 @@ impl Teacher {
     }
 
     /// Whether a demonstration met its task: the object within `success_error_m` of its goal
-    /// and the knight and bishop neither touched nor moved.
+    /// and no obstacle touched or moved.
     pub fn met_task(&self, s: &DemoSummary) -> bool {
         s.final_error_m <= self.scenario.demonstrations.success_error_m
             && !s.obstacle_contact
@@ -564,7 +630,7 @@ impl Teacher {
     }
 
     /// One attempt at demonstration `index`: attempt 0 draws from the streams ("teach", index),
-    /// a redo from its own streams; the board (or head) stays where it was for every attempt.
+    /// a redo from its own streams; the placement stays what it was for every attempt.
     fn attempt(&self, index: usize, attempt: usize) -> Result<Demonstration, TeachError> {
         let stream = index as u64 + ((attempt as u64) << 32);
         let mut rng = seed::stream(self.scenario.seed, "teach", stream);
@@ -580,6 +646,7 @@ impl Teacher {
         let mut rec = Recorder::new(
             &world,
             &layout,
+            &self.task,
             &self.robot,
             &self.scenario.sensors,
             seed::stream(self.scenario.seed, "vision", stream),
@@ -735,6 +802,7 @@ impl<'a> Hand<'a> {
 /// What the sensors and the scene record during an attempt: the samples at the sensor rate,
 /// every contact, the grasp, and the scene's outcome.
 struct Recorder<'a> {
+    task: &'a Task,
     log: SensorLog,
     spans: Vec<ContactSpan>,
     next_sample: usize,
@@ -750,11 +818,13 @@ impl<'a> Recorder<'a> {
     fn new(
         world: &World,
         layout: &SceneLayout,
+        task: &'a Task,
         robot: &Robot,
         sensors: &'a Sensors,
         vision_rng: ChaCha8Rng,
     ) -> Self {
         Self {
+            task,
             log: SensorLog::default(),
             spans: Vec::new(),
             next_sample: 0,
@@ -789,12 +859,7 @@ impl<'a> Recorder<'a> {
     }
 
     /// Closes the gripper on `kind`, noting when and where it held the object.
-    fn close(
-        &mut self,
-        world: &mut World,
-        kind: ObjectKind,
-        index: usize,
-    ) -> Result<(), TeachError> {
+    fn close(&mut self, world: &mut World, kind: usize, index: usize) -> Result<(), TeachError> {
         self.grasp_s = world.time_s();
         self.grasp_offset = world.offset_in_hand(kind).unwrap_or_default();
         if world.close(kind) {
@@ -803,7 +868,7 @@ impl<'a> Recorder<'a> {
         let c = world.object_pose(kind).expect("present").translation.vector;
         Err(TeachError::GraspFailed {
             index,
-            object: kind.name(),
+            object: self.task.def.objects[kind].name.clone(),
             distance_m: (c - world.hand_point()).norm(),
         })
     }
@@ -827,7 +892,7 @@ impl<'a> Recorder<'a> {
         let obstacle_contact = self
             .spans
             .iter()
-            .any(|s| s.object.is_some_and(ObjectKind::is_obstacle));
+            .any(|s| s.object.is_some_and(|i| self.task.is_obstacle(i)));
         let log = self.log;
         let n = log.times.len();
         let summary = DemoSummary {
@@ -902,4 +967,44 @@ fn add_contact(spans: &mut Vec<ContactSpan>, c: Contact) {
             steps: 1,
         }),
     }
+}
+
+/// A posture of the arm's four joints from a checked task's list (deg).
+fn arm4(v: &[f64]) -> [f64; 4] {
+    [v[0], v[1], v[2], v[3]]
+}
+
+/// The frames a script point can be given in, in one layout: the moved object's resting
+/// centre, the goal, the grasp and pre-grasp points, and the layout (for other objects).
+struct Frames<'a> {
+    layout: &'a SceneLayout,
+    object: Vector3<f64>,
+    goal: Vector3<f64>,
+    grasp: Vector3<f64>,
+    pre: Vector3<f64>,
+}
+
+/// Where a script point is in the world: its frame's origin in the layout (the moved object's
+/// resting centre or the named object's, the goal, the grasp or pre-grasp point) plus its
+/// offset.
+fn point(p: &PointDef, frames: &Frames) -> Vector3<f64> {
+    let Frames {
+        layout,
+        object: c,
+        goal,
+        grasp,
+        pre,
+    } = *frames;
+    let named = p
+        .object
+        .as_deref()
+        .and_then(|n| layout.task.def.object_index(n));
+    let origin = match p.frame {
+        PointFrame::World => Vector3::zeros(),
+        PointFrame::Object => named.map_or(c, |i| layout.object_center(i)),
+        PointFrame::Goal => goal,
+        PointFrame::Grasp => grasp,
+        PointFrame::PreGrasp => pre,
+    };
+    origin + Vector3::from(p.offset)
 }

@@ -1,0 +1,174 @@
+//! `imitate check SCENARIO`: reads a scenario and its tasks, loads the robot, and checks every
+//! name the task refers to and that its points are within the arm's reach, without running
+//! anything; prints what it found.
+
+use clap::Args;
+use imitate::reproduce::map_ranges;
+use imitate::robot::{Chain, Robot};
+use imitate::scenario::Scenario;
+use imitate::scene::SceneLayout;
+use imitate::task::{Role, ShapeKind, Task, Vary, reach_report};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// `imitate check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The scenario TOML.
+    scenario: PathBuf,
+}
+
+/// Checks the scenario; exit 0 when it can run, 2 (an error naming the file, line and field)
+/// when not.
+pub fn check(a: CheckArgs) -> anyhow::Result<ExitCode> {
+    let scenario = Scenario::from_file(&a.scenario)?;
+    let robot = Robot::from_file(&scenario.robot_path())?;
+    let chain = Chain::right_arm(&robot)?;
+    let mut out = String::new();
+    let task = scenario.task();
+    let layout = SceneLayout::demonstrated(task.clone());
+    let report = reach_report(&task, &robot, &chain, &layout)?;
+    let other = scenario.other_task();
+    let other_layout = SceneLayout::demonstrated(other.clone());
+    reach_report(&other, &robot, &chain, &other_layout)?;
+    let w = &mut out;
+    writeln!(w, "{}: ok", a.scenario.display())?;
+    writeln!(
+        w,
+        "  robot    {} ({}), arm of {} joints: {}",
+        robot.name,
+        scenario.robot_path().display(),
+        chain.dofs(),
+        chain.names().join(", ")
+    )?;
+    describe_task(w, &task, &layout, &robot)?;
+    writeln!(
+        w,
+        "  reach    {} (the arm reaches {:.3} m from its first joint)",
+        report
+            .points
+            .iter()
+            .map(|(what, d)| format!("{what} {d:.3} m"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        report.reach_m
+    )?;
+    let ctx = &task.def.context;
+    writeln!(
+        w,
+        "  contexts demonstrated{}",
+        scenario
+            .contexts
+            .iter()
+            .map(|c| {
+                let [a, b] = c.coords();
+                format!(", {} ({} = [{a}, {b}])", c.name, ctx.name)
+            })
+            .collect::<String>()
+    )?;
+    let [r1, r2] = map_ranges(&robot, &layout);
+    writeln!(
+        w,
+        "  cost map {n} x {n} over {} [{:.4}, {:.4}] x {} [{:.4}, {:.4}]",
+        ctx.columns[0],
+        r1[0],
+        r1[1],
+        ctx.columns[1],
+        r2[0],
+        r2[1],
+        n = scenario.costmap.cells
+    )?;
+    writeln!(
+        w,
+        "  other    {} ({}): recognition must reject its demonstration",
+        other.name(),
+        other.def.source.display()
+    )?;
+    super::emit(&out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The task's objects, goal, context and script, a line each.
+fn describe_task(
+    w: &mut String,
+    task: &Task,
+    layout: &SceneLayout,
+    robot: &Robot,
+) -> std::fmt::Result {
+    let def = &task.def;
+    writeln!(
+        w,
+        "  task     {} ({}): {}",
+        def.name,
+        def.source.display(),
+        def.description
+    )?;
+    for (i, o) in def.objects.iter().enumerate() {
+        let shape = match o.shape {
+            Some(ShapeKind::Box) => {
+                let s = o.size.unwrap_or_default();
+                format!("box {} x {} x {} mm", mm(s[0]), mm(s[1]), mm(s[2]))
+            }
+            Some(ShapeKind::Cylinder) => format!(
+                "cylinder r {} h {} mm",
+                mm(o.radius.unwrap_or(0.0)),
+                mm(o.height.unwrap_or(0.0))
+            ),
+            Some(ShapeKind::Sphere) => format!("sphere r {} mm", mm(o.radius.unwrap_or(0.0))),
+            None => format!("on link {}", o.link.as_deref().unwrap_or("?")),
+        };
+        let at = if o.role == Role::Marker {
+            String::new()
+        } else {
+            let c = layout.object_center(i);
+            let on = o.on.as_ref().map_or(String::new(), |s| format!(" on {s}"));
+            format!(" at [{:.3}, {:.3}, {:.3}] m{on}", c.x, c.y, c.z)
+        };
+        writeln!(
+            w,
+            "  object   {} ({}): {shape}{at}",
+            o.name,
+            format!("{:?}", o.role).to_lowercase()
+        )?;
+    }
+    let g = layout.goal_marker(robot);
+    let goal = match (&def.goal.on, &def.goal.marker) {
+        (Some(on), _) => format!("on {on}"),
+        (_, Some(m)) => format!("marker {m}"),
+        _ => String::new(),
+    };
+    writeln!(
+        w,
+        "  goal     {goal}, at [{:.3}, {:.3}, {:.3}] m in the demonstrated layout",
+        g.x, g.y, g.z
+    )?;
+    let c = &def.context;
+    let what = match c.vary {
+        Vary::Goal => "the goal's [x, y] on its support".to_string(),
+        Vary::Joints => format!("the joints {} and {}", c.joints[0], c.joints[1]),
+    };
+    writeln!(
+        w,
+        "  context  `{}` varies {what}; demonstrations spread {}",
+        c.name, c.spread
+    )?;
+    let total: f64 = def.phases.iter().map(|p| p.duration_s).sum();
+    writeln!(
+        w,
+        "  script   {} phases, {:.2} s nominal: {}",
+        def.phases.len(),
+        total,
+        def.phases
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+/// A length in mm, without trailing zeros.
+fn mm(v: f64) -> String {
+    let s = format!("{:.1}", v * 1000.0);
+    s.trim_end_matches(".0").to_string()
+}

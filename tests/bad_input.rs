@@ -1,5 +1,8 @@
 //! Every kind of bad input gets a one-line error naming the file, exit code 2, no panic, and no
-//! output file.
+//! output file: demonstration CSVs, models, scenarios, and task files (a phase naming an object
+//! that does not exist, two objects of one name, a goal on a link the robot lacks, a moved
+//! object or goal out of reach, a context varying what the task does not have, an unknown
+//! shape or role).
 
 mod common;
 use common::*;
@@ -268,4 +271,213 @@ fn an_unwritable_results_folder_is_one_line_saying_why_once() {
         "{err}"
     );
     assert_eq!(err.matches("Not a directory").count(), 1, "{err}");
+}
+
+const TASKS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/tasks");
+const ROBOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf");
+
+/// A scenario in `dir` running the task text `task` (a file of its own), with `contexts`.
+fn write_scenario(dir: &Path, task: &str, contexts: &str) -> PathBuf {
+    std::fs::write(dir.join("task.toml"), task).unwrap();
+    let s = dir.join("s.toml");
+    std::fs::write(
+        &s,
+        format!(
+            "name = \"bad\"\ntask = \"task.toml\"\nother_task = \"{TASKS}/sugar.toml\"\nrobot = \"{ROBOT}\"\n{contexts}"
+        ),
+    )
+    .unwrap();
+    s
+}
+
+/// `imitate check` and `imitate run` on the scenario both fail with one line holding every
+/// one of `needles`, exit 2, nothing written.
+fn fails(dir: &Path, scenario: &Path, needles: &[&str]) {
+    let out_dir = dir.join("out");
+    for args in [
+        vec!["check".to_string(), scenario.display().to_string()],
+        vec![
+            "run".into(),
+            scenario.display().to_string(),
+            "--out".into(),
+            out_dir.display().to_string(),
+        ],
+    ] {
+        let out = imitate(&args);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+        assert_eq!(e.trim_end().lines().count(), 1, "one line: {e}");
+        for n in needles {
+            assert!(e.contains(n), "{args:?}: `{n}` not in: {e}");
+        }
+        assert!(!out_dir.exists(), "nothing may be written");
+    }
+}
+
+/// The tower task's text with `from` replaced by `to` (which must be there).
+fn tower_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(Path::new(TASKS).join("tower.toml")).unwrap();
+    assert!(text.contains(from), "{from}");
+    text.replacen(from, to, 1)
+}
+
+/// The 1-based line of the first line of `text` containing `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap() + 1
+}
+
+#[test]
+fn a_phase_naming_an_object_that_does_not_exist() {
+    let dir = scratch("task-bad-phase-object");
+    let task = tower_with(
+        "to = { frame = \"goal\", offset = [0.0, 0.0, 0.03] }",
+        "to = { frame = \"object\", object = \"saucer\", offset = [0.0, 0.0, 0.03] }",
+    );
+    let line = line_of(&task, "saucer");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &[
+            "task.toml",
+            &format!("line {line}"),
+            "phases[4].to",
+            "no object of this task is named `saucer`",
+        ],
+    );
+}
+
+#[test]
+fn two_objects_with_one_name() {
+    let dir = scratch("task-bad-duplicate");
+    let task = tower_with("name = \"cube\"", "name = \"base\"");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &["task.toml", "objects[2].name", "objects[1] has it already"],
+    );
+}
+
+#[test]
+fn a_goal_on_a_link_the_robot_lacks_names_the_nearest_links() {
+    let dir = scratch("task-bad-link");
+    let sugar = std::fs::read_to_string(Path::new(TASKS).join("sugar.toml")).unwrap();
+    let task = sugar.replace("link = \"mouth_marker\"", "link = \"mouth_marke\"");
+    let line = line_of(&task, "mouth_marke\"");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &[
+            "task.toml",
+            &format!("line {line}"),
+            "objects[2].link",
+            "nearest: `mouth_marker`",
+        ],
+    );
+}
+
+#[test]
+fn a_moved_object_out_of_reach_says_by_how_much() {
+    let dir = scratch("task-bad-reach");
+    let task = tower_with("at = [-0.06, -0.06]", "at = [-0.06, -0.26]");
+    let line = line_of(&task, "-0.26]");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &[
+            "task.toml",
+            &format!("line {line}"),
+            "objects[2].at",
+            "within the arm's reach",
+            "mm beyond",
+        ],
+    );
+}
+
+#[test]
+fn a_goal_out_of_reach_says_by_how_much() {
+    let dir = scratch("task-bad-goal-reach");
+    // The red cube kept where it is (in the world), the blue one and the goal on it moved.
+    let task = tower_with("at = [0.165, -0.075]", "at = [0.165, 0.35]").replacen(
+        "relative_to = \"goal\"\nat = [-0.06, -0.06]",
+        "at = [0.105, -0.135]",
+        1,
+    );
+    let line = line_of(&task, "0.35]");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &["task.toml", &format!("line {line}"), "goal.at", "mm beyond"],
+    );
+}
+
+#[test]
+fn a_context_varying_what_the_task_does_not_have() {
+    let dir = scratch("task-bad-context");
+    let task = tower_with("", "");
+    let s = write_scenario(
+        &dir,
+        &task,
+        "[[contexts]]\nname = \"turned\"\nhead = [0.1, 0.0]\n",
+    );
+    fails(
+        &dir,
+        &s,
+        &["s.toml", "line 6", "contexts[0].head", "has no `head`"],
+    );
+    // A context joint the robot does not have.
+    let sugar = std::fs::read_to_string(Path::new(TASKS).join("sugar.toml")).unwrap();
+    let task = sugar.replace("\"head_joint_2\"]", "\"neck_joint\"]");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &["task.toml", "context.joints", "neck_joint", "nearest"],
+    );
+}
+
+#[test]
+fn an_unknown_shape_or_role() {
+    let dir = scratch("task-bad-shape");
+    let task = tower_with(
+        "shape = \"box\"\nsize = [0.025",
+        "shape = \"cone\"\nsize = [0.025",
+    );
+    let line = line_of(&task, "cone");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &["task.toml", &format!("line {line}"), "cone", "box"],
+    );
+    let task = tower_with("role = \"obstacle\"", "role = \"decoration\"");
+    let line = line_of(&task, "decoration");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &[
+            "task.toml",
+            &format!("line {line}"),
+            "decoration",
+            "obstacle",
+        ],
+    );
+}
+
+#[test]
+fn a_task_file_that_cannot_be_read_names_the_scenario_line() {
+    let dir = scratch("task-missing");
+    let s = dir.join("s.toml");
+    std::fs::write(
+        &s,
+        format!("name = \"bad\"\ntask = \"nowhere.toml\"\nother_task = \"{TASKS}/sugar.toml\"\n"),
+    )
+    .unwrap();
+    fails(&dir, &s, &["s.toml", "line 2", "`task`", "nowhere.toml"]);
 }

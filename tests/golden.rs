@@ -1,5 +1,5 @@
 //! Golden copies: every output of both shipped scenarios (`imitate run`, default settings) and of
-//! the README's `imitate learn / recognize / regress` example, compared with the copies under
+//! the `imitate learn / recognize / regress` example of docs/usage.md, compared with the copies under
 //! tests/golden/ made by commit 0e57aff (before the stage-types redesign, issue 13) and
 //! re-blessed only by commits that change an output on purpose (`git log tests/golden` says
 //! which and why).
@@ -328,7 +328,7 @@ fn sugar_outputs_equal_their_golden_copies() {
     shipped_scenario("sugar");
 }
 
-/// The README's example: `learn` on the chess run's hand-path demonstrations, then `recognize`
+/// The example of docs/usage.md: `learn` on the chess run's hand-path demonstrations, then `recognize`
 /// and `regress` with the model (their stdout is their output).
 #[test]
 fn learn_example_outputs_equal_their_golden_copies() {

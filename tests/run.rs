@@ -30,10 +30,10 @@ fn check_run(name: &str) {
         stderr(&out)
     );
     check_files_and_headers(&dir);
-    let first = if name == "chess" {
-        "goal1,goal2,"
-    } else {
+    let first = if name == "sugar" {
         "pan,tilt,"
+    } else {
+        "goal1,goal2,"
     };
     let costmap = check_costmap(&dir, first);
     check_physics_subsample(&dir, &costmap, first);
@@ -153,7 +153,16 @@ fn check_summary(s: &serde_json::Value, name: &str) {
     assert_eq!(s["costmap"]["cells"], 49);
     assert!(s["states"]["x_spread_ratio"].as_f64().unwrap() > 0.0);
     assert!(s["costmap"]["seconds"].as_f64().unwrap() > 0.0);
-    assert_eq!(s["seed"], if name == "chess" { 7 } else { 11 });
+    let seed = match name {
+        "chess" => 7,
+        "sugar" => 11,
+        _ => 5,
+    };
+    assert_eq!(s["seed"], seed);
+    assert_eq!(
+        s["task"], name,
+        "each shipped scenario runs the task of its name"
+    );
     let contexts = s["contexts"].as_array().unwrap();
     assert_eq!(contexts.len(), 4 * 4, "4 contexts x 4 methods");
     for c in contexts {
@@ -281,6 +290,11 @@ fn chess_scenario_runs_end_to_end() {
 #[test]
 fn sugar_scenario_runs_end_to_end() {
     check_run("sugar");
+}
+
+#[test]
+fn the_third_task_runs_end_to_end_from_its_task_file_alone() {
+    check_run("tower");
 }
 
 #[test]

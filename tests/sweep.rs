@@ -1,5 +1,5 @@
-//! `imitate sweep` end to end: both shipped scenarios over a sweep of seeds nobody picked (the
-//! first 20 of the README's 200-seed sweep, with a reduced cost map), the rates CI holds them
+//! `imitate sweep` end to end: the three shipped scenarios over a sweep of seeds nobody picked (the
+//! first 20 of docs/findings.md's 200-seed sweep, with a reduced cost map), the rates CI holds them
 //! to, the sweep folder's files and formats, independence from the thread count, and bad input.
 
 mod common;
@@ -23,14 +23,18 @@ fn sweep(name: &str, seeds: &str, out: &Path, threads: &str) -> std::process::Ou
 }
 
 /// The checks whose pass rate over these 20 seeds is below the rate the scenario requires
-/// today (README, "What the shipped scenarios produce", says why). CI holds every other check
+/// today (docs/findings.md, "What the shipped scenarios produce", says why). CI holds every other check
 /// to its required rate, so none can fall below it unnoticed; a check that gets fixed is taken
 /// off this list.
 fn known_below(name: &str) -> &'static [&'static str] {
     match name {
         // Every rate met on these 20 seeds since the joint-angle weights are transferred to the
-        // moved goals (README, "Reaching a moved goal").
+        // moved goals (docs/findings.md, "Reaching a moved goal").
         "chess" => &[],
+        // 0.940 over the 200 seeds, 18 of these 20: a few of the 3 x 3 map's edge cells put
+        // the rigidly held red cube 16-20 mm off (its offset turns with the hand) or knock the
+        // blue cube (docs/findings.md, "The tower task").
+        "tower" => &["costmap.avoid_physics_rate"],
         _ => &[
             // 0.96 over the 200 seeds, 18 of these 20.
             "states.x_spread_ratio",
@@ -116,6 +120,11 @@ fn chess_over_20_seeds() {
 #[test]
 fn sugar_over_20_seeds() {
     sweep_of_20_seeds("sugar");
+}
+
+#[test]
+fn tower_over_20_seeds() {
+    sweep_of_20_seeds("tower");
 }
 
 #[test]

@@ -42,7 +42,7 @@ pub fn check(a: CheckArgs) -> anyhow::Result<ExitCode> {
         chain.dofs(),
         chain.names().join(", ")
     )?;
-    describe_task(w, &task, &layout, &robot)?;
+    describe_task(w, &task, &layout, &robot, scenario.context_spread())?;
     writeln!(
         w,
         "  reach    {} (the arm reaches {:.3} m from its first joint)",
@@ -95,6 +95,7 @@ fn describe_task(
     task: &Task,
     layout: &SceneLayout,
     robot: &Robot,
+    spread: f64,
 ) -> std::fmt::Result {
     let def = &task.def;
     writeln!(
@@ -150,8 +151,13 @@ fn describe_task(
     };
     writeln!(
         w,
-        "  context  `{}` varies {what}; demonstrations spread {}",
-        c.name, c.spread
+        "  context  `{}` varies {what}; the demonstrations spread it by {spread}{}",
+        c.name,
+        if spread == c.spread {
+            String::new()
+        } else {
+            format!(" (the scenario's; the task's is {})", c.spread)
+        }
     )?;
     let total: f64 = def.phases.iter().map(|p| p.duration_s).sum();
     writeln!(

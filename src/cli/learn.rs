@@ -52,7 +52,7 @@ pub struct LearnArgs {
     tol: f64,
     /// What recognition scores with: `fitted` (the states as EM fitted them) or `predictive`
     /// (each state's posterior predictive, a Student-t, given the number of demonstrations:
-    /// heavier tails for the few demonstrations a task is taught with; README, "Recognition").
+    /// heavier tails for the few demonstrations a task is taught with; docs/findings.md, "Recognition").
     #[arg(long, value_name = "fitted|predictive", default_value = "fitted")]
     recognition: Emissions,
 }

@@ -1,4 +1,4 @@
-//! The Rerun recording of a run (feature `rerun`). Entity paths (stable; see README.md):
+//! The Rerun recording of a run (feature `rerun`). Entity paths (stable; see docs/usage.md):
 //!
 //! - `world/<fixture>` (`world/table`, `world/board`): the task's fixtures, static;
 //!   `world/robot/<link>`: the robot's body

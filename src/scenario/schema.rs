@@ -243,7 +243,7 @@ pub struct Reproduction {
     pub clearance_m: f64,
     /// The joint-angle weights the collision-aware method minimises with where the goal moved:
     /// `demonstrated` (default, the paper's W_theta(t)) or `transferred` (relaxed along the
-    /// joint change that carries the hand path to the moved goal; README, "Reaching a moved
+    /// joint change that carries the hand path to the moved goal; docs/findings.md, "Reaching a moved
     /// goal").
     pub joint_weights: crate::reproduce::JointWeights,
 }

@@ -63,7 +63,7 @@ impl Scenario {
         }
         self.demonstrations.validate(&f)?;
         if let Some(v) = self.demonstrations.context_spread
-            && !(v.is_finite() && v >= 0.0 && v <= 1.0)
+            && !(v.is_finite() && (0.0..=1.0).contains(&v))
         {
             return Err(f.err(
                 "demonstrations",

@@ -230,10 +230,10 @@ mod tests {
 
     #[test]
     fn the_task_file_errors_name_the_field_and_its_line() {
-        let (text, path) = shipped("tower");
+        let (text, path) = shipped("chess");
         for (from, to, field) in [
-            ("object = \"cube\"", "object = \"base\"", "grip.object"),
-            ("on = \"base\"", "on = \"shelf\"", "goal.on"),
+            ("object = \"queen\"", "object = \"knight\"", "grip.object"),
+            ("on = \"board\"", "on = \"shelf\"", "goal.on"),
             (
                 "duration_s = 0.55",
                 "duration_s = -1.0",
@@ -244,16 +244,29 @@ mod tests {
                 "hold = false\nat_start = \"close\"",
                 "phases[2].to",
             ),
-            ("radius = 0.008", "radius = 0.008", ""),
+            ("radius = 0.008", "radius = 0.0", "objects[2].radius"),
+            ("role = \"obstacle\"", "role = \"moved\"", "objects[3].role"),
         ] {
-            if field.is_empty() || !text.contains(from) {
-                continue;
-            }
+            assert!(text.contains(from), "{from}");
             let bad = text.replacen(from, to, 1);
             let e = TaskDef::from_str_at(&bad, &path).unwrap_err().to_string();
-            assert!(e.contains("tower.toml") && e.contains(field), "{from}: {e}");
+            assert!(e.contains("chess.toml") && e.contains(field), "{from}: {e}");
             assert!(e.contains("line "), "{e}");
         }
+    }
+
+    /// Every task file shipped in scenarios/tasks/, by name.
+    fn all_shipped() -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(TASKS)
+            .unwrap()
+            .filter_map(|e| {
+                let p = e.ok()?.path();
+                let stem = p.file_stem()?.to_string_lossy().into_owned();
+                (p.extension()? == "toml").then_some(stem)
+            })
+            .collect();
+        names.sort();
+        names
     }
 
     proptest::proptest! {
@@ -262,7 +275,7 @@ mod tests {
         /// it reads, or the error names the file; what reads lays out its scene.
         #[test]
         fn mutated_task_files_read_or_fail_cleanly(
-            which in 0usize..3,
+            which in 0usize..64,
             line in 0usize..400,
             edit in 0usize..3,
             token in proptest::sample::select(vec![
@@ -270,7 +283,8 @@ mod tests {
                 "{ frame = \"grasp\" }", "\"box\"", "\"table\"", "[0.1, 0.2, 0.3]",
             ]),
         ) {
-            let (text, path) = shipped(["chess", "sugar", "tower"][which]);
+            let names = all_shipped();
+            let (text, path) = shipped(&names[which % names.len()]);
             let lines: Vec<&str> = text.lines().collect();
             let k = line % lines.len();
             let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();

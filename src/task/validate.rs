@@ -850,7 +850,7 @@ pub fn reach_report(
                 f.table(
                     table,
                     key,
-                    format!("{:?}", def.goal.at.or(Some([p.x, p.y]))),
+                    format!("{:?}", def.goal.at.unwrap_or([p.x, p.y])),
                     "",
                 )
             };

@@ -40,6 +40,7 @@ fn check_run(name: &str) {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     check_summary(&s, name);
+    check_cheapest_cell_near_the_demonstrated_context(&costmap, name);
     check_speed_limit(&dir);
     let checks = s["checks"].as_array().unwrap();
     assert!(checks.len() > 10, "{checks:?}");
@@ -185,9 +186,44 @@ fn check_summary(s: &serde_json::Value, name: &str) {
         .as_f64()
         .unwrap();
     assert!(
-        lo <= demonstrated * 1.5 && hi > 3.0 * demonstrated,
+        hi > 3.0 * demonstrated,
         "map [{lo}, {hi}], demonstrated {demonstrated}"
     );
+}
+
+/// The paper's claim that the cost grows away from the demonstrated context, on the map: its
+/// cheapest cell lies within one grid step of the demonstrated context on both axes (which the
+/// 7 x 7 grid need not hold exactly: the chess and tower goals fall between grid lines).
+fn check_cheapest_cell_near_the_demonstrated_context(costmap: &str, name: &str) {
+    let demonstrated = match name {
+        "chess" => [0.171, -0.10],
+        "sugar" => [0.0, 0.0],
+        _ => [0.165, -0.075],
+    };
+    let cells: Vec<[f64; 3]> = costmap
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').take(3).map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    let step = |k: usize| {
+        let mut v: Vec<f64> = cells.iter().map(|c| c[k]).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v[1] - v[0]
+    };
+    let cheapest = cells
+        .iter()
+        .min_by(|a, b| a[2].total_cmp(&b[2]))
+        .unwrap();
+    for k in 0..2 {
+        assert!(
+            (cheapest[k] - demonstrated[k]).abs() <= step(k) + 1e-12,
+            "{name}: the cheapest cell {cheapest:?} is more than a step from {demonstrated:?}"
+        );
+    }
 }
 
 /// No reproduced step is faster than the joints' speed limit (6 rad/s in robots/hoap2.urdf)

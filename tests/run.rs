@@ -214,10 +214,7 @@ fn check_cheapest_cell_near_the_demonstrated_context(costmap: &str, name: &str) 
         v.dedup();
         v[1] - v[0]
     };
-    let cheapest = cells
-        .iter()
-        .min_by(|a, b| a[2].total_cmp(&b[2]))
-        .unwrap();
+    let cheapest = cells.iter().min_by(|a, b| a[2].total_cmp(&b[2])).unwrap();
     for k in 0..2 {
         assert!(
             (cheapest[k] - demonstrated[k]).abs() <= step(k) + 1e-12,

@@ -3,7 +3,7 @@
 //! from. Pure geometry: no physics engine here (that is [`crate::sim`]).
 
 use crate::robot::Robot;
-use crate::task::{PlaceFrame, Role, ShapeKind, Task, Vary};
+use crate::task::{PlaceFrame, ShapeKind, Task, Vary};
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::sync::Arc;
 
@@ -160,13 +160,6 @@ impl SceneLayout {
     /// The object the task moves (its index in the task's objects).
     pub fn task_object(&self) -> usize {
         self.task.moved
-    }
-
-    /// The loose objects of the scene (the moved one and the obstacles): the physics world's
-    /// dynamic bodies.
-    pub fn objects(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.xy.len())
-            .filter(|&i| matches!(self.task.def.objects[i].role, Role::Moved | Role::Obstacle))
     }
 }
 

@@ -122,7 +122,7 @@ pub fn map_ranges(robot: &Robot, layout: &SceneLayout) -> [[f64; 2]; 2] {
             let offsets: Vec<[f64; 2]> = def
                 .objects
                 .iter()
-                .filter(|o| o.follows_goal() && o.on.as_deref() == Some(support_name(def, support)))
+                .filter(|o| o.follows_goal() && o.on.as_ref() == Some(&def.objects[support].name))
                 .map(|o| o.at)
                 .collect();
             let axis = |k: usize| {
@@ -145,10 +145,6 @@ pub fn map_ranges(robot: &Robot, layout: &SceneLayout) -> [[f64; 2]; 2] {
             [limit(&def.context.joints[0]), limit(&def.context.joints[1])]
         }
     }
-}
-
-fn support_name(def: &crate::task::TaskDef, i: usize) -> &str {
-    &def.objects[i].name
 }
 
 fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {

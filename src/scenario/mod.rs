@@ -6,6 +6,7 @@ mod schema;
 mod validate;
 
 pub use error::ScenarioError;
+pub(crate) use schema::read_text;
 pub use schema::{
     Checks, CostMapConfig, Demonstrations, Learning, NamedContext, Reproduction, Scenario, Sensors,
     TaskRef, one_line,

@@ -350,6 +350,14 @@ impl Checks {
     }
 }
 
+/// The text of a scenario or task file, or the error naming it.
+pub(crate) fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        path: path.into(),
+        source,
+    })
+}
+
 /// A parser's message on one line (toml's span a few lines long).
 pub fn one_line(message: &str) -> String {
     message
@@ -455,11 +463,7 @@ impl Scenario {
 
     /// Reads, parses and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            path: path.into(),
-            source,
-        })?;
-        Self::from_str_at(&text, path)
+        Self::from_str_at(&read_text(path)?, path)
     }
 
     /// Parses and validates scenario text; `path` names it in errors and anchors relative paths.

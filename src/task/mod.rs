@@ -40,11 +40,7 @@ pub struct Task {
 impl TaskDef {
     /// Reads, parses and checks a task file; errors name the file, the field and its line.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            path: path.into(),
-            source,
-        })?;
-        Self::from_str_at(&text, path)
+        Self::from_str_at(&crate::scenario::read_text(path)?, path)
     }
 
     /// Parses and checks task text; `path` names it in errors.

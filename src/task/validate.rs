@@ -742,19 +742,34 @@ pub struct ReachReport {
 /// Checks `task` against `robot` and its arm `chain`, in the demonstrated `layout`: every link
 /// and joint it names exists, the context joints are off the chain, the postures have one
 /// angle per arm joint, and the moved object's grasp point and the goal are within the arm's
-/// reach (the error says by how much they are not).
+/// reach (the error says by how much they are not). The task file is read again only to name
+/// the line of an error (every teacher runs this check, once per seed of a sweep).
 pub fn reach_report(
     task: &super::Task,
     robot: &Robot,
     chain: &Chain,
     layout: &crate::scene::SceneLayout,
 ) -> Result<ReachReport, ScenarioError> {
+    let path = &task.def.source;
+    let unlined = Fields { path, text: "" };
+    reach_checks(task, robot, chain, layout, &unlined).map_err(|e| {
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        let f = Fields { path, text: &text };
+        reach_checks(task, robot, chain, layout, &f)
+            .err()
+            .unwrap_or(e)
+    })
+}
+
+/// [`reach_report`]'s checks, their errors' lines found in `f`'s text.
+fn reach_checks(
+    task: &super::Task,
+    robot: &Robot,
+    chain: &Chain,
+    layout: &crate::scene::SceneLayout,
+    f: &Fields,
+) -> Result<ReachReport, ScenarioError> {
     let def = &task.def;
-    let text = std::fs::read_to_string(&def.source).unwrap_or_default();
-    let f = Fields {
-        path: &def.source,
-        text: &text,
-    };
     let near = |name: &str, all: Vec<&str>| {
         let mut by: Vec<(usize, &str)> = all
             .into_iter()
@@ -839,38 +854,16 @@ pub fn reach_report(
     ] {
         let d = (p - shoulder).norm();
         if d > reach_m {
-            let field_err = if table == "objects" {
-                f.object(
-                    task.moved,
-                    key,
-                    format!("{:?}", def.objects[task.moved].at),
-                    "",
-                )
+            let expected = format!(
+                "{what} within the arm's reach: it is {d:.3} m from the first joint, {:.0} mm beyond the arm's {reach_m:.3} m",
+                (d - reach_m) * 1000.0
+            );
+            return Err(if table == "objects" {
+                let at = format!("{:?}", def.objects[task.moved].at);
+                f.object(task.moved, key, at, expected)
             } else {
-                f.table(
-                    table,
-                    key,
-                    format!("{:?}", def.goal.at.unwrap_or([p.x, p.y])),
-                    "",
-                )
-            };
-            let (line, field, value) = match field_err {
-                ScenarioError::OutOfRange {
-                    line, field, value, ..
-                } => (line, field, value),
-                _ => unreachable!(),
-            };
-            return Err(ScenarioError::OutOfRange {
-                path: def.source.clone(),
-                line,
-                field,
-                value,
-                expected: format!(
-                    "{what} within the arm's reach: it is {:.3} m from the first joint, {:.0} mm beyond the arm's {:.3} m",
-                    d,
-                    (d - reach_m) * 1000.0,
-                    reach_m
-                ),
+                let at = format!("{:?}", def.goal.at.unwrap_or([p.x, p.y]));
+                f.table(table, key, at, expected)
             });
         }
         points.push((what, d));

@@ -364,16 +364,19 @@ impl Teacher {
 
     /// The points the script takes the arm through in `layout` (world frame, no jitter), each
     /// with the posture the IK's null space pulls towards there: the end of every phase that
-    /// moves (the grasp point where the gripper closes), and for each phase the index of the
-    /// waypoint it ends at (a phase that holds: the one before it).
-    fn waypoints(&self, layout: &SceneLayout) -> (Vec<Waypoint>, Vec<usize>) {
+    /// moves (the grasp point where the gripper closes), in the script's order.
+    fn waypoints(&self, layout: &SceneLayout) -> Vec<Waypoint> {
         let g = self.grip();
         let c = layout.object_center(g.object);
         let grasp = c + g.grasp_offset;
-        let pre = grasp + g.pre_offset;
-        let goal = layout.goal_marker(&self.robot);
+        let frames = Frames {
+            layout,
+            object: c,
+            goal: layout.goal_marker(&self.robot),
+            grasp,
+            pre: grasp + g.pre_offset,
+        };
         let mut out: Vec<Waypoint> = Vec::new();
-        let mut ends = Vec::with_capacity(self.task.def.phases.len());
         for (i, phase) in self.task.def.phases.iter().enumerate() {
             if phase.at_start == Some(GripAction::Close)
                 && let Some(Waypoint::Hand(hand, rest)) = out.last()
@@ -382,13 +385,6 @@ impl Teacher {
                 *out.last_mut().expect("present") = Waypoint::Grasp(hand, c, rest);
             }
             if let Some(to) = &phase.to {
-                let frames = Frames {
-                    layout,
-                    object: c,
-                    goal,
-                    grasp,
-                    pre,
-                };
                 let p = point(to, &frames);
                 let rest = self.rest_deg(i);
                 out.push(match phase.guide {
@@ -396,9 +392,24 @@ impl Teacher {
                     crate::task::Guide::Object => Waypoint::Object(p, rest),
                 });
             }
-            ends.push(out.len().saturating_sub(1));
         }
-        (out, ends)
+        out
+    }
+
+    /// For each phase, the index of the waypoint ([`Self::waypoints`]) it ends at: every phase
+    /// that moves adds one, a phase that holds ends at the one before it. Depends on the script
+    /// alone, not on the layout.
+    fn phase_ends(&self) -> Vec<usize> {
+        let mut moved = 0usize;
+        self.task
+            .def
+            .phases
+            .iter()
+            .map(|p| {
+                moved += usize::from(p.to.is_some());
+                moved.saturating_sub(1)
+            })
+            .collect()
     }
 
     /// Whether the arm can take its hand through every waypoint of `layout` in the script's
@@ -420,7 +431,7 @@ impl Teacher {
         let mut q = self.ready_deg().map(f64::to_radians).to_vec();
         let mut holding: Option<Chain> = None;
         let mut out = Vec::new();
-        for w in self.waypoints(layout).0 {
+        for w in self.waypoints(layout) {
             let (point, rest_deg) = w.point_and_rest();
             let chain = match (&w, &holding) {
                 (Waypoint::Object(..), Some(held)) => held,
@@ -499,7 +510,7 @@ impl Teacher {
             grasp,
             pre,
         };
-        let ends = self.waypoints(layout).1;
+        let ends = self.phase_ends();
         let mut prev = start;
         let mut phases = Vec::with_capacity(def.phases.len());
         for (i, p) in def.phases.iter().enumerate() {

@@ -192,12 +192,11 @@ fn mouth_sits_where_the_numbers_say() {
 #[test]
 fn unsupported_joint_types_are_errors_not_fixed_joints() {
     let urdf = r#"<robot name="r"><link name="a"/><link name="b"/>
-        <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/>
-        <limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+        <joint name="float" type="floating"><parent link="a"/><child link="b"/></joint></robot>"#;
     let e = Robot::from_urdf_str(urdf, "r.urdf")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("slide") && e.contains("Prismatic"), "{e}");
+    assert!(e.contains("float") && e.contains("Floating"), "{e}");
 }
 
 #[test]

@@ -4,6 +4,7 @@ mod check;
 mod demos;
 mod learn;
 mod progress;
+mod robot;
 mod run;
 mod stages;
 mod sweep;
@@ -30,6 +31,10 @@ pub enum Command {
     /// task refers to (objects, robot links and joints), and that the moved object and the goal
     /// are within the arm's reach; prints what it found (exit 2 at the first problem).
     Check(check::CheckArgs),
+    /// What imitate reads of a URDF: the link tree with each link's collision shapes, and with
+    /// --base/--tip the arm's chain (joints, limits, speed limits, reach, collision shapes);
+    /// the first thing to run on one's own arm (exit 2 on a bad file or link).
+    Robot(robot::RobotArgs),
     /// Run the scripted kinesthetic teacher of a scenario in physics and write the demonstrations
     /// (`theta_<i>.csv`, `x_<i>.csv`, time-normalised; `raw/` at the sensor rate; `summary.json`).
     Demos(demos::DemosArgs),
@@ -66,6 +71,7 @@ pub fn run(command: Command, quiet: bool) -> anyhow::Result<ExitCode> {
         Command::Sweep(a) => sweep::sweep(a, quiet),
         Command::Demos(a) => demos::demos(a, quiet),
         Command::Check(a) => check::check(a),
+        Command::Robot(a) => robot::robot(a),
         Command::Reproduce(a) => stages::reproduce_cmd(a),
         Command::Costmap(a) => stages::costmap_cmd(a, quiet),
         Command::View(a) => stages::view(a),

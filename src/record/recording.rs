@@ -110,6 +110,12 @@ fn log_shape(
             path,
             &rerun::Ellipsoids3D::from_radii([f(*radius)]).with_colors([color]),
         ),
+        Shape::ConvexMesh(hull) => rec.log_static(
+            path,
+            &rerun::Mesh3D::new(hull.vertices.iter().map(|p| point(&p.coords)))
+                .with_triangle_indices(hull.triangles.iter().copied())
+                .with_albedo_factor(rerun::Rgba32::from_rgb(color[0], color[1], color[2])),
+        ),
     }?)
 }
 
@@ -120,7 +126,15 @@ fn log_link(
     link: usize,
     color: [u8; 3],
 ) -> Result<(), RecordingError> {
-    for (i, g) in robot.links[link].visuals.iter().enumerate() {
+    // A link drawn by its visual primitives, or where its visuals are meshes (not read) by
+    // its collision shapes.
+    let l = &robot.links[link];
+    let shapes = if l.visuals.is_empty() {
+        &l.collisions
+    } else {
+        &l.visuals
+    };
+    for (i, g) in shapes.iter().enumerate() {
         log_shape(rec, &format!("{path}/shape{i}"), &g.origin, &g.shape, color)?;
     }
     Ok(())

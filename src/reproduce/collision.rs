@@ -85,6 +85,17 @@ fn shape(s: &Shape) -> (Isometry3<f64>, SharedShape) {
             SharedShape::new(Cylinder::new(*half_length, *radius)),
         ),
         Shape::Sphere { radius } => (Isometry3::identity(), SharedShape::new(Ball::new(*radius))),
+        Shape::ConvexMesh(hull) => {
+            let points: Vec<Vector> = hull
+                .vertices
+                .iter()
+                .map(|p| Vector::new(p.x, p.y, p.z))
+                .collect();
+            (
+                Isometry3::identity(),
+                SharedShape::convex_hull(&points).expect("a hull with volume, checked on loading"),
+            )
+        }
     }
 }
 

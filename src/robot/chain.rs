@@ -1,18 +1,38 @@
 use super::{JointKind, Robot, RobotError};
 use nalgebra::{Isometry3, Matrix3xX, Point3, SMatrix, SVector, UnitQuaternion, Vector3};
 
-/// One step of a chain: a fixed transform, then possibly a controlled rotation.
+/// How a controlled joint moves its child: about or along a unit axis of its own frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Motion {
+    /// Rotation about the axis (rad).
+    Revolute,
+    /// Translation along the axis (m).
+    Prismatic,
+}
+
+/// One step of a chain: a fixed transform, then possibly a controlled motion.
 #[derive(Debug, Clone)]
 struct Step {
     origin: Isometry3<f64>,
-    /// (index into the controlled joints, axis) for a controlled revolute joint.
-    rotation: Option<(usize, nalgebra::Unit<Vector3<f64>>)>,
+    /// (index into the controlled joints, axis, motion) for a controlled joint.
+    rotation: Option<(usize, nalgebra::Unit<Vector3<f64>>, Motion)>,
+}
+
+impl Step {
+    /// `t` moved on by the controlled joint at position `q`.
+    #[inline]
+    fn apply(t: &mut Isometry3<f64>, axis: &nalgebra::Unit<Vector3<f64>>, motion: Motion, q: f64) {
+        match motion {
+            Motion::Revolute => *t *= UnitQuaternion::from_axis_angle(axis, q),
+            Motion::Prismatic => *t *= nalgebra::Translation3::from(axis.into_inner() * q),
+        }
+    }
 }
 
 /// A serial kinematic chain from a base link down to a tip link, moved by a chosen set of its
-/// revolute joints (paper section III-C: x = f(theta), J = df/dtheta).
+/// revolute and prismatic joints (paper section III-C: x = f(theta), J = df/dtheta).
 ///
-/// Revolute joints on the path that are not controlled are held at the position given at
+/// Movable joints on the path that are not controlled are held at the position given at
 /// construction (e.g. the HOAP-2 gripper joint at 0). Positions are in the base link's frame.
 #[derive(Debug, Clone)]
 pub struct Chain {
@@ -23,8 +43,9 @@ pub struct Chain {
 }
 
 impl Chain {
-    /// The chain from `from` down to `to`, controlled by the revolute joints `controlled`
-    /// (in that order); other joints on the path are held at `held(joint name)` radians.
+    /// The chain from `from` down to `to`, controlled by the joints `controlled` (in that
+    /// order; revolute or prismatic); other joints on the path are held at `held(joint name)`
+    /// (rad or m).
     pub fn try_new(
         robot: &Robot,
         from: &str,
@@ -56,16 +77,39 @@ impl Chain {
                         axis,
                         limits: l,
                         max_velocity: v,
+                    }
+                    | JointKind::Prismatic {
+                        axis,
+                        limits: l,
+                        max_velocity: v,
                     },
                     Some(c),
                 ) => {
+                    if l[0] == l[1] {
+                        return Err(no_chain(format!(
+                            "joint `{}` has no range (its URDF limits are lower = upper = {}): \
+                             give it a <limit> or hold it",
+                            joint.name, l[0]
+                        )));
+                    }
+                    let motion = match joint.kind {
+                        JointKind::Prismatic { .. } => Motion::Prismatic,
+                        _ => Motion::Revolute,
+                    };
                     limits[c] = *l;
                     max_velocity[c] = *v;
                     found[c] = true;
                     steps.push(Step {
                         origin: joint.origin,
-                        rotation: Some((c, *axis)),
+                        rotation: Some((c, *axis, motion)),
                     });
+                }
+                (JointKind::Continuous { .. }, Some(_)) => {
+                    return Err(no_chain(format!(
+                        "joint `{}` is continuous (no limits): the reproduction bounds every \
+                         controlled joint; give it a revolute type with limits, or hold it",
+                        joint.name
+                    )));
                 }
                 (JointKind::Fixed, Some(_)) => {
                     return Err(no_chain(format!(
@@ -92,6 +136,38 @@ impl Chain {
             max_velocity,
             names: controlled.iter().map(|s| s.to_string()).collect(),
         })
+    }
+
+    /// The chain from `from` down to `to` controlled by every movable joint on the path (in
+    /// path order) but those `held` gives a position (rad or m). A path with no such joint is
+    /// an error.
+    pub fn between(
+        robot: &Robot,
+        from: &str,
+        to: &str,
+        held: impl Fn(&str) -> Option<f64>,
+    ) -> Result<Self, RobotError> {
+        let base = robot.link_index(from)?;
+        let tip = robot.link_index(to)?;
+        let path = joint_path(robot, base, tip).ok_or_else(|| RobotError::NoChain {
+            from: from.into(),
+            to: to.into(),
+            message: format!("`{from}` is not an ancestor of `{to}`"),
+        })?;
+        let controlled: Vec<&str> = path
+            .iter()
+            .map(|&j| &robot.joints[j])
+            .filter(|j| j.kind.is_movable() && held(&j.name).is_none())
+            .map(|j| j.name.as_str())
+            .collect();
+        if controlled.is_empty() {
+            return Err(RobotError::NoChain {
+                from: from.into(),
+                to: to.into(),
+                message: "no movable joint on the path to control".into(),
+            });
+        }
+        Self::try_new(robot, from, to, &controlled, |n| held(n).unwrap_or(0.0))
     }
 
     /// The paper's arm: from the waist (the robot's root) to the right hand point, moved by the
@@ -137,8 +213,8 @@ impl Chain {
         let mut t = Isometry3::identity();
         for s in &self.steps {
             t *= s.origin;
-            if let Some((c, axis)) = &s.rotation {
-                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            if let Some((c, axis, motion)) = &s.rotation {
+                Step::apply(&mut t, axis, *motion, q[*c]);
             }
         }
         t
@@ -149,8 +225,9 @@ impl Chain {
         self.tip_pose(q).translation.vector
     }
 
-    /// The tip position and the 3 x n position Jacobian `J_i = a_i x (p - o_i)` (a_i the
-    /// world axis of joint i, o_i its origin), in one pass.
+    /// The tip position and the 3 x n position Jacobian, in one pass: `J_i = a_i x (p - o_i)`
+    /// for a revolute joint (a_i the world axis of joint i, o_i its origin), `J_i = a_i` for a
+    /// prismatic one.
     pub fn position_jacobian(&self, q: &[f64]) -> (Vector3<f64>, Matrix3xX<f64>) {
         let (t, j, _) = self.jacobians(q, false);
         (t.translation.vector, j)
@@ -166,19 +243,20 @@ impl Chain {
         q: &[f64],
     ) -> (Vector3<f64>, SMatrix<f64, 3, N>) {
         assert_eq!(self.dofs(), N, "a chain of {} joints, not {N}", self.dofs());
-        let mut axes = [(Vector3::zeros(), Vector3::zeros()); N];
-        let t = self.walk(q, |c, a, o| axes[c] = (a, o));
+        let mut axes = [(Vector3::zeros(), Vector3::zeros(), Motion::Revolute); N];
+        let t = self.walk(q, |c, a, o, m| axes[c] = (a, o, m));
         let p = t.translation.vector;
         let mut j = SMatrix::<f64, 3, N>::zeros();
-        for (c, (a, o)) in axes.iter().enumerate() {
-            j.set_column(c, &a.cross(&(p - o)));
+        for (c, (a, o, m)) in axes.iter().enumerate() {
+            j.set_column(c, &linear_column(a, o, &p, *m));
         }
         (p, j)
     }
 
     /// The tip pose and its 3 x n position and orientation Jacobians, in one pass:
-    /// `J_i = a_i x (p - o_i)` and `J_w,i = a_i` (a_i the world axis of joint i, o_i its origin;
-    /// `J_w` gives the tip frame's angular velocity per unit speed of each joint).
+    /// `J_i = a_i x (p - o_i)` and `J_w,i = a_i` for a revolute joint (a_i the world axis of
+    /// joint i, o_i its origin; `J_w` gives the tip frame's angular velocity per unit speed of
+    /// each joint), `J_i = a_i` and `J_w,i = 0` for a prismatic one.
     pub fn pose_jacobians(&self, q: &[f64]) -> (Isometry3<f64>, Matrix3xX<f64>, Matrix3xX<f64>) {
         let (t, j, jw) = self.jacobians(q, true);
         (t, j, jw.expect("asked for"))
@@ -192,32 +270,38 @@ impl Chain {
         orientation: bool,
     ) -> (Isometry3<f64>, Matrix3xX<f64>, Option<Matrix3xX<f64>>) {
         let mut axes = Vec::with_capacity(self.dofs());
-        let t = self.walk(q, |c, a, o| axes.push((c, a, o)));
+        let t = self.walk(q, |c, a, o, m| axes.push((c, a, o, m)));
         let p = t.translation.vector;
         let mut j = Matrix3xX::zeros(self.dofs());
         let mut jw = orientation.then(|| Matrix3xX::zeros(self.dofs()));
-        for (c, a, o) in axes {
-            j.set_column(c, &a.cross(&(p - o)));
-            if let Some(jw) = jw.as_mut() {
+        for (c, a, o, m) in axes {
+            j.set_column(c, &linear_column(&a, &o, &p, m));
+            if let (Some(jw), Motion::Revolute) = (jw.as_mut(), m) {
                 jw.set_column(c, &a);
             }
         }
         (t, j, jw)
     }
 
-    /// The forward pass of the Jacobians: the tip pose at `q`, calling `joint(c, a, o)` on the
-    /// way with each controlled joint's index, world axis and origin (before its rotation).
+    /// The forward pass of the Jacobians: the tip pose at `q`, calling `joint(c, a, o, m)` on
+    /// the way with each controlled joint's index, world axis, origin (before its motion) and
+    /// motion.
     fn walk(
         &self,
         q: &[f64],
-        mut joint: impl FnMut(usize, Vector3<f64>, Vector3<f64>),
+        mut joint: impl FnMut(usize, Vector3<f64>, Vector3<f64>, Motion),
     ) -> Isometry3<f64> {
         let mut t = Isometry3::identity();
         for s in &self.steps {
             t *= s.origin;
-            if let Some((c, axis)) = &s.rotation {
-                joint(*c, t.rotation * axis.into_inner(), t.translation.vector);
-                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            if let Some((c, axis, motion)) = &s.rotation {
+                joint(
+                    *c,
+                    t.rotation * axis.into_inner(),
+                    t.translation.vector,
+                    *motion,
+                );
+                Step::apply(&mut t, axis, *motion, q[*c]);
             }
         }
         t
@@ -238,8 +322,9 @@ impl Chain {
     }
 
     /// The first controlled joint's position in the base frame at `q`, and the chain's reach
-    /// from it: the sum of the distances between successive joint origins down to the tip, an
-    /// upper bound of how far the tip gets from that joint in any posture.
+    /// from it: the sum of the distances between successive joint origins down to the tip, and
+    /// of each prismatic joint's longest travel, an upper bound of how far the tip gets from
+    /// that joint in any posture.
     pub fn reach_from_first_joint(&self, q: &[f64]) -> (Vector3<f64>, f64) {
         let mut t = Isometry3::identity();
         let mut first: Option<Vector3<f64>> = None;
@@ -254,8 +339,13 @@ impl Chain {
                 None => {}
             }
             last = p;
-            if let Some((c, axis)) = &s.rotation {
-                t *= UnitQuaternion::from_axis_angle(axis, q[*c]);
+            if let Some((c, axis, motion)) = &s.rotation {
+                if *motion == Motion::Prismatic {
+                    let [lo, hi] = self.limits[*c];
+                    reach += lo.abs().max(hi.abs());
+                }
+                Step::apply(&mut t, axis, *motion, q[*c]);
+                last = t.translation.vector;
             }
         }
         (first.unwrap_or(last), reach)
@@ -266,6 +356,16 @@ impl Chain {
         q.iter()
             .zip(&self.limits)
             .all(|(v, [lo, hi])| *v >= lo - tol && *v <= hi + tol)
+    }
+}
+
+/// A position Jacobian's column: how the point `p` moves per unit speed of a joint with world
+/// axis `a` and origin `o`.
+#[inline]
+fn linear_column(a: &Vector3<f64>, o: &Vector3<f64>, p: &Vector3<f64>, m: Motion) -> Vector3<f64> {
+    match m {
+        Motion::Revolute => a.cross(&(p - o)),
+        Motion::Prismatic => *a,
     }
 }
 

@@ -41,7 +41,7 @@ pub enum RobotError {
         message: String,
     },
     /// A link or joint name that is not in the robot.
-    #[error("no {element} named `{name}` in robot `{robot}`")]
+    #[error("no {element} named `{name}` in robot `{robot}` (nearest: {nearest})")]
     UnknownName {
         /// "link" or "joint".
         element: &'static str,
@@ -49,6 +49,8 @@ pub enum RobotError {
         name: String,
         /// The robot.
         robot: String,
+        /// The robot's nearest names of that element ([`super::nearest_names`]).
+        nearest: String,
     },
     /// The chain between two links is not a serial path from ancestor to descendant.
     #[error("no serial chain from `{from}` down to `{to}`: {message}")]

@@ -1,14 +1,17 @@
 //! The robot as kinematics: URDF loading (urdf-rs), kinematic chains between named links,
-//! forward kinematics, the 3 x n position Jacobian and joint limits, in f64.
+//! forward kinematics, the 3 x n position Jacobian and joint limits, in f64; collision meshes
+//! as their convex hulls.
 
 mod chain;
 mod error;
 mod ik;
+mod mesh;
 mod model;
 
 pub use chain::Chain;
 pub use error::RobotError;
 pub use ik::{IkParams, dls_step, dls_step_at, solve_position};
+pub use mesh::{ConvexHull, MeshPaths, load_convex_hull};
 pub use model::{Geometry, Joint, JointKind, Link, Robot, Shape};
 
 /// The four controlled joints of the right arm (paper section IV-A).
@@ -18,6 +21,21 @@ pub const RIGHT_ARM: [&str; 4] = [
     "rarm_joint_3",
     "rarm_joint_4",
 ];
+
+/// The (at most) three of `names` nearest `name` by [`edit_distance`], quoted and
+/// comma-separated: how an error suggests what was meant.
+pub fn nearest_names<'a>(name: &str, names: impl IntoIterator<Item = &'a str>) -> String {
+    let mut by: Vec<(usize, &str)> = names
+        .into_iter()
+        .map(|n| (edit_distance(name, n), n))
+        .collect();
+    by.sort();
+    by.iter()
+        .take(3)
+        .map(|(_, n)| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
 
 /// Levenshtein distance between two names: how the nearest link or joint names are found for
 /// an error message.

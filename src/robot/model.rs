@@ -1,6 +1,7 @@
 use super::RobotError;
+use super::mesh::{ConvexHull, MeshPaths, load_convex_hull, mesh_error};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A primitive shape in its own frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,6 +23,8 @@ pub enum Shape {
         /// Radius (m).
         radius: f64,
     },
+    /// A URDF `<mesh>` (STL or OBJ), taken as its convex hull.
+    ConvexMesh(ConvexHull),
 }
 
 /// A shape placed in a link's frame.
@@ -60,8 +63,43 @@ pub enum JointKind {
         /// Largest speed (rad/s), URDF `<limit velocity>`; infinite when the file gives none (0).
         max_velocity: f64,
     },
+    /// Translation along `axis` (child frame) within `limits` (m).
+    Prismatic {
+        /// Unit translation axis.
+        axis: Unit<Vector3<f64>>,
+        /// [lower, upper] in metres.
+        limits: [f64; 2],
+        /// Largest speed (m/s), URDF `<limit velocity>`; infinite when the file gives none (0).
+        max_velocity: f64,
+    },
+    /// Rotation about `axis` without limits (URDF `continuous`). It may be held at a posture
+    /// off the controlled chain; a chain refuses to control it (the reproduction's joint
+    /// constraints need bounds).
+    Continuous {
+        /// Unit rotation axis.
+        axis: Unit<Vector3<f64>>,
+        /// Largest speed (rad/s); infinite when the file gives none.
+        max_velocity: f64,
+    },
     /// No motion.
     Fixed,
+}
+
+impl JointKind {
+    /// True for a joint that moves (revolute, prismatic or continuous).
+    pub fn is_movable(&self) -> bool {
+        !matches!(self, JointKind::Fixed)
+    }
+
+    /// The URDF type's name, as a message names it.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            JointKind::Revolute { .. } => "revolute",
+            JointKind::Prismatic { .. } => "prismatic",
+            JointKind::Continuous { .. } => "continuous",
+            JointKind::Fixed => "fixed",
+        }
+    }
 }
 
 /// A joint between a parent and a child link.
@@ -83,23 +121,28 @@ impl Joint {
     /// Transform from the child frame to the parent frame at position `q` (ignored if fixed).
     pub fn transform(&self, q: f64) -> Isometry3<f64> {
         match &self.kind {
-            JointKind::Revolute { axis, .. } => {
+            JointKind::Revolute { axis, .. } | JointKind::Continuous { axis, .. } => {
                 self.origin * UnitQuaternion::from_axis_angle(axis, q)
+            }
+            JointKind::Prismatic { axis, .. } => {
+                self.origin * Translation3::from(axis.into_inner() * q)
             }
             JointKind::Fixed => self.origin,
         }
     }
 
-    /// Limits of a revolute joint.
+    /// Limits of a revolute (rad) or prismatic (m) joint.
     pub fn limits(&self) -> Option<[f64; 2]> {
         match self.kind {
-            JointKind::Revolute { limits, .. } => Some(limits),
-            JointKind::Fixed => None,
+            JointKind::Revolute { limits, .. } | JointKind::Prismatic { limits, .. } => {
+                Some(limits)
+            }
+            JointKind::Continuous { .. } | JointKind::Fixed => None,
         }
     }
 }
 
-/// A robot: a tree of links joined by revolute and fixed joints.
+/// A robot: a tree of links joined by revolute, prismatic, continuous and fixed joints.
 ///
 /// Joints are stored parent-before-child, so one pass computes every link pose.
 #[derive(Debug, Clone, PartialEq)]
@@ -124,34 +167,51 @@ pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 }
 
 impl Robot {
-    /// Reads and checks a URDF file.
+    /// Reads and checks a URDF file; its meshes are looked for relative to it.
     pub fn from_file(path: &Path) -> Result<Self, RobotError> {
+        Self::from_file_with(path, &[])
+    }
+
+    /// Reads and checks a URDF file, `package://` meshes looked for under `package_path`
+    /// first ([`MeshPaths`]).
+    pub fn from_file_with(path: &Path, package_path: &[PathBuf]) -> Result<Self, RobotError> {
         let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
             path: path.into(),
             source,
         })?;
-        Self::from_urdf_str(&text, &path.display().to_string())
+        let urdf = parse(&text, &path.display().to_string())?;
+        Self::from_urdf(
+            &urdf,
+            &path.display().to_string(),
+            &MeshPaths::for_file(path, package_path),
+        )
     }
 
-    /// Parses URDF text; `source_name` names it in errors.
+    /// Parses URDF text; `source_name` names it in errors, meshes are looked for relative to
+    /// the working directory.
     ///
-    /// Only revolute and fixed joints and box, cylinder and sphere geometry are modelled:
-    /// anything else is an error, never silently mapped to something else.
+    /// Revolute, prismatic, continuous and fixed joints and box, cylinder, sphere and mesh
+    /// (STL, OBJ) collision geometry are modelled: anything else is an error, never silently
+    /// mapped to something else.
     pub fn from_urdf_str(text: &str, source_name: &str) -> Result<Self, RobotError> {
-        let urdf = urdf_rs::read_from_string(text).map_err(|e| RobotError::Parse {
-            source_name: source_name.into(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf(&urdf, source_name)
+        Self::from_urdf(
+            &parse(text, source_name)?,
+            source_name,
+            &MeshPaths::default(),
+        )
     }
 
     /// From an already parsed URDF: its links with their shapes and colours, its joints
-    /// (revolute or fixed) ordered parents before children from the single root.
-    pub fn from_urdf(urdf: &urdf_rs::Robot, source_name: &str) -> Result<Self, RobotError> {
+    /// ordered parents before children from the single root.
+    pub fn from_urdf(
+        urdf: &urdf_rs::Robot,
+        source_name: &str,
+        meshes: &MeshPaths,
+    ) -> Result<Self, RobotError> {
         let links = urdf
             .links
             .iter()
-            .map(|l| link_from_urdf(l, &urdf.materials, source_name))
+            .map(|l| link_from_urdf(l, &urdf.materials, source_name, meshes))
             .collect::<Result<Vec<_>, _>>()?;
         let index = |name: &str| links.iter().position(|l| l.name == name);
         let mut parent_joint: Vec<Option<usize>> = vec![None; links.len()];
@@ -227,6 +287,7 @@ impl Robot {
                 element: "link",
                 name: name.into(),
                 robot: self.name.clone(),
+                nearest: super::nearest_names(name, self.links.iter().map(|l| l.name.as_str())),
             })
     }
 
@@ -239,6 +300,7 @@ impl Robot {
                 element: "joint",
                 name: name.into(),
                 robot: self.name.clone(),
+                nearest: super::nearest_names(name, self.joints.iter().map(|j| j.name.as_str())),
             })
     }
 
@@ -262,7 +324,8 @@ impl Robot {
         poses
     }
 
-    /// [lower, upper] of a revolute joint by name (rad), as the URDF gives them.
+    /// [lower, upper] of a revolute (rad) or prismatic (m) joint by name, as the URDF gives
+    /// them.
     pub fn joint_limits(&self, name: &str) -> Option<[f64; 2]> {
         self.joints
             .iter()
@@ -270,12 +333,41 @@ impl Robot {
             .and_then(Joint::limits)
     }
 
-    /// Number of revolute joints (degrees of freedom).
+    /// Number of joints that move (degrees of freedom).
     pub fn dofs(&self) -> usize {
-        self.joints
-            .iter()
-            .filter(|j| matches!(j.kind, JointKind::Revolute { .. }))
-            .count()
+        self.joints.iter().filter(|j| j.kind.is_movable()).count()
+    }
+}
+
+/// urdf-rs's reading of URDF text, its error naming the file, and the line and column where
+/// the text is not well-formed XML.
+fn parse(text: &str, source_name: &str) -> Result<urdf_rs::Robot, RobotError> {
+    urdf_rs::read_from_string(text).map_err(|e| RobotError::Parse {
+        source_name: match xml_error_position(text) {
+            Some((line, column, _)) => format!("{source_name}:{line}:{column}"),
+            None => source_name.into(),
+        },
+        message: match xml_error_position(text) {
+            Some((_, _, message)) => message,
+            None => e.to_string(),
+        },
+    })
+}
+
+/// Where (1-based line and column) and why `text` is not well-formed XML, by xml-rs; `None`
+/// when it is.
+fn xml_error_position(text: &str) -> Option<(u64, u64, String)> {
+    use xml::common::Position as _;
+    let mut reader = xml::reader::EventReader::from_str(text);
+    loop {
+        match reader.next() {
+            Ok(xml::reader::XmlEvent::EndDocument) => return None,
+            Ok(_) => {}
+            Err(e) => {
+                let p = e.position();
+                return Some((p.row + 1, p.column + 1, e.msg().to_string()));
+            }
+        }
     }
 }
 
@@ -302,52 +394,71 @@ fn structure(source_name: &str, message: String) -> RobotError {
     }
 }
 
-/// One URDF link: its collision and visual shapes (box, cylinder or sphere; an all-zero box is
-/// none) and its colour (its own material's, or the named material's, or grey).
+/// One URDF link: its collision shapes (box, cylinder, sphere or a mesh's convex hull; an
+/// all-zero box is none), its visual shapes (the primitives: a visual mesh is not read, the
+/// recording draws the collision shapes) and its colour (its own material's, or the named
+/// material's, or grey).
 fn link_from_urdf(
     l: &urdf_rs::Link,
     materials: &[urdf_rs::Material],
     source_name: &str,
+    meshes: &MeshPaths,
 ) -> Result<Link, RobotError> {
-    let geometry =
-        |g: &urdf_rs::Geometry, origin: &urdf_rs::Pose| -> Result<Option<Geometry>, RobotError> {
-            let shape = match g {
-                urdf_rs::Geometry::Box { size } => {
-                    if size.iter().all(|s| *s == 0.0) {
-                        return Ok(None);
-                    }
-                    Shape::Box {
-                        half_extents: Vector3::new(size[0], size[1], size[2]) / 2.0,
-                    }
+    let geometry = |g: &urdf_rs::Geometry,
+                    origin: &urdf_rs::Pose,
+                    visual: bool|
+     -> Result<Option<Geometry>, RobotError> {
+        let shape = match g {
+            urdf_rs::Geometry::Box { size } => {
+                if size.iter().all(|s| *s == 0.0) {
+                    return Ok(None);
                 }
-                urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
-                    radius: *radius,
-                    half_length: length / 2.0,
-                },
-                urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-                other => {
-                    return Err(unsupported(
-                        source_name,
-                        "link",
-                        &l.name,
-                        format!("geometry {other:?} is not supported; use box, cylinder or sphere"),
-                    ));
+                Shape::Box {
+                    half_extents: Vector3::new(size[0], size[1], size[2]) / 2.0,
                 }
-            };
-            Ok(Some(Geometry {
-                origin: pose(origin),
-                shape,
-            }))
+            }
+            urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+                radius: *radius,
+                half_length: length / 2.0,
+            },
+            urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
+            urdf_rs::Geometry::Mesh { .. } if visual => return Ok(None),
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                let path = meshes
+                    .resolve(filename)
+                    .map_err(|m| mesh_error(source_name, &l.name, m))?;
+                let scale = scale.map_or([1.0; 3], |s| s.0);
+                Shape::ConvexMesh(
+                    load_convex_hull(&path, scale)
+                        .map_err(|m| mesh_error(source_name, &l.name, m))?,
+                )
+            }
+            other => {
+                return Err(unsupported(
+                    source_name,
+                    "link",
+                    &l.name,
+                    format!(
+                        "geometry {other:?} is not supported; use box, cylinder, sphere or \
+                             an STL or OBJ mesh"
+                    ),
+                ));
+            }
         };
+        Ok(Some(Geometry {
+            origin: pose(origin),
+            shape,
+        }))
+    };
     let collisions = l
         .collision
         .iter()
-        .map(|c| geometry(&c.geometry, &c.origin))
+        .map(|c| geometry(&c.geometry, &c.origin, false))
         .collect::<Result<Vec<_>, _>>()?;
     let visuals = l
         .visual
         .iter()
-        .map(|v| geometry(&v.geometry, &v.origin))
+        .map(|v| geometry(&v.geometry, &v.origin, true))
         .collect::<Result<Vec<_>, _>>()?;
     let color = l
         .visual
@@ -373,40 +484,56 @@ fn link_from_urdf(
     })
 }
 
-/// A URDF joint's kind: revolute (a unit axis, ordered limits, a non-negative velocity limit,
-/// 0 meaning none) or fixed.
+/// A URDF joint's kind: revolute or prismatic (a unit axis, ordered limits, a non-negative
+/// velocity limit, 0 meaning none), continuous (a unit axis, no limits) or fixed. Floating and
+/// planar joints are refused.
 fn joint_kind(j: &urdf_rs::Joint, source_name: &str) -> Result<JointKind, RobotError> {
     let fail = |message: String| unsupported(source_name, "joint", &j.name, message);
-    match j.joint_type {
-        urdf_rs::JointType::Revolute => {
-            let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-            let axis = Unit::try_new(a, 1e-12).ok_or_else(|| fail("zero rotation axis".into()))?;
-            let limit = &j.limit;
-            if limit.lower.is_nan() || limit.upper.is_nan() || limit.lower > limit.upper {
-                return Err(fail(format!(
-                    "limit lower {} above upper {}",
-                    limit.lower, limit.upper
-                )));
-            }
-            if limit.velocity.is_nan() || limit.velocity < 0.0 {
-                return Err(fail(format!(
-                    "limit velocity {} is negative",
-                    limit.velocity
-                )));
-            }
-            Ok(JointKind::Revolute {
-                axis,
-                limits: [limit.lower, limit.upper],
-                max_velocity: if limit.velocity > 0.0 {
-                    limit.velocity
-                } else {
-                    f64::INFINITY
-                },
-            })
+    let axis = || {
+        let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+        Unit::try_new(a, 1e-12).ok_or_else(|| fail("zero axis".into()))
+    };
+    let limit = &j.limit;
+    let max_velocity = || {
+        if limit.velocity.is_nan() || limit.velocity < 0.0 {
+            return Err(fail(format!(
+                "limit velocity {} is negative",
+                limit.velocity
+            )));
         }
+        Ok(if limit.velocity > 0.0 {
+            limit.velocity
+        } else {
+            f64::INFINITY
+        })
+    };
+    let limits = || {
+        if limit.lower.is_nan() || limit.upper.is_nan() || limit.lower > limit.upper {
+            return Err(fail(format!(
+                "limit lower {} above upper {}",
+                limit.lower, limit.upper
+            )));
+        }
+        Ok([limit.lower, limit.upper])
+    };
+    match j.joint_type {
+        urdf_rs::JointType::Revolute => Ok(JointKind::Revolute {
+            axis: axis()?,
+            limits: limits()?,
+            max_velocity: max_velocity()?,
+        }),
+        urdf_rs::JointType::Prismatic => Ok(JointKind::Prismatic {
+            axis: axis()?,
+            limits: limits()?,
+            max_velocity: max_velocity()?,
+        }),
+        urdf_rs::JointType::Continuous => Ok(JointKind::Continuous {
+            axis: axis()?,
+            max_velocity: max_velocity()?,
+        }),
         urdf_rs::JointType::Fixed => Ok(JointKind::Fixed),
         ref other => Err(fail(format!(
-            "type {other:?} is not supported; use revolute or fixed"
+            "type {other:?} is not supported; use revolute, prismatic, continuous or fixed"
         ))),
     }
 }

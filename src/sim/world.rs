@@ -261,6 +261,7 @@ impl World {
                     Pose::from_rotation(Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2)),
                 ),
                 Shape::Sphere { radius } => ColliderBuilder::ball(radius as f32),
+                Shape::ConvexMesh(_) => unreachable!("a task object is a box, cylinder or sphere"),
             };
             let i = layout
                 .task

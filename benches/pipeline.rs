@@ -74,9 +74,9 @@ fn map(c: &mut Criterion) {
             teacher.layout(),
             robot,
         );
-        let checker = CollisionChecker::new(robot, &ctx.layout);
+        let checker = CollisionChecker::new(robot, &bench.chain, &ctx.layout);
         let end = desired.len() - 1;
-        let q = desired.theta[end];
+        let q = desired.theta[end].clone();
         let poses = ctx.layout.link_poses(robot, q.as_slice());
         let mut group = c.benchmark_group("hot");
         group.bench_function(format!("{name}_collision_check"), |b| {
@@ -85,9 +85,9 @@ fn map(c: &mut Criterion) {
         // The collision-aware step's query: every pair a step at the joints' speed limit could
         // bring within the margin, with its distance and gradient (parry3d-f64 `contact`).
         let clearance = s.reproduction.solver_params().clearance;
-        let max_step = nalgebra::Vector4::from_fn(|i, _| {
-            chain.max_velocity()[i] * desired.step_s().unwrap_or(0.04)
-        });
+        let max_step: Vec<f64> = (0..chain.dofs())
+            .map(|i| chain.max_velocity()[i] * desired.step_s().unwrap_or(0.04))
+            .collect();
         group.bench_function(format!("{name}_clearances"), |b| {
             b.iter(|| black_box(checker.clearances(&poses, clearance.margin_m, &max_step)).len())
         });
@@ -124,7 +124,7 @@ fn map(c: &mut Criterion) {
                         &checker,
                         &ctx.layout,
                         &at,
-                        &[q],
+                        std::slice::from_ref(&q),
                         &ReachParams::default(),
                     ))
                     .error

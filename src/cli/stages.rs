@@ -121,7 +121,7 @@ pub fn reproduce_cmd(a: StageArgs) -> anyhow::Result<ExitCode> {
     let contexts = Context::named(&l.scenario, &base, robot);
     let mut reps = Vec::new();
     for ctx in &contexts {
-        let checker = CollisionChecker::new(robot, &ctx.layout);
+        let checker = CollisionChecker::new(robot, &l.chain, &ctx.layout);
         for m in Method::ALL {
             reps.push(reproduce(
                 robot,

@@ -198,7 +198,7 @@ pub fn reproduce_contexts(
         .par_iter()
         .map(|&(c, m)| {
             let ctx = &contexts[c];
-            let checker = CollisionChecker::new(bench.robot, &ctx.layout);
+            let checker = CollisionChecker::new(bench.robot, &bench.chain, &ctx.layout);
             let rep = reproduce(
                 bench.robot,
                 &bench.chain,

@@ -1,7 +1,7 @@
-use crate::robot::{Robot, Shape};
+use crate::robot::{Chain, Robot, Shape};
 use crate::scene::SceneLayout;
 use crate::scene::scene_shapes;
-use nalgebra::{Isometry3, Unit, Vector3, Vector4};
+use nalgebra::{DVector, Isometry3, Unit, Vector3};
 use std::sync::Arc;
 // The f64 build of parry: the f32 one's GJK puts a 22 mm box and a 16 mm cylinder in contact
 // when they are 3.7 mm apart (and reports 7.5 mm for the same pair), enough to turn a clear
@@ -44,15 +44,16 @@ pub struct Clearance {
     pub other: Arc<str>,
     /// Signed distance between them (m), negative when they overlap.
     pub distance: f64,
-    /// The distance's gradient over the four arm joints (m/rad): `-n^T J_p`, with p the
-    /// link's closest point, J_p its position Jacobian and n the unit normal from the link
-    /// towards the obstacle (moving p against n opens the gap).
-    pub gradient: Vector4<f64>,
+    /// The distance's gradient over the chain's joints (m/rad, or m/m for a prismatic joint):
+    /// `-n^T J_p`, with p the link's closest point, J_p its position Jacobian and n the unit
+    /// normal from the link towards the obstacle (moving p against n opens the gap).
+    pub gradient: DVector<f64>,
 }
 
-/// An arm joint that moves an arm link: its index among the four arm joints, the link it
-/// turns (the joint's child), and its axis in that link's frame.
-type Mover = (usize, usize, Unit<Vector3<f64>>);
+/// An arm joint that moves an arm link: its index among the chain's joints, the link it
+/// moves (the joint's child), its axis in that link's frame, and whether it slides (prismatic)
+/// rather than turns.
+type Mover = (usize, usize, Unit<Vector3<f64>>, bool);
 
 /// parry3d collision queries between the right arm and the scene and the robot's own body.
 ///
@@ -63,9 +64,11 @@ pub struct CollisionChecker {
     /// For each arm link (as `arm`), the arm joints that move it, the deepest first.
     movers: Vec<Vec<Mover>>,
     /// For each arm link (as `arm`) and arm joint, a bound on how far any of the link's points
-    /// lies from the joint's axis in any posture (m): a step of `dq` moves no point of the link
-    /// by more than `levers . |dq|`.
-    levers: Vec<Vector4<f64>>,
+    /// lies from the joint's axis in any posture (m; 1 for a prismatic joint): a step of `dq`
+    /// moves no point of the link by more than `levers . |dq|`.
+    levers: Vec<DVector<f64>>,
+    /// The chain's number of joints.
+    dofs: usize,
     body: Vec<LinkShapes>,
     scene: Vec<(Arc<str>, Pose, SharedShape)>,
 }
@@ -115,8 +118,9 @@ const BODY: [&str; 11] = [
 ];
 
 impl CollisionChecker {
-    /// Collision shapes of the arm, the body and the scene of `layout` (objects at rest).
-    pub fn new(robot: &Robot, layout: &SceneLayout) -> Self {
+    /// Collision shapes of the arm (moved by `chain`), the body and the scene of `layout`
+    /// (objects at rest).
+    pub fn new(robot: &Robot, chain: &Chain, layout: &SceneLayout) -> Self {
         let links = |names: &[&str]| {
             names
                 .iter()
@@ -151,24 +155,27 @@ impl CollisionChecker {
                 let mut l = *link;
                 while let Some(j) = robot.parent_joint(l) {
                     let joint = &robot.joints[j];
-                    let c = crate::robot::RIGHT_ARM
-                        .iter()
-                        .position(|n| *n == joint.name);
-                    if let (Some(c), crate::robot::JointKind::Revolute { axis, .. }) =
-                        (c, &joint.kind)
-                    {
-                        out.push((c, joint.child, *axis));
+                    let c = chain.names().iter().position(|n| *n == joint.name);
+                    match (c, &joint.kind) {
+                        (Some(c), crate::robot::JointKind::Revolute { axis, .. }) => {
+                            out.push((c, joint.child, *axis, false));
+                        }
+                        (Some(c), crate::robot::JointKind::Prismatic { axis, .. }) => {
+                            out.push((c, joint.child, *axis, true));
+                        }
+                        _ => {}
                     }
                     l = joint.parent;
                 }
                 out
             })
             .collect();
-        let levers = arm_levers(robot, &arm, &movers);
+        let levers = arm_levers(robot, &arm, &movers, chain.dofs());
         Self {
             arm,
             movers,
             levers,
+            dofs: chain.dofs(),
             body: links(&BODY),
             scene,
         }
@@ -183,9 +190,12 @@ impl CollisionChecker {
         &self,
         poses: &[Isometry3<f64>],
         margin: f64,
-        max_step: &Vector4<f64>,
+        max_step: &[f64],
     ) -> Vec<Clearance> {
-        let step = max_step.map(|s| s.min(std::f64::consts::PI));
+        let step = DVector::from_iterator(
+            self.dofs,
+            max_step.iter().map(|s| s.min(std::f64::consts::PI)),
+        );
         let mut out = Vec::new();
         for (((i, name, shapes), movers), levers) in
             self.arm.iter().zip(&self.movers).zip(&self.levers)
@@ -196,8 +206,13 @@ impl CollisionChecker {
             // posture-free lever, and in this posture at most the distance of the point's
             // shape centre from the axis plus the shape's radius (the gradient's k-th entry
             // is bounded by the same, so a pair beyond this is never kept below).
-            let mut posture_levers = Vector4::zeros();
-            for (k, child, axis) in movers {
+            let mut posture_levers = DVector::zeros(self.dofs);
+            for (k, child, axis, slides) in movers {
+                if *slides {
+                    // A slide moves every point of the link by its own travel.
+                    posture_levers[*k] = 1.0;
+                    continue;
+                }
                 let frame = &poses[*child];
                 let a = frame.rotation * axis.into_inner();
                 for (p1, _, r1) in &placed {
@@ -236,14 +251,23 @@ impl CollisionChecker {
                 let Some(c) = contact else { continue };
                 let v = |v: Vector| Vector3::new(v.x, v.y, v.z);
                 let (p, n) = (v(c.point1), v(c.normal1));
-                let mut gradient = Vector4::zeros();
-                for (k, child, axis) in movers {
+                let mut gradient = DVector::zeros(self.dofs);
+                for (k, child, axis, slides) in movers {
                     let frame = &poses[*child];
                     let a = frame.rotation * axis.into_inner();
-                    gradient[*k] = -n.dot(&a.cross(&(p - frame.translation.vector)));
+                    gradient[*k] = if *slides {
+                        -n.dot(&a)
+                    } else {
+                        -n.dot(&a.cross(&(p - frame.translation.vector)))
+                    };
                 }
                 let distance = c.dist;
-                if distance - gradient.abs().dot(max_step) >= margin {
+                let reach: f64 = gradient
+                    .iter()
+                    .zip(max_step)
+                    .map(|(g, s)| g.abs() * s)
+                    .sum();
+                if distance - reach >= margin {
                     continue;
                 }
                 out.push(Clearance {
@@ -338,23 +362,39 @@ fn may_be_within(
 /// moves, in any posture: along the chain from the joint to the shape, the sum of the rigid
 /// segments between consecutive moving joints, plus the shape's centre from the deepest one
 /// and its bounding radius (the triangle inequality).
-fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vec<Vector4<f64>> {
+fn arm_levers(
+    robot: &Robot,
+    arm: &[LinkShapes],
+    movers: &[Vec<Mover>],
+    dofs: usize,
+) -> Vec<DVector<f64>> {
     let poses = robot.link_poses(&Isometry3::identity(), &robot.zero_positions());
     let origin = |child: usize| poses[child].translation.vector;
     let mut all = Vec::with_capacity(arm.len());
     for ((link, _, shapes), movers) in arm.iter().zip(movers) {
-        let mut levers = Vector4::zeros();
+        let mut levers = DVector::zeros(dofs);
         for (o, s) in shapes {
             let centre = (poses[*link] * o).translation.vector;
             let radius = s.compute_local_bounding_sphere().radius;
-            let Some(&(_, deepest, _)) = movers.first() else {
+            let Some(&(_, deepest, _, _)) = movers.first() else {
                 continue;
             };
             let (mut reach, mut prev) = ((centre - origin(deepest)).norm() + radius, deepest);
-            for &(k, child, _) in movers {
+            for &(k, child, _, slides) in movers {
                 reach += (origin(prev) - origin(child)).norm();
                 prev = child;
-                levers[k] = f64::max(levers[k], reach);
+                if slides {
+                    // A slide moves a point by its own travel, whatever the lever; the
+                    // joints above it see the point up to its longest travel farther out.
+                    levers[k] = 1.0;
+                    let travel = robot
+                        .parent_joint(child)
+                        .and_then(|j| robot.joints[j].limits())
+                        .map_or(0.0, |[lo, hi]| lo.abs().max(hi.abs()));
+                    reach += travel;
+                } else {
+                    levers[k] = f64::max(levers[k], reach);
+                }
             }
         }
         all.push(levers);
@@ -366,6 +406,8 @@ fn arm_levers(robot: &Robot, arm: &[LinkShapes], movers: &[Vec<Mover>]) -> Vec<V
 mod tests {
     use super::*;
     use crate::reproduce::chess_scene as setup;
+    #[allow(unused_imports)]
+    use nalgebra::{DMatrix, DVector, Matrix3x4, Matrix4, Vector4};
 
     #[test]
     fn the_poser_gives_the_layout_s_link_poses_exactly() {
@@ -392,7 +434,7 @@ mod tests {
     ) -> Option<Clearance> {
         let poses = layout.link_poses(robot, q.as_slice());
         checker
-            .clearances(&poses, 0.2, &Vector4::zeros())
+            .clearances(&poses, 0.2, &[0.0; 4])
             .into_iter()
             .find(|c| &*c.link == pair.0 && &*c.other == pair.1)
     }
@@ -402,7 +444,7 @@ mod tests {
         // Central differences of parry3d's distance between the hand and the board, and the
         // forearm and the table, against the analytic n^T J_p, at a posture above the board.
         let (robot, chain, layout) = setup();
-        let checker = CollisionChecker::new(&robot, &layout);
+        let checker = CollisionChecker::new(&robot, &chain, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let hand = crate::scene::to_world(&chain.position(q.as_slice())).z;
         let board = layout.task.def.object_index("board").unwrap();
@@ -428,24 +470,24 @@ mod tests {
 
     #[test]
     fn pairs_are_reported_when_a_step_could_bring_them_within_the_margin() {
-        let (robot, _, layout) = setup();
-        let checker = CollisionChecker::new(&robot, &layout);
+        let (robot, chain, layout) = setup();
+        let checker = CollisionChecker::new(&robot, &chain, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let poses = layout.link_poses(&robot, q.as_slice());
-        let all = checker.clearances(&poses, 0.2, &Vector4::zeros());
+        let all = checker.clearances(&poses, 0.2, &[0.0; 4]);
         let board = all
             .iter()
             .find(|c| &*c.link == "rarm_hand" && &*c.other == "board")
             .unwrap();
         // A margin below the distance: not reported at rest, reported once a step may close it.
         let margin = board.distance * 0.5;
-        let at_rest = checker.clearances(&poses, margin, &Vector4::zeros());
+        let at_rest = checker.clearances(&poses, margin, &[0.0; 4]);
         assert!(
             !at_rest
                 .iter()
                 .any(|c| &*c.link == "rarm_hand" && &*c.other == "board")
         );
-        let step = Vector4::repeat(board.distance / board.gradient.abs().sum());
+        let step = [board.distance / board.gradient.abs().sum(); 4];
         let moving = checker.clearances(&poses, margin, &step);
         assert!(
             moving

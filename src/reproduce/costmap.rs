@@ -190,7 +190,7 @@ pub fn costmap(
         .par_iter()
         .map(|&c| {
             let ctx = cell_context(robot, layout, c);
-            let checker = CollisionChecker::new(robot, &ctx.layout);
+            let checker = CollisionChecker::new(robot, chain, &ctx.layout);
             // The map keeps only the paper's H of the metric, so its transferred weights (the
             // collision-aware method's, scored for the named contexts' baselines) are not made.
             let paper = super::SolverParams {
@@ -216,9 +216,9 @@ pub fn costmap(
                 &ctx.layout,
                 &target,
                 &[
-                    *avoid.theta.last().expect("steps"),
-                    *r.theta.last().expect("steps"),
-                    desired.theta[end],
+                    avoid.theta.last().expect("steps").clone(),
+                    r.theta.last().expect("steps").clone(),
+                    desired.theta[end].clone(),
                 ],
                 &ReachParams::default(),
             );

@@ -1,7 +1,7 @@
 use crate::data::Modality;
 use crate::learn::TaskModel;
 use crate::robot::Chain;
-use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3, Vector4};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::borrow::Cow;
 use thiserror::Error;
 
@@ -24,16 +24,17 @@ pub enum ReproduceError {
 }
 
 /// The desired trajectories and their weight matrices at evenly spaced times (paper III-A.4,
-/// III-B): theta_d(t), W_theta(t) = Sigma_theta(t)^-1 (4 x 4) from the joint model, and x_d(t),
+/// III-B): theta_d(t), W_theta(t) = Sigma_theta(t)^-1 (n x n, n the arm's joints) from the joint
+/// model, and x_d(t),
 /// W_x(t) (3 x 3) from the hand-path model, x relative to the goal.
 #[derive(Debug, Clone)]
 pub struct Desired {
     /// Times, evenly spaced over the models' common time range.
     pub times: Vec<f64>,
-    /// theta_d(t) (rad).
-    pub theta: Vec<Vector4<f64>>,
+    /// theta_d(t) (rad, or m for a prismatic joint).
+    pub theta: Vec<DVector<f64>>,
     /// W_theta(t).
-    pub w_theta: Vec<Matrix4<f64>>,
+    pub w_theta: Vec<DMatrix<f64>>,
     /// x_d(t) (m, relative to the goal marker).
     pub x: Vec<Vector3<f64>>,
     /// W_x(t).
@@ -60,7 +61,7 @@ pub struct Optima {
     /// The demonstrated context's goal marker (world, m).
     pub goal: Vector3<f64>,
     /// theta*(t) at every time (rad).
-    pub theta: Vec<Vector4<f64>>,
+    pub theta: Vec<DVector<f64>>,
 }
 
 /// Inverse of a covariance by Cholesky, with diagonal jitter if it is not quite positive definite.
@@ -103,14 +104,8 @@ impl Desired {
         let rt = theta.regress(&times);
         let rx = x.regress(&times);
         Ok(Self {
-            theta: rt
-                .iter()
-                .map(|r| Vector4::from_iterator(r.mean.iter().copied()))
-                .collect(),
-            w_theta: rt
-                .iter()
-                .map(|r| Matrix4::from_iterator(precision(&r.covariance).iter().copied()))
-                .collect(),
+            theta: rt.iter().map(|r| r.mean.clone()).collect(),
+            w_theta: rt.iter().map(|r| precision(&r.covariance)).collect(),
             x: rx
                 .iter()
                 .map(|r| Vector3::from_iterator(r.mean.iter().copied()))
@@ -136,7 +131,7 @@ impl Desired {
 
     /// theta*(t) for the demonstrated context whose goal marker is `goal`: the stored one when
     /// it was computed for that goal (to a nanometre), else computed now.
-    pub fn optima_at(&self, chain: &Chain, goal: &Vector3<f64>) -> Cow<'_, [Vector4<f64>]> {
+    pub fn optima_at(&self, chain: &Chain, goal: &Vector3<f64>) -> Cow<'_, [DVector<f64>]> {
         match &self.optima {
             Some(o) if (o.goal - goal).amax() <= 1e-9 => Cow::Borrowed(&o.theta),
             _ => Cow::Owned(super::solver::demonstrated_optima(chain, self, goal)),

@@ -25,6 +25,35 @@ pub use solver::{
 pub use subsample::{ReplayedCell, replay_subsample, subsample_cells, subsample_indices};
 pub use transfer::{JointWeights, transferred_weights};
 
+/// A posture (or any vector over the arm's joints) as the fixed-size vector of a kernel over N
+/// joints ([`crate::with_dofs!`]): the same numbers, on the stack.
+#[inline]
+pub(crate) fn fixed<const N: usize>(v: &nalgebra::DVector<f64>) -> nalgebra::SVector<f64, N> {
+    nalgebra::SVector::from_column_slice(v.as_slice())
+}
+
+/// An N x N matrix over the joints (W_theta) as a kernel's fixed-size one.
+#[inline]
+pub(crate) fn fixed_matrix<const N: usize>(
+    m: &nalgebra::DMatrix<f64>,
+) -> nalgebra::SMatrix<f64, N, N> {
+    nalgebra::SMatrix::from_column_slice(m.as_slice())
+}
+
+/// A kernel's fixed-size vector as the stage's dynamic one.
+#[inline]
+pub(crate) fn dynamic<const N: usize>(v: &nalgebra::SVector<f64, N>) -> nalgebra::DVector<f64> {
+    nalgebra::DVector::from_column_slice(v.as_slice())
+}
+
+/// A kernel's fixed-size N x N matrix as the stage's dynamic one.
+#[inline]
+pub(crate) fn dynamic_matrix<const N: usize>(
+    m: &nalgebra::SMatrix<f64, N, N>,
+) -> nalgebra::DMatrix<f64> {
+    nalgebra::DMatrix::from_column_slice(N, N, m.as_slice())
+}
+
 /// The HOAP-2 robot, its right arm and the chess scenario's demonstrated layout: the scene the
 /// stage's unit tests reproduce in.
 #[cfg(test)]

@@ -3,9 +3,10 @@
 //! at the end, and how far the best such posture misses.
 
 use super::CollisionChecker;
+use super::{dynamic, fixed};
 use crate::robot::{Chain, IkParams, Robot, dls_step_at};
 use crate::scene::{SceneLayout, to_base};
-use nalgebra::{Vector3, Vector4};
+use nalgebra::{DVector, SVector, Vector3};
 
 /// Settings of [`reach`].
 #[derive(Debug, Clone, PartialEq)]
@@ -43,13 +44,16 @@ pub struct Reach {
     /// otherwise the closest collision-free one found, infinite when every posture tried
     /// collides.
     pub error: f64,
-    /// That posture (rad).
-    pub posture: Vector4<f64>,
+    /// That posture (rad, or m for a prismatic joint).
+    pub posture: DVector<f64>,
 }
 
-/// The `i`-th point of the Halton sequence in bases 2, 3, 5, 7: low-discrepancy points of the
-/// unit 4-cube, the same on every run.
-fn halton4(i: usize) -> [f64; 4] {
+/// The first primes, one Halton base per joint.
+const PRIMES: [usize; crate::robot::MAX_DOFS] = [2, 3, 5, 7, 11, 13, 17, 19];
+
+/// The `i`-th point of the Halton sequence in bases 2, 3, 5, 7, ... (the first N primes):
+/// low-discrepancy points of the unit N-cube, the same on every run.
+fn halton<const N: usize>(i: usize) -> [f64; N] {
     let radical = |mut n: usize, base: usize| {
         let (mut f, mut r) = (1.0, 0.0);
         while n > 0 {
@@ -59,7 +63,7 @@ fn halton4(i: usize) -> [f64; 4] {
         }
         r
     };
-    [2, 3, 5, 7].map(|b| radical(i + 1, b))
+    std::array::from_fn(|k| radical(i + 1, PRIMES[k]))
 }
 
 /// Multi-start damped least-squares IK ([`dls_step`], the joint limits as a box) towards
@@ -74,7 +78,22 @@ pub fn reach(
     checker: &CollisionChecker,
     layout: &SceneLayout,
     target: &Vector3<f64>,
-    guesses: &[Vector4<f64>],
+    guesses: &[DVector<f64>],
+    p: &ReachParams,
+) -> Reach {
+    crate::with_dofs!(chain.dofs(), N => {
+        reach_fixed::<N>(robot, chain, checker, layout, target, guesses, p)
+    })
+}
+
+/// [`reach`] for a chain of N joints.
+fn reach_fixed<const N: usize>(
+    robot: &Robot,
+    chain: &Chain,
+    checker: &CollisionChecker,
+    layout: &SceneLayout,
+    target: &Vector3<f64>,
+    guesses: &[DVector<f64>],
     p: &ReachParams,
 ) -> Reach {
     let target_base = to_base(target);
@@ -86,29 +105,32 @@ pub fn reach(
     };
     let starts = guesses
         .iter()
-        .map(|g| Vector4::from_fn(|i, _| g[i].clamp(inner(i)[0], inner(i)[1])))
+        .map(|g| {
+            let g = fixed::<N>(g);
+            SVector::<f64, N>::from_fn(|i, _| g[i].clamp(inner(i)[0], inner(i)[1]))
+        })
         .chain((0..p.starts).map(|s| {
-            let u = halton4(s);
-            Vector4::from_fn(|i, _| {
+            let u = halton::<N>(s);
+            SVector::<f64, N>::from_fn(|i, _| {
                 let [lo, hi] = inner(i);
                 lo + (hi - lo) * u[i]
             })
         }));
     let poser = layout.poser(robot);
-    let collides = |q: &Vector4<f64>| {
+    let collides = |q: &SVector<f64, N>| {
         let poses = poser.link_poses(q.as_slice());
         !checker.check(0, &poses).is_empty()
     };
     // Keeps `q` as the best posture if it is collision-free; true when it also reaches.
     let accept = |best: &mut Reach, q: &[f64], left: f64| {
-        let v = Vector4::from_column_slice(q);
+        let v = SVector::<f64, N>::from_column_slice(q);
         if collides(&v) {
             return false;
         }
         *best = Reach {
             reachable: left <= p.tolerance_m,
             error: left,
-            posture: v,
+            posture: dynamic(&v),
         };
         best.reachable
     };
@@ -116,13 +138,13 @@ pub fn reach(
     let mut best = Reach {
         reachable: false,
         error: f64::INFINITY,
-        posture: Vector4::zeros(),
+        posture: DVector::zeros(N),
     };
     for start in starts {
         let rest: Vec<f64> = start.iter().copied().collect();
         let mut q = rest.clone();
         // The tip and its Jacobian at q: the miss, and the next step's linearisation.
-        let mut at = chain.position_jacobian_fixed(&q);
+        let mut at = chain.position_jacobian_fixed::<N>(&q);
         let mut left = miss(&at.0);
         let mut stalled = 0;
         let mut checked_inside = false;
@@ -157,6 +179,8 @@ mod tests {
     use super::*;
     use crate::reproduce::chess_scene as setup;
     use crate::scene::to_world;
+    #[allow(unused_imports)]
+    use nalgebra::{DMatrix, DVector, Matrix3x4, Matrix4, Vector4};
 
     #[test]
     fn halton_points_fill_the_cube_evenly() {
@@ -164,7 +188,7 @@ mod tests {
         for axis in 0..4 {
             let mut bins = [0; 8];
             for i in 0..128 {
-                bins[(halton4(i)[axis] * 8.0) as usize] += 1;
+                bins[(halton::<4>(i)[axis] * 8.0) as usize] += 1;
             }
             assert!(
                 bins.iter().all(|b| (14..=18).contains(b)),
@@ -176,7 +200,7 @@ mod tests {
     #[test]
     fn a_point_the_arm_was_at_is_reachable_and_one_beyond_its_length_is_not() {
         let (robot, chain, layout) = setup();
-        let checker = CollisionChecker::new(&robot, &layout);
+        let checker = CollisionChecker::new(&robot, &chain, &layout);
         // A collision-free posture in front of the robot, above the board.
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let poses = layout.link_poses(&robot, q.as_slice());

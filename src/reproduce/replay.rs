@@ -2,7 +2,7 @@ use super::{Context, Reproduction};
 use crate::progress::Progress;
 use crate::robot::Robot;
 use crate::sim::{Frame, SceneWatch, SimError, World, WorldParams};
-use nalgebra::{Vector3, Vector4};
+use nalgebra::{DVector, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
@@ -126,7 +126,7 @@ pub fn replay(
     grasp: &GraspPlan,
 ) -> Result<PhysicsOutcome, SimError> {
     let duration_s = grasp.duration_s;
-    let q0 = rep.theta[0];
+    let q0 = &rep.theta[0];
     let mut gripper = Gripper::new(grasp);
     // The world's own check is on the hand-point distance; the plan's capture range is judged
     // by the gripper, against the demonstrated grip.
@@ -134,13 +134,7 @@ pub fn replay(
         grasp_tolerance_m: grasp.tolerance_m + gripper.grip.map_or(0.0, |g| g.norm()),
         ..WorldParams::default()
     };
-    let mut world = World::new(
-        urdf,
-        robot,
-        &ctx.layout,
-        [q0[0], q0[1], q0[2], q0[3]],
-        params,
-    )?;
+    let mut world = World::new(urdf, robot, &ctx.layout, q0.as_slice(), params)?;
     let watch = SceneWatch::start(&world, &ctx.layout);
     let object = watch.object();
     let steps = (duration_s * world.rate_hz()).round().max(1.0) as usize;
@@ -149,7 +143,7 @@ pub fn replay(
     for s in 0..steps {
         let u = (s + 1) as f64 / steps as f64;
         let (q, qd) = arm_command(&rep.theta, u, duration_s);
-        world.command_arm(q, qd);
+        world.command_arm(q.as_slice(), qd.as_slice());
         gripper.consider(&mut world, object, u, 1.0 / steps as f64);
         let contacts = world.step();
         contact_steps += u64::from(contacts.iter().any(|c| c.object != Some(object)));
@@ -158,9 +152,10 @@ pub fn replay(
     if ctx.layout.task.releases() {
         world.open();
     }
-    let last = rep.theta[rep.theta.len() - 1];
+    let last = &rep.theta[rep.theta.len() - 1];
+    let still = vec![0.0; last.len()];
     for _ in 0..SETTLE_STEPS {
-        world.command_arm([last[0], last[1], last[2], last[3]], [0.0; 4]);
+        world.command_arm(last.as_slice(), &still);
         world.step();
         frames.keep(&world);
     }
@@ -183,15 +178,15 @@ const SETTLE_STEPS: usize = 100;
 /// The arm's command at normalised time `u` of a replay lasting `duration_s`: the posture
 /// linearly interpolated in `theta` (the reproduction's samples, evenly spaced in time) and its
 /// velocity along that segment.
-fn arm_command(theta: &[Vector4<f64>], u: f64, duration_s: f64) -> ([f64; 4], [f64; 4]) {
+fn arm_command(theta: &[DVector<f64>], u: f64, duration_s: f64) -> (DVector<f64>, DVector<f64>) {
     let n = theta.len();
     let pos = u * (n - 1) as f64;
     let k = (pos.floor() as usize).min(n - 2);
     let w = pos - k as f64;
-    let (a, b) = (theta[k], theta[k + 1]);
+    let (a, b) = (&theta[k], &theta[k + 1]);
     let q = a + (b - a) * w;
     let qd = (b - a) * ((n - 1) as f64 / duration_s);
-    ([q[0], q[1], q[2], q[3]], [qd[0], qd[1], qd[2], qd[3]])
+    (q, qd)
 }
 
 /// The replay's gripper: closes once, in the grasp window, at the closest approach of the

@@ -1,7 +1,10 @@
+#[cfg(test)]
+use super::dynamic_matrix;
 use super::{Collision, CollisionChecker, Desired};
+use super::{dynamic, fixed, fixed_matrix};
 use crate::robot::{Chain, Robot};
 use crate::scene::{SceneLayout, to_world};
-use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 use serde::Serialize;
 
 /// How a reproduction chooses its joint trajectory.
@@ -109,8 +112,8 @@ pub struct Reproduction {
     pub goal: Vector3<f64>,
     /// Times (as the desired trajectory).
     pub times: Vec<f64>,
-    /// theta'(t) (rad).
-    pub theta: Vec<Vector4<f64>>,
+    /// theta'(t) (rad, or m for a prismatic joint).
+    pub theta: Vec<DVector<f64>>,
     /// x'(t) = f(theta'(t)) relative to the goal (m).
     pub x: Vec<Vector3<f64>>,
     /// H(t), eq. 2.
@@ -143,17 +146,32 @@ pub struct Reproduction {
 
 /// The metric of imitation H at one time (paper eq. 2):
 /// `(theta - theta_d)^T W_theta (theta - theta_d) + (x - x_d)^T W_x (x - x_d)`.
-pub fn cost(theta: &Vector4<f64>, x: &Vector3<f64>, d: &Desired, k: usize) -> f64 {
+pub fn cost(theta: &DVector<f64>, x: &Vector3<f64>, d: &Desired, k: usize) -> f64 {
+    crate::with_dofs!(theta.len(), N => fixed_cost::<N>(&fixed(theta), x, d, k))
+}
+
+/// [`cost`] for a kernel over N joints.
+fn fixed_cost<const N: usize>(
+    theta: &SVector<f64, N>,
+    x: &Vector3<f64>,
+    d: &Desired,
+    k: usize,
+) -> f64 {
     metric(
-        &(theta - d.theta[k]),
+        &(theta - fixed::<N>(&d.theta[k])),
         &(x - d.x[k]),
-        &d.w_theta[k],
+        &fixed_matrix(&d.w_theta[k]),
         &d.w_x[k],
     )
 }
 
 /// Eq. 2 from the deviations: `dt^T W_theta dt + dx^T W_x dx`.
-fn metric(dt: &Vector4<f64>, dx: &Vector3<f64>, wt: &Matrix4<f64>, wx: &Matrix3<f64>) -> f64 {
+fn metric<const N: usize>(
+    dt: &SVector<f64, N>,
+    dx: &Vector3<f64>,
+    wt: &SMatrix<f64, N, N>,
+    wx: &Matrix3<f64>,
+) -> f64 {
     (dt.transpose() * wt * dt)[0] + (dx.transpose() * wx * dx)[0]
 }
 
@@ -163,27 +181,27 @@ fn metric(dt: &Vector4<f64>, dx: &Vector3<f64>, wt: &Matrix4<f64>, wx: &Matrix3<
 /// (the joint limits and the speed limit, relative to the point of linearisation; every bound
 /// contains 0): the exact minimum over the box ([`crate::qp::box_qp`]). Returns the step and
 /// which components end held at a bound.
-fn lagrange_step(
-    j: &nalgebra::Matrix3x4<f64>,
-    wt: &Matrix4<f64>,
+fn lagrange_step<const N: usize>(
+    j: &SMatrix<f64, 3, N>,
+    wt: &SMatrix<f64, N, N>,
     wx: &Matrix3<f64>,
-    c1: &Vector4<f64>,
+    c1: &SVector<f64, N>,
     c2: &Vector3<f64>,
-    bounds: &[[f64; 2]; 4],
-) -> (Vector4<f64>, [bool; 4]) {
+    bounds: &[[f64; 2]; N],
+) -> (SVector<f64, N>, [bool; N]) {
     let (a, b) = eq4_quadratic(j, wt, wx, c1, c2);
     crate::qp::box_qp(&a, &b, bounds)
 }
 
 /// Eq. 4 as `q^T A q / 2 - b^T q` (up to a constant): `A = Wt + J^T Wx J`,
 /// `b = Wt c1 + J^T Wx c2` (the factor 2 of both terms dropped).
-fn eq4_quadratic(
-    j: &nalgebra::Matrix3x4<f64>,
-    wt: &Matrix4<f64>,
+fn eq4_quadratic<const N: usize>(
+    j: &SMatrix<f64, 3, N>,
+    wt: &SMatrix<f64, N, N>,
     wx: &Matrix3<f64>,
-    c1: &Vector4<f64>,
+    c1: &SVector<f64, N>,
     c2: &Vector3<f64>,
-) -> (Matrix4<f64>, Vector4<f64>) {
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
     (
         wt + j.transpose() * wx * j,
         wt * c1 + j.transpose() * wx * c2,
@@ -253,25 +271,25 @@ impl Default for SolverParams {
 }
 
 /// The hand relative to the goal at a posture, and its position Jacobian there.
-type Hand = (Vector3<f64>, nalgebra::Matrix3x4<f64>);
+type Hand<const N: usize> = (Vector3<f64>, SMatrix<f64, 3, N>);
 
 /// One time step's problem: reach the minimum of
 /// `H(theta) = (theta - theta_d)^T Wt (theta - theta_d) + (x(theta) - x_d)^T Wx (x(theta) - x_d)`
 /// (eq. 2, x relative to the goal) over theta in the box `lo..hi` (absolute joint angles).
-struct StepProblem<'a> {
+struct StepProblem<'a, const N: usize> {
     chain: &'a Chain,
     goal: &'a Vector3<f64>,
-    theta_d: Vector4<f64>,
+    theta_d: SVector<f64, N>,
     x_d: Vector3<f64>,
-    wt: Matrix4<f64>,
+    wt: SMatrix<f64, N, N>,
     wx: Matrix3<f64>,
-    box_: [[f64; 2]; 4],
+    box_: [[f64; 2]; N],
     /// The clearance constraints on absolute joint angles, `g^T theta >= h` (none for the
     /// collision-unaware methods).
-    halfspaces: Vec<crate::qp::HalfSpace<4>>,
+    halfspaces: Vec<crate::qp::HalfSpace<N>>,
 }
 
-impl<'a> StepProblem<'a> {
+impl<'a, const N: usize> StepProblem<'a, N> {
     /// Time `k` of `desired` minimised with joint weights `wt` over the whole joint box: no
     /// speed limit, no clearance (the task as the metric wants it at that time, not a path).
     fn over_limits(
@@ -279,13 +297,13 @@ impl<'a> StepProblem<'a> {
         goal: &'a Vector3<f64>,
         desired: &Desired,
         k: usize,
-        wt: Matrix4<f64>,
+        wt: SMatrix<f64, N, N>,
     ) -> Self {
         let limits = chain.limits();
         Self {
             chain,
             goal,
-            theta_d: desired.theta[k],
+            theta_d: fixed(&desired.theta[k]),
             x_d: desired.x[k],
             wt,
             wx: desired.w_x[k],
@@ -295,33 +313,33 @@ impl<'a> StepProblem<'a> {
     }
 
     /// Whether `theta` satisfies every clearance constraint (to the QP solver's accuracy).
-    fn clear(&self, theta: &Vector4<f64>) -> bool {
+    fn clear(&self, theta: &SVector<f64, N>) -> bool {
         self.halfspaces
             .iter()
             .all(|h| h.normal.dot(theta) >= h.offset - 1e-7)
     }
 
     /// The hand relative to the goal at `theta`, and the position Jacobian there.
-    fn hand(&self, theta: &Vector4<f64>) -> Hand {
+    fn hand(&self, theta: &SVector<f64, N>) -> Hand<N> {
         let (p, j) = self.chain.position_jacobian_fixed(theta.as_slice());
         (to_world(&p) - self.goal, j)
     }
 
     /// H at `theta` (the tests' measure of a solution).
     #[cfg(test)]
-    fn cost(&self, theta: &Vector4<f64>) -> f64 {
+    fn cost(&self, theta: &SVector<f64, N>) -> f64 {
         let x = to_world(&self.chain.position(theta.as_slice())) - self.goal;
         self.cost_with(theta, &x)
     }
 
     /// H at `theta` with the hand `x` there (relative to the goal).
-    fn cost_with(&self, theta: &Vector4<f64>, x: &Vector3<f64>) -> f64 {
+    fn cost_with(&self, theta: &SVector<f64, N>, x: &Vector3<f64>) -> f64 {
         metric(&(theta - self.theta_d), &(x - self.x_d), &self.wt, &self.wx)
     }
 
     /// One linearised step from `theta` (eq. 5 with J at `theta`, inside the box), the hand and
     /// its Jacobian there `at` ([`Self::hand`]): the step and the components held at a bound.
-    fn linear_step(&self, theta: &Vector4<f64>, at: &Hand) -> (Vector4<f64>, [bool; 4]) {
+    fn linear_step(&self, theta: &SVector<f64, N>, at: &Hand<N>) -> (SVector<f64, N>, [bool; N]) {
         let (x, j) = *at;
         let bounds = std::array::from_fn(|i| {
             [
@@ -356,15 +374,15 @@ impl<'a> StepProblem<'a> {
             })
             .collect();
         match crate::qp::halfspace_qp(&a, &b, &bounds, &on_step) {
-            Ok((q, _)) => (q, [false; 4]),
+            Ok((q, _)) => (q, [false; N]),
             // No step inside the speed limits opens the gap as fast as the damper asks: hold
             // still rather than close it (s = 0 is then feasible when theta is clear).
-            Err(_) => (Vector4::zeros(), [false; 4]),
+            Err(_) => (SVector::zeros(), [false; N]),
         }
     }
 
     /// The minimum from `start` (inside the box) by `params`.
-    fn solve(&self, start: Vector4<f64>, params: &SolverParams) -> Vector4<f64> {
+    fn solve(&self, start: SVector<f64, N>, params: &SolverParams) -> SVector<f64, N> {
         let at = self.hand(&start);
         let (mut step, _) = self.linear_step(&start, &at);
         if params.solver == StepSolver::SingleStep {
@@ -414,13 +432,13 @@ impl<'a> StepProblem<'a> {
 /// the margin) stays at least half the safety distance, or no lower than at `prev` if that was
 /// already closer; else it is halved until it does (at most 6 times), or not taken. Returns the
 /// posture and its near pairs.
-fn clear_step(
-    prev: Vector4<f64>,
-    next: Vector4<f64>,
+fn clear_step<const N: usize>(
+    prev: SVector<f64, N>,
+    next: SVector<f64, N>,
     at_prev: Vec<super::Clearance>,
-    near: &dyn Fn(&Vector4<f64>) -> Vec<super::Clearance>,
+    near: &dyn Fn(&SVector<f64, N>) -> Vec<super::Clearance>,
     clearance_m: f64,
-) -> (Vector4<f64>, Vec<super::Clearance>) {
+) -> (SVector<f64, N>, Vec<super::Clearance>) {
     let nearest =
         |c: &[super::Clearance]| c.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min);
     let floor = (0.5 * clearance_m).min(nearest(&at_prev));
@@ -438,11 +456,11 @@ fn clear_step(
 
 /// The bounds of one step from `theta`: inside the joint limits and no faster than the joints'
 /// speed limits over `step_s` seconds.
-fn step_bounds(
-    theta: &Vector4<f64>,
+fn step_bounds<const N: usize>(
+    theta: &SVector<f64, N>,
     limits: &[[f64; 2]],
-    max_step: &Vector4<f64>,
-) -> [[f64; 2]; 4] {
+    max_step: &SVector<f64, N>,
+) -> [[f64; 2]; N] {
     std::array::from_fn(|i| {
         [
             (limits[i][0] - theta[i]).max(-max_step[i]).min(0.0),
@@ -470,18 +488,34 @@ pub fn reproduce(
     checker: &CollisionChecker,
     solver: &SolverParams,
 ) -> Reproduction {
+    crate::with_dofs!(chain.dofs(), N => {
+        reproduce_fixed::<N>(robot, chain, desired, ctx, method, checker, solver)
+    })
+}
+
+/// [`reproduce`] for a chain of N joints.
+fn reproduce_fixed<const N: usize>(
+    robot: &Robot,
+    chain: &Chain,
+    desired: &Desired,
+    ctx: &Context,
+    method: Method,
+    checker: &CollisionChecker,
+    solver: &SolverParams,
+) -> Reproduction {
     let limits = chain.limits();
-    let clamp = |q: Vector4<f64>| chain.clamp_to_limits(&q);
-    let world = |q: &Vector4<f64>| to_world(&chain.position(q.as_slice()));
+    let clamp = |q: SVector<f64, N>| chain.clamp_to_limits(&q);
+    let world = |q: &SVector<f64, N>| to_world(&chain.position(q.as_slice()));
     let n = desired.len();
     let max_step = match desired.step_s() {
-        Some(dt) => Vector4::from_fn(|i, _| chain.max_velocity()[i] * dt),
-        None => Vector4::repeat(f64::INFINITY),
+        Some(dt) => SVector::<f64, N>::from_fn(|i, _| chain.max_velocity()[i] * dt),
+        None => SVector::repeat(f64::INFINITY),
     };
-    let mut theta = Vec::with_capacity(n);
+    let mut theta: Vec<SVector<f64, N>> = Vec::with_capacity(n);
     let (mut saturations, mut velocity_saturations) = (0, 0);
-    let start = clamp(desired.theta[0]);
-    saturations += (0..4).filter(|&i| start[i] != desired.theta[0][i]).count();
+    let theta_d0 = fixed::<N>(&desired.theta[0]);
+    let start = clamp(theta_d0);
+    saturations += (0..N).filter(|&i| start[i] != theta_d0[i]).count();
     theta.push(start);
     // The link poses of the context's layout, for the clearance queries and the collision check.
     let poser = ctx.layout.poser(robot);
@@ -519,13 +553,15 @@ pub fn reproduce(
     }
     let hand_world: Vec<Vector3<f64>> = theta.iter().map(world).collect();
     let x: Vec<Vector3<f64>> = hand_world.iter().map(|h| h - ctx.goal).collect();
-    let cost: Vec<f64> = (0..n).map(|k| cost(&theta[k], &x[k], desired, k)).collect();
+    let cost: Vec<f64> = (0..n)
+        .map(|k| fixed_cost(&theta[k], &x[k], desired, k))
+        .collect();
     let mean_cost_transferred = transferred.map(|w| {
         let h = |k: usize| {
             metric(
-                &(theta[k] - desired.theta[k]),
+                &(theta[k] - fixed::<N>(&desired.theta[k])),
                 &(x[k] - desired.x[k]),
-                &w[k],
+                &fixed_matrix(&w[k]),
                 &desired.w_x[k],
             )
         };
@@ -542,8 +578,12 @@ pub fn reproduce(
         final_error: (x[n - 1] - desired.x[n - 1]).norm(),
         cost,
         desired_hand_world: desired.x.iter().map(|x| x + ctx.goal).collect(),
-        desired_joints_hand_world: desired.theta.iter().map(|q| world(&clamp(*q))).collect(),
-        theta,
+        desired_joints_hand_world: desired
+            .theta
+            .iter()
+            .map(|q| world(&clamp(fixed(q))))
+            .collect(),
+        theta: theta.iter().map(dynamic).collect(),
         x,
         saturations,
         velocity_saturations,
@@ -566,58 +606,63 @@ pub(super) fn demonstrated_optima(
     chain: &Chain,
     desired: &Desired,
     goal: &Vector3<f64>,
-) -> Vec<Vector4<f64>> {
+) -> Vec<DVector<f64>> {
     let params = SolverParams {
         solver: StepSolver::GaussNewton,
         max_iterations: OPTIMUM_ITERATIONS,
         ..SolverParams::default()
     };
-    (0..desired.len())
-        .map(|k| {
-            let problem = StepProblem::over_limits(chain, goal, desired, k, desired.w_theta[k]);
-            let start = chain.clamp_to_limits(&desired.theta[k]);
-            problem.solve(start, &params)
-        })
-        .collect()
+    crate::with_dofs!(chain.dofs(), N => {
+        (0..desired.len())
+            .map(|k| {
+                let wt = fixed_matrix::<N>(&desired.w_theta[k]);
+                let problem = StepProblem::over_limits(chain, goal, desired, k, wt);
+                let start = chain.clamp_to_limits(&fixed::<N>(&desired.theta[k]));
+                dynamic(&problem.solve(start, &params))
+            })
+            .collect()
+    })
 }
 
 /// What every time step of one reproduction shares.
-struct Steps<'a> {
+struct Steps<'a, const N: usize> {
     chain: &'a Chain,
     desired: &'a Desired,
     /// The W_theta(t) the method minimises with (the desired one, or transferred to the context).
-    w_theta: &'a [Matrix4<f64>],
+    w_theta: &'a [DMatrix<f64>],
     ctx: &'a Context,
     method: Method,
     solver: &'a SolverParams,
     /// The largest step of each joint (its speed limit times the time step).
-    max_step: Vector4<f64>,
+    max_step: SVector<f64, N>,
 }
 
-impl Steps<'_> {
+impl<const N: usize> Steps<'_, N> {
     /// Time step `k`'s posture from `prev`: the method's constrained minimum inside the joint
     /// and speed limits (and, for [`Method::Avoid`], the clearance constraints of `guard`), or
     /// for [`Method::Joints`] theta_d(t) clamped to them.
     fn next(
         &self,
         k: usize,
-        prev: Vector4<f64>,
-        guard: &mut Option<ClearanceGuard>,
-    ) -> Vector4<f64> {
+        prev: SVector<f64, N>,
+        guard: &mut Option<ClearanceGuard<N>>,
+    ) -> SVector<f64, N> {
         let (desired, method) = (self.desired, self.method);
         let bounds = step_bounds(&prev, self.chain.limits(), &self.max_step);
+        let theta_d = fixed::<N>(&desired.theta[k]);
         if method == Method::Joints {
-            let want = desired.theta[k] - prev;
-            return prev + Vector4::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]));
+            let want = theta_d - prev;
+            return prev
+                + SVector::<f64, N>::from_fn(|i, _| want[i].clamp(bounds[i][0], bounds[i][1]));
         }
         let (wt, wx) = match method {
-            Method::Hand => (Matrix4::identity() * 1e-6, Matrix3::identity()),
-            _ => (self.w_theta[k], desired.w_x[k]),
+            Method::Hand => (SMatrix::<f64, N, N>::identity() * 1e-6, Matrix3::identity()),
+            _ => (fixed_matrix(&self.w_theta[k]), desired.w_x[k]),
         };
         let problem = StepProblem {
             chain: self.chain,
             goal: &self.ctx.goal,
-            theta_d: desired.theta[k],
+            theta_d,
             x_d: desired.x[k],
             wt,
             wx,
@@ -636,10 +681,10 @@ impl Steps<'_> {
 
 /// Every collision of the arm along `theta` (link poses by `poser`, the context's layout), and
 /// the number of steps with one.
-fn check_collisions(
+fn check_collisions<const N: usize>(
     checker: &CollisionChecker,
     poser: &crate::scene::Poser,
-    theta: &[Vector4<f64>],
+    theta: &[SVector<f64, N>],
 ) -> (Vec<super::Collision>, usize) {
     let mut collisions = Vec::new();
     let mut collision_steps = 0;
@@ -654,14 +699,14 @@ fn check_collisions(
 
 /// How many joints a step from `prev` to `next` leaves at a position limit, and how many (of
 /// the others) it moves at their speed limit.
-fn held_joints(
-    prev: &Vector4<f64>,
-    next: &Vector4<f64>,
+fn held_joints<const N: usize>(
+    prev: &SVector<f64, N>,
+    next: &SVector<f64, N>,
     limits: &[[f64; 2]],
-    max_step: &Vector4<f64>,
+    max_step: &SVector<f64, N>,
 ) -> (usize, usize) {
     let (mut at_limit, mut at_speed) = (0, 0);
-    for i in 0..4 {
+    for i in 0..N {
         if (next[i] - limits[i][0]).abs() < 1e-12 || (next[i] - limits[i][1]).abs() < 1e-12 {
             at_limit += 1;
         } else if (next[i] - prev[i]).abs() >= max_step[i] * (1.0 - 1e-12) {
@@ -674,27 +719,27 @@ fn held_joints(
 /// The collision-aware method's side of a reproduction: the pairs near the current posture
 /// (those a step at the speed limit could bring within the margin), carried from one step to
 /// the next, their velocity-damper half-spaces, and the safeguard on each step.
-struct ClearanceGuard<'a> {
+struct ClearanceGuard<'a, const N: usize> {
     /// The link poses of the context's layout.
     poser: &'a crate::scene::Poser<'a>,
     checker: &'a CollisionChecker,
     params: &'a ClearanceParams,
-    max_step: Vector4<f64>,
+    max_step: SVector<f64, N>,
     /// The near pairs at the posture the next step starts from, once known.
     near: Option<Vec<super::Clearance>>,
 }
 
-impl ClearanceGuard<'_> {
+impl<const N: usize> ClearanceGuard<'_, N> {
     /// The near pairs at posture `q`.
-    fn near_at(&self, q: &Vector4<f64>) -> Vec<super::Clearance> {
+    fn near_at(&self, q: &SVector<f64, N>) -> Vec<super::Clearance> {
         let poses = self.poser.link_poses(q.as_slice());
         self.checker
-            .clearances(&poses, self.params.margin_m, &self.max_step)
+            .clearances(&poses, self.params.margin_m, self.max_step.as_slice())
     }
 
     /// The damper on a step from `prev`, on absolute joint angles:
     /// `grad_d^T theta >= grad_d^T prev - DAMPING (d - clearance_m)` for each near pair.
-    fn halfspaces(&mut self, prev: &Vector4<f64>) -> Vec<crate::qp::HalfSpace<4>> {
+    fn halfspaces(&mut self, prev: &SVector<f64, N>) -> Vec<crate::qp::HalfSpace<N>> {
         if self.near.is_none() {
             self.near = Some(self.near_at(prev));
         }
@@ -702,16 +747,19 @@ impl ClearanceGuard<'_> {
         self.near
             .iter()
             .flatten()
-            .map(|c| crate::qp::HalfSpace {
-                normal: c.gradient,
-                offset: c.gradient.dot(prev) - DAMPING * (c.distance - clearance),
+            .map(|c| {
+                let normal = fixed::<N>(&c.gradient);
+                crate::qp::HalfSpace {
+                    normal,
+                    offset: normal.dot(prev) - DAMPING * (c.distance - clearance),
+                }
             })
             .collect()
     }
 
     /// The step from `prev` towards `next` that the safeguard accepts ([`clear_step`]); its
     /// near pairs become the next step's.
-    fn accept(&mut self, prev: Vector4<f64>, next: Vector4<f64>) -> Vector4<f64> {
+    fn accept(&mut self, prev: SVector<f64, N>, next: SVector<f64, N>) -> SVector<f64, N> {
         let at_prev = match self.near.take() {
             Some(n) => n,
             None => self.near_at(&prev),
@@ -731,6 +779,8 @@ impl ClearanceGuard<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[allow(unused_imports)]
+    use nalgebra::{DMatrix, DVector, Matrix3x4, Matrix4, Vector4};
 
     fn random_spd4(seed: u64) -> Matrix4<f64> {
         let mut s = seed;
@@ -928,8 +978,8 @@ mod tests {
         let n = 30;
         Desired {
             times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
-            theta: vec![q0; n],
-            w_theta: vec![random_spd4(3) * 50.0; n],
+            theta: vec![dynamic(&q0); n],
+            w_theta: vec![dynamic_matrix(&(random_spd4(3) * 50.0)); n],
             x: vec![hand + offset; n],
             w_x: vec![Matrix3::identity() / 0.005f64.powi(2); n],
             duration_s: Some(3.0),
@@ -945,13 +995,18 @@ mod tests {
         // Where the models agree, H = 0 at theta_d: the minimum itself.
         let agree = disagreeing(&robot, &chain, &layout, Vector3::zeros());
         let optima = demonstrated_optima(&chain, &agree, &goal);
-        assert!((optima[0] - agree.theta[0]).amax() < 1e-9, "{}", optima[0]);
+        assert!(
+            (&optima[0] - &agree.theta[0]).amax() < 1e-9,
+            "{}",
+            optima[0]
+        );
         // 20 mm apart: H's gradient vanishes at the optimum (central differences), which lies
         // inside the limits, below H at theta_d and with the hand between the two.
         let apart = disagreeing(&robot, &chain, &layout, Vector3::new(0.0, 0.02, 0.0));
-        let q = demonstrated_optima(&chain, &apart, &goal)[0];
-        let problem = StepProblem::over_limits(&chain, &goal, &apart, 0, apart.w_theta[0]);
-        let (h, h_d) = (problem.cost(&q), problem.cost(&apart.theta[0]));
+        let q = fixed::<4>(&demonstrated_optima(&chain, &apart, &goal)[0]);
+        let problem =
+            StepProblem::over_limits(&chain, &goal, &apart, 0, fixed_matrix(&apart.w_theta[0]));
+        let (h, h_d) = (problem.cost(&q), problem.cost(&fixed(&apart.theta[0])));
         assert!(h < 0.5 * h_d, "{h} vs {h_d}");
         for i in 0..4 {
             let e = Vector4::from_fn(|r, _| if r == i { 1e-6 } else { 0.0 });
@@ -990,16 +1045,16 @@ mod tests {
         };
         let desired = Desired {
             times: vec![1.0],
-            theta: vec![Vector4::new(
+            theta: vec![dynamic(&Vector4::new(
                 0.71651020,
                 -0.23701353,
                 -0.18014753,
                 -0.75429463,
-            )],
-            w_theta: vec![sym([
+            ))],
+            w_theta: vec![dynamic_matrix(&sym([
                 612.63624, 72.784861, -69.355359, 451.99593, 80.650629, 75.324599, 81.548290,
                 439.23366, 71.530676, 382.74289,
-            ])],
+            ]))],
             x: vec![Vector3::new(-0.0050611247, -0.0010617723, 0.016023617)],
             w_x: vec![Matrix3::new(
                 18928.959, -1170.8137, -1510.7393, -1170.8137, 30414.431, -598.62083, -1510.7393,
@@ -1014,7 +1069,7 @@ mod tests {
         let limits = chain.limits();
         // The smallest H'(T) over the joint box (Gauss-Newton from 200 spread starts), and how
         // far its hand ends from the moved x_d(T).
-        let nearest = |optima: &[Vector4<f64>]| {
+        let nearest = |optima: &[DVector<f64>]| {
             let w = super::super::transferred_weights(
                 &desired,
                 &chain,
@@ -1022,7 +1077,8 @@ mod tests {
                 &left.shift,
                 &left.object_shift,
             );
-            let problem = StepProblem::over_limits(&chain, &left.goal, &desired, 0, w[0]);
+            let problem =
+                StepProblem::<4>::over_limits(&chain, &left.goal, &desired, 0, fixed_matrix(&w[0]));
             let params = SolverParams {
                 max_iterations: 200,
                 ..SolverParams::default()
@@ -1059,14 +1115,14 @@ mod tests {
         // reproduction stops above it, colliding nowhere, and keeps the damper's clearance.
         let (robot, chain, layout) = crate::reproduce::chess_scene();
         let ctx = Context::new("test", layout.clone(), &layout, &robot);
-        let checker = CollisionChecker::new(&robot, &layout);
+        let checker = CollisionChecker::new(&robot, &chain, &layout);
         let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
         let start = to_world(&chain.position(q0.as_slice())) - ctx.goal;
         let n = 60;
         let desired = Desired {
             times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
-            theta: vec![q0; n],
-            w_theta: vec![Matrix4::identity() * 1e-3; n],
+            theta: vec![dynamic(&q0); n],
+            w_theta: vec![DMatrix::identity(4, 4) * 1e-3; n],
             x: (0..n)
                 .map(|k| start - Vector3::z() * (0.06 * k as f64 / (n - 1) as f64))
                 .collect(),
@@ -1103,7 +1159,7 @@ mod tests {
         assert!(lowest(&avoid) > lowest(&metric) + 0.01);
         for q in &avoid.theta {
             let poses = layout.link_poses(&robot, q.as_slice());
-            for c in checker.clearances(&poses, 0.02, &Vector4::zeros()) {
+            for c in checker.clearances(&poses, 0.02, &[0.0; 4]) {
                 // The safeguard's floor: half the damper's safety distance.
                 let floor = 0.5 * params.clearance.clearance_m;
                 assert!(

@@ -76,7 +76,7 @@ pub fn replay_subsample(
     let reps: Vec<_> = jobs
         .par_iter()
         .map(|&(k, method)| {
-            let checker = CollisionChecker::new(robot, &contexts[k].layout);
+            let checker = CollisionChecker::new(robot, chain, &contexts[k].layout);
             reproduce(
                 robot,
                 chain,

@@ -34,8 +34,9 @@
 //! `W' = W`: the paper's weights.
 
 use super::Desired;
+use super::{dynamic_matrix, fixed, fixed_matrix};
 use crate::robot::Chain;
-use nalgebra::{Matrix3, Matrix3x4, Matrix4, Vector3, Vector4};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
 /// How the reproduction weighs the joint angles in a context whose goal moved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -69,13 +70,26 @@ pub enum JointWeights {
 pub fn transferred_weights(
     desired: &Desired,
     chain: &Chain,
-    optima: &[Vector4<f64>],
+    optima: &[DVector<f64>],
     shift: &Vector3<f64>,
     object_shift: &Vector3<f64>,
-) -> Vec<Matrix4<f64>> {
+) -> Vec<DMatrix<f64>> {
     if shift.norm() == 0.0 && object_shift.norm() == 0.0 {
         return desired.w_theta.clone();
     }
+    crate::with_dofs!(chain.dofs(), N => {
+        transferred_fixed::<N>(desired, chain, optima, shift, object_shift)
+    })
+}
+
+/// [`transferred_weights`] for a chain of N joints, in a context whose goal or object moved.
+fn transferred_fixed<const N: usize>(
+    desired: &Desired,
+    chain: &Chain,
+    optima: &[DVector<f64>],
+    shift: &Vector3<f64>,
+    object_shift: &Vector3<f64>,
+) -> Vec<DMatrix<f64>> {
     // An object that moved with the goal (to rounding) moved by the goal's shift.
     let reach_shift = if (object_shift - shift).norm() < 1e-9 {
         shift
@@ -88,27 +102,28 @@ pub fn transferred_weights(
     };
     // Each time's joint change starts from the previous time's (the path is smooth, so the
     // iterations are few), or from theta*(t) alone when that is nearer.
-    let mut previous: Option<Vector4<f64>> = None;
+    let mut previous: Option<SVector<f64, N>> = None;
     // The last joint change that reached its moved hand exactly.
-    let mut last_reached: Option<Vector4<f64>> = None;
+    let mut last_reached: Option<SVector<f64, N>> = None;
     (0..desired.len())
         .map(|k| {
-            let (theta_d, w) = (&desired.theta[k], &desired.w_theta[k]);
+            let theta_d = fixed::<N>(&desired.theta[k]);
+            let w = &fixed_matrix::<N>(&desired.w_theta[k]);
             let shift = phase_shift(k);
             if k > 0 && phase_shift(k - 1) != shift {
                 // The grasp: the changes so far moved the hand by another shift.
                 (previous, last_reached) = (None, None);
             }
             if shift.norm() == 0.0 {
-                return *w;
+                return desired.w_theta[k].clone();
             }
             // Sigma_theta(t), shared by the share and the joint change.
             let Some(sigma) = w.cholesky().map(|c| c.inverse()) else {
                 previous = None;
-                return *w;
+                return desired.w_theta[k].clone();
             };
-            let share = goal_relative_share(chain, theta_d, &sigma, &desired.w_x[k]);
-            let (v, miss) = transfer(chain, &optima[k], &sigma, shift, previous);
+            let share = goal_relative_share(chain, &theta_d, &sigma, &desired.w_x[k]);
+            let (v, miss) = transfer(chain, &fixed(&optima[k]), &sigma, shift, previous);
             // A change carried on through a time where the moved hand left the arm's reach can
             // end on another posture branch (1 rad a joint away for a 56 mm move): the next
             // time starts afresh from theta*.
@@ -122,7 +137,10 @@ pub fn transferred_weights(
             } else {
                 last_reached.unwrap_or(v)
             };
-            share.map_or(*w, |g| relaxed(w, &(v * g)))
+            share.map_or_else(
+                || desired.w_theta[k].clone(),
+                |g| dynamic_matrix(&relaxed(w, &(v * g))),
+            )
         })
         .collect()
 }
@@ -137,14 +155,14 @@ pub fn transferred_weights(
 /// the sugar at the mouth), near 0 where it went to the same place in the world whatever the
 /// goal (the sugar taken off the table while the head varied). `None` when `W_x` is not
 /// positive definite.
-fn goal_relative_share(
+fn goal_relative_share<const N: usize>(
     chain: &Chain,
-    theta_d: &Vector4<f64>,
-    sigma_theta: &Matrix4<f64>,
+    theta_d: &SVector<f64, N>,
+    sigma_theta: &SMatrix<f64, N, N>,
     w_x: &Matrix3<f64>,
 ) -> Option<f64> {
     let q = chain.clamp_to_limits(theta_d);
-    let (_, j) = chain.position_jacobian_fixed::<4>(q.as_slice());
+    let (_, j) = chain.position_jacobian_fixed::<N>(q.as_slice());
     let p = j * sigma_theta * j.transpose();
     // The largest generalised eigenvalue of (P, Sigma_x): max over u of u^T P u / u^T Sigma_x u.
     let l = w_x.cholesky()?.inverse().cholesky()?.l();
@@ -191,17 +209,17 @@ const DAMPING: f64 = 1e-6;
 /// and the hand point polished back onto the target. Starts from `guess` (a joint change from
 /// `from`, the previous time's where it reached) when that puts the hand nearer. `sigma` is
 /// Sigma_theta(t).
-fn transfer(
+fn transfer<const N: usize>(
     chain: &Chain,
-    from: &Vector4<f64>,
-    sigma: &Matrix4<f64>,
+    from: &SVector<f64, N>,
+    sigma: &SMatrix<f64, N, N>,
     shift: &Vector3<f64>,
-    guess: Option<Vector4<f64>>,
-) -> (Vector4<f64>, f64) {
-    let clamp = |q: Vector4<f64>| chain.clamp_to_limits(&q);
+    guess: Option<SVector<f64, N>>,
+) -> (SVector<f64, N>, f64) {
+    let clamp = |q: SVector<f64, N>| chain.clamp_to_limits(&q);
     let start = clamp(*from);
     let target = chain.position(start.as_slice()) + shift;
-    let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
+    let miss = |q: &SVector<f64, N>| (target - chain.position(q.as_slice())).norm();
     let from_guess = match guess.map(|v| clamp(start + v)) {
         Some(g) if miss(&g) < miss(&start) => g,
         _ => start,
@@ -216,15 +234,15 @@ fn transfer(
 
 /// Damped Gauss-Newton steps of the transfer from `q` towards the moved hand `target` (see
 /// [`transfer`]), each taken when it gains at least [`SUFFICIENT`] of its linear promise.
-fn descend(
+fn descend<const N: usize>(
     chain: &Chain,
-    mut q: Vector4<f64>,
+    mut q: SVector<f64, N>,
     target: &Vector3<f64>,
-    sigma: &Matrix4<f64>,
-) -> Vector4<f64> {
+    sigma: &SMatrix<f64, N, N>,
+) -> SVector<f64, N> {
     let limits = chain.limits();
-    let clamp = |q: Vector4<f64>| chain.clamp_to_limits(&q);
-    let miss = |q: &Vector4<f64>| (target - chain.position(q.as_slice())).norm();
+    let clamp = |q: SVector<f64, N>| chain.clamp_to_limits(&q);
+    let miss = |q: &SVector<f64, N>| (target - chain.position(q.as_slice())).norm();
     for _ in 0..TRANSFER_ITERATIONS {
         let (p, j) = chain.position_jacobian_fixed(q.as_slice());
         let residual = target - p;
@@ -277,17 +295,17 @@ fn descend(
 /// Sigma-weighted null space of its Jacobian, and is halved until the orientation error falls
 /// with the hand point at most [`TURN_SLACK_M`] farther off than before; joints stay inside
 /// their limits.
-fn keep_orientation(
+fn keep_orientation<const N: usize>(
     chain: &Chain,
-    mut q: Vector4<f64>,
+    mut q: SVector<f64, N>,
     target: &Vector3<f64>,
     held: &nalgebra::UnitQuaternion<f64>,
-    sigma: &Matrix4<f64>,
-) -> Vector4<f64> {
+    sigma: &SMatrix<f64, N, N>,
+) -> SVector<f64, N> {
     let limits = chain.limits();
-    let clamp = |q: Vector4<f64>| chain.clamp_to_limits(&q);
+    let clamp = |q: SVector<f64, N>| chain.clamp_to_limits(&q);
     // The orientation error left and the hand point's miss, from one forward kinematics.
-    let errors = |q: &Vector4<f64>| {
+    let errors = |q: &SVector<f64, N>| {
         let pose = chain.tip_pose(q.as_slice());
         (
             (held * pose.rotation.inverse()).scaled_axis().norm(),
@@ -297,15 +315,15 @@ fn keep_orientation(
     for _ in 0..TRANSFER_ITERATIONS {
         let (pose, jp, jw) = chain.pose_jacobians(q.as_slice());
         let p = pose.translation.vector;
-        let j = Matrix3x4::from_iterator(jp.iter().copied());
-        let jw = Matrix3x4::from_iterator(jw.iter().copied());
+        let j = SMatrix::<f64, 3, N>::from_iterator(jp.iter().copied());
+        let jw = SMatrix::<f64, 3, N>::from_iterator(jw.iter().copied());
         let turn = (held * pose.rotation.inverse()).scaled_axis();
         let (e, m0) = (turn.norm(), (target - p).norm());
         // The joints at a limit do not move (their rows and columns of Sigma cleared).
-        let free = Vector4::from_fn(|i, _| {
+        let free = SVector::<f64, N>::from_fn(|i, _| {
             f64::from(u8::from(q[i] > limits[i][0] && q[i] < limits[i][1]))
         });
-        let d = Matrix4::from_diagonal(&free);
+        let d = SMatrix::<f64, N, N>::from_diagonal(&free);
         let s = d * sigma * d;
         let m = j * s * j.transpose();
         let Some(chol) = damped_cholesky(m) else {
@@ -313,7 +331,7 @@ fn keep_orientation(
         };
         // K = S J^T (J S J^T)^-1 and the S-weighted projector onto J's null space.
         let k = s * j.transpose() * chol.inverse();
-        let null = (Matrix4::identity() - k * j) * d;
+        let null = (SMatrix::<f64, N, N>::identity() - k * j) * d;
         let reach = k * (target - p);
         let a = jw * null;
         let aat = a * a.transpose();
@@ -355,24 +373,26 @@ fn keep_orientation(
 /// whose step would cross its limit held still (Levenberg-Marquardt damping, so that with the
 /// elbow held the three shoulder joints, which turn the hand about one point, still move it as
 /// near the target as they can).
-fn limited_step(
-    j: &Matrix3x4<f64>,
-    sigma: &Matrix4<f64>,
-    q: &Vector4<f64>,
+fn limited_step<const N: usize>(
+    j: &SMatrix<f64, 3, N>,
+    sigma: &SMatrix<f64, N, N>,
+    q: &SVector<f64, N>,
     residual: &Vector3<f64>,
     limits: &[[f64; 2]],
-) -> Vector4<f64> {
-    let mut free = [true; 4];
+) -> SVector<f64, N> {
+    let mut free = [true; N];
     loop {
-        let d = Matrix4::from_diagonal(&Vector4::from_fn(|i, _| f64::from(u8::from(free[i]))));
+        let d = SMatrix::<f64, N, N>::from_diagonal(&SVector::<f64, N>::from_fn(|i, _| {
+            f64::from(u8::from(free[i]))
+        }));
         let s = d * sigma * d;
         let m = j * s * j.transpose();
         let Some(chol) = damped_cholesky(m) else {
-            return Vector4::zeros();
+            return SVector::zeros();
         };
         let step = s * j.transpose() * chol.solve(residual);
         let next = q + step;
-        let crossing: Vec<usize> = (0..4)
+        let crossing: Vec<usize> = (0..N)
             .filter(|&i| free[i] && (next[i] < limits[i][0] || next[i] > limits[i][1]))
             .collect();
         if crossing.is_empty() || free.iter().filter(|f| **f).count() <= crossing.len() {
@@ -391,7 +411,7 @@ fn damped_cholesky(m: Matrix3<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::
 }
 
 /// `(W^-1 + v v^T)^-1 = W - (W v)(W v)^T / (1 + v^T W v)` (Sherman-Morrison).
-fn relaxed(w: &Matrix4<f64>, v: &Vector4<f64>) -> Matrix4<f64> {
+fn relaxed<const N: usize>(w: &SMatrix<f64, N, N>, v: &SVector<f64, N>) -> SMatrix<f64, N, N> {
     let wv = w * v;
     w - wv * wv.transpose() / (1.0 + v.dot(&wv))
 }
@@ -399,6 +419,9 @@ fn relaxed(w: &Matrix4<f64>, v: &Vector4<f64>) -> Matrix4<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reproduce::dynamic;
+    #[allow(unused_imports)]
+    use nalgebra::{DMatrix, DVector, Matrix3x4, Matrix4, Vector4};
 
     fn spd(seed: u64) -> Matrix4<f64> {
         let a = Matrix4::from_fn(|i, k| {
@@ -486,8 +509,8 @@ mod tests {
         let w_x = Matrix3::identity() / 0.005f64.powi(2);
         let desired = Desired {
             times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
-            theta: theta.clone(),
-            w_theta: vec![w; n],
+            theta: theta.iter().map(dynamic).collect(),
+            w_theta: vec![dynamic_matrix(&w); n],
             x: vec![Vector3::zeros(); n],
             w_x: vec![w_x; n],
             duration_s: None,
@@ -512,7 +535,10 @@ mod tests {
             };
             let g = goal_relative_share(&chain, &theta[k], &sigma, &w_x).unwrap();
             let want = relaxed(&w, &(used * g));
-            assert!((got[k] - want).amax() < 1e-9 * want.amax(), "time {k}");
+            assert!(
+                (&got[k] - dynamic_matrix(&want)).amax() < 1e-9 * want.amax(),
+                "time {k}"
+            );
         }
         assert!(kept > 0 && kept < n, "{kept} of {n} times out of reach");
     }
@@ -553,8 +579,8 @@ mod tests {
         let (_, chain, _) = crate::reproduce::chess_scene();
         let desired = Desired {
             times: vec![0.0, 1.0],
-            theta: vec![Vector4::new(0.6, -0.5, -0.1, -1.2); 2],
-            w_theta: vec![spd(1), spd(4)],
+            theta: vec![dynamic(&Vector4::new(0.6, -0.5, -0.1, -1.2)); 2],
+            w_theta: vec![dynamic_matrix(&spd(1)), dynamic_matrix(&spd(4))],
             x: vec![Vector3::zeros(); 2],
             w_x: vec![nalgebra::Matrix3::identity(); 2],
             duration_s: None,
@@ -591,8 +617,8 @@ mod tests {
         let w = spd(3) * 50.0;
         let desired = Desired {
             times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
-            theta: theta.clone(),
-            w_theta: vec![w; n],
+            theta: theta.iter().map(dynamic).collect(),
+            w_theta: vec![dynamic_matrix(&w); n],
             x: vec![Vector3::zeros(); n],
             w_x: vec![Matrix3::identity() / 0.005f64.powi(2); n],
             duration_s: None,
@@ -609,7 +635,7 @@ mod tests {
         assert_eq!(&got[..first], &desired.w_theta[..first]);
         let after = Desired {
             times: desired.times[first..].to_vec(),
-            theta: theta[first..].to_vec(),
+            theta: desired.theta[first..].to_vec(),
             w_theta: desired.w_theta[first..].to_vec(),
             x: desired.x[first..].to_vec(),
             w_x: desired.w_x[first..].to_vec(),

@@ -62,6 +62,13 @@ impl Chain {
         };
         let path = joint_path(robot, base, tip)
             .ok_or_else(|| no_chain(format!("`{from}` is not an ancestor of `{to}`")))?;
+        if controlled.is_empty() || controlled.len() > super::MAX_DOFS {
+            return Err(no_chain(format!(
+                "{} controlled joints: 1 to {} are supported (hold the others at a posture)",
+                controlled.len(),
+                super::MAX_DOFS
+            )));
+        }
         let mut limits = vec![[0.0; 2]; controlled.len()];
         let mut max_velocity = vec![f64::INFINITY; controlled.len()];
         let mut found = vec![false; controlled.len()];

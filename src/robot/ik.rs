@@ -2,7 +2,7 @@
 //! teacher's arm control and the cost map's reachability search.
 
 use super::Chain;
-use nalgebra::{Matrix3x4, Matrix4, Vector3, Vector4};
+use nalgebra::{SMatrix, SVector, Vector3};
 
 /// Settings of [`dls_step`].
 #[derive(Debug, Clone)]
@@ -39,7 +39,7 @@ impl Default for IkParams {
 /// also bounded by its velocity limit times `step_s`. Returns the new joint positions.
 ///
 /// # Panics
-/// When the chain does not have 4 joints (the paper's arm).
+/// When `q` does not have one position per joint of the chain.
 pub fn dls_step(
     chain: &Chain,
     q: &[f64],
@@ -47,8 +47,10 @@ pub fn dls_step(
     rest: &[f64],
     p: &IkParams,
 ) -> Vec<f64> {
-    assert_eq!(q.len(), 4, "the teacher's IK drives a 4-joint arm");
-    dls_step_at(chain, q, &chain.position_jacobian_fixed(q), target, rest, p)
+    assert_eq!(q.len(), chain.dofs(), "one position per joint of the chain");
+    crate::with_dofs!(q.len(), N => {
+        dls_step_at::<N>(chain, q, &chain.position_jacobian_fixed(q), target, rest, p)
+    })
 }
 
 /// [`dls_step`] from `q` with its tip position and position Jacobian `at` already known
@@ -56,21 +58,21 @@ pub fn dls_step(
 /// same pass saves one forward kinematics per step.
 ///
 /// # Panics
-/// When the chain does not have 4 joints (the paper's arm).
-pub fn dls_step_at(
+/// When the chain does not have N joints.
+pub fn dls_step_at<const N: usize>(
     chain: &Chain,
     q: &[f64],
-    at: &(Vector3<f64>, Matrix3x4<f64>),
+    at: &(Vector3<f64>, SMatrix<f64, 3, N>),
     target: &Vector3<f64>,
     rest: &[f64],
     p: &IkParams,
 ) -> Vec<f64> {
-    assert_eq!(q.len(), 4, "the teacher's IK drives a 4-joint arm");
+    assert_eq!(q.len(), N, "one position per joint of the chain");
     let (x, j) = at;
     let e = target - x;
     let lambda2 = p.damping * p.damping;
-    let pull = Vector4::from_fn(|i, _| p.posture_gain * (rest[i] - q[i]));
-    let a = j.transpose() * j + Matrix4::identity() * lambda2;
+    let pull = SVector::<f64, N>::from_fn(|i, _| p.posture_gain * (rest[i] - q[i]));
+    let a = j.transpose() * j + SMatrix::<f64, N, N>::identity() * lambda2;
     let b = j.transpose() * e + pull * lambda2;
     let limits = chain.limits();
     let (lo, hi) = (
@@ -86,7 +88,7 @@ pub fn dls_step_at(
         ]
     });
     let (dq, _) = crate::qp::box_qp(&a, &b, &bounds);
-    (0..4).map(|i| (q[i] + dq[i]).clamp(lo(i), hi(i))).collect()
+    (0..N).map(|i| (q[i] + dq[i]).clamp(lo(i), hi(i))).collect()
 }
 
 /// A posture that puts the chain's tip at `target` (base frame, m): [`dls_step`] iterated from

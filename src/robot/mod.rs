@@ -14,6 +14,60 @@ pub use ik::{IkParams, dls_step, dls_step_at, solve_position};
 pub use mesh::{ConvexHull, MeshPaths, load_convex_hull};
 pub use model::{Geometry, Joint, JointKind, Link, Robot, Shape};
 
+/// The most controlled joints a chain may have: the numeric kernels (the reproduction's step,
+/// the QPs, the IK) are built for every size from 1 to this, on the stack ([`with_dofs!`]).
+pub const MAX_DOFS: usize = 8;
+
+/// Evaluates `$body` with the const `$N` equal to `$dofs` (1 to [`MAX_DOFS`]): how a stage
+/// written for a fixed number of joints (`SVector<f64, N>`, no allocation in its hot loops) is
+/// run for the chain at hand.
+///
+/// # Panics
+/// When `$dofs` is 0 or above [`MAX_DOFS`]; a [`Chain`] never has such a count.
+#[macro_export]
+macro_rules! with_dofs {
+    ($dofs:expr, $N:ident => $body:expr) => {
+        match $dofs {
+            1 => {
+                const $N: usize = 1;
+                $body
+            }
+            2 => {
+                const $N: usize = 2;
+                $body
+            }
+            3 => {
+                const $N: usize = 3;
+                $body
+            }
+            4 => {
+                const $N: usize = 4;
+                $body
+            }
+            5 => {
+                const $N: usize = 5;
+                $body
+            }
+            6 => {
+                const $N: usize = 6;
+                $body
+            }
+            7 => {
+                const $N: usize = 7;
+                $body
+            }
+            8 => {
+                const $N: usize = 8;
+                $body
+            }
+            n => panic!(
+                "a chain of {n} controlled joints: 1 to {} are supported",
+                $crate::robot::MAX_DOFS
+            ),
+        }
+    };
+}
+
 /// The four controlled joints of the right arm (paper section IV-A).
 pub const RIGHT_ARM: [&str; 4] = [
     "rarm_joint_1",

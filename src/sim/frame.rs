@@ -10,7 +10,7 @@ pub struct Frame {
     /// Time since the demonstration started (s).
     pub t_s: f64,
     /// True right-arm joint angles (rad).
-    pub arm: [f64; 4],
+    pub arm: Vec<f64>,
     /// World pose of each object: name, [x, y, z], quaternion [x, y, z, w].
     pub objects: Vec<(String, [f64; 3], [f64; 4])>,
     /// True hand point in the world frame (m).

@@ -82,8 +82,8 @@ pub struct World {
     link_bodies: Vec<Option<RigidBodyHandle>>,
     /// Multibody joint handle of each revolute robot joint.
     joint_handles: Vec<Option<MultibodyJointHandle>>,
-    /// Robot joint indices of the four right-arm joints.
-    arm: [usize; 4],
+    /// Robot joint indices of the driven arm's joints, in the chain's order.
+    arm: Vec<usize>,
     /// Target of every joint (rad).
     targets: Vec<f64>,
     hand_link: usize,
@@ -106,19 +106,17 @@ impl World {
         urdf_path: &Path,
         robot: &Robot,
         layout: &SceneLayout,
-        arm_start: [f64; 4],
+        arm_start: &[f64],
         params: WorldParams,
     ) -> Result<Self, SimError> {
         let (mut urdf_robot, urdf) = load_urdf(urdf_path)?;
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
         physics.integration_parameters.dt = params.dt_s as f32;
-        let arm = [
-            find_joint(robot, RIGHT_ARM[0])?,
-            find_joint(robot, RIGHT_ARM[1])?,
-            find_joint(robot, RIGHT_ARM[2])?,
-            find_joint(robot, RIGHT_ARM[3])?,
-        ];
+        let arm = RIGHT_ARM
+            .iter()
+            .map(|n| find_joint(robot, n))
+            .collect::<Result<Vec<_>, _>>()?;
         let targets = start_targets(robot, layout, &arm, arm_start)?;
         hold_undriven_joints(&mut urdf_robot, &urdf, robot, &arm, &targets)?;
         let inserted = insert_robot(&mut physics, urdf_robot, &urdf, robot)?;
@@ -166,7 +164,7 @@ impl World {
 
     /// Sets every multibody's coordinates to the targets (the start posture) and the motors.
     fn place_robot_at_targets(&mut self) {
-        for i in self.arm {
+        for i in self.arm.clone() {
             let Some(h) = self.joint_handles[i] else {
                 continue;
             };
@@ -335,8 +333,8 @@ impl World {
     }
 
     /// Commands the right arm's position targets (rad) and velocities (rad/s) for the next step.
-    pub fn command_arm(&mut self, q: [f64; 4], qd: [f64; 4]) {
-        for (k, j) in self.arm.into_iter().enumerate() {
+    pub fn command_arm(&mut self, q: &[f64], qd: &[f64]) {
+        for (k, j) in self.arm.clone().into_iter().enumerate() {
             self.targets[j] = q[k];
             self.set_motor(
                 j,
@@ -414,12 +412,8 @@ impl World {
     }
 
     /// The encoder truth: the right arm's joint angles (rad).
-    pub fn arm_positions(&self) -> [f64; 4] {
-        let mut q = [0.0; 4];
-        for (k, &j) in self.arm.iter().enumerate() {
-            q[k] = self.joint_position(j);
-        }
-        q
+    pub fn arm_positions(&self) -> Vec<f64> {
+        self.arm.iter().map(|&j| self.joint_position(j)).collect()
     }
 
     /// Position of any revolute joint (rad); held joints report their posture.
@@ -599,8 +593,8 @@ fn load_urdf(urdf_path: &Path) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> 
 fn start_targets(
     robot: &Robot,
     layout: &SceneLayout,
-    arm: &[usize; 4],
-    arm_start: [f64; 4],
+    arm: &[usize],
+    arm_start: &[f64],
 ) -> Result<Vec<f64>, SimError> {
     let mut targets = standing_posture(robot);
     for (name, v) in layout.context_joints() {
@@ -621,7 +615,7 @@ fn hold_undriven_joints(
     urdf_robot: &mut UrdfRobot,
     urdf: &urdf_rs::Robot,
     robot: &Robot,
-    arm: &[usize; 4],
+    arm: &[usize],
     targets: &[f64],
 ) -> Result<(), SimError> {
     for j in &mut urdf_robot.joints {

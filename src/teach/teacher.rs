@@ -651,7 +651,13 @@ impl Teacher {
             index as u64,
         ));
         let q0 = self.start_posture(&mut rng);
-        let mut world = World::new(&self.urdf, &self.robot, &layout, q0, WorldParams::default())?;
+        let mut world = World::new(
+            &self.urdf,
+            &self.robot,
+            &layout,
+            &q0,
+            WorldParams::default(),
+        )?;
         let phases = self.script(&layout, world.hand_point(), reach.as_deref(), &mut rng);
         let mut hand = Hand::new(self, &world, &phases, q0, &mut rng);
         let mut rec = Recorder::new(
@@ -801,7 +807,7 @@ impl<'a> Hand<'a> {
             .collect();
         self.q_cmd = q_new;
         let q = &self.q_cmd;
-        world.command_arm([q[0], q[1], q[2], q[3]], [qd[0], qd[1], qd[2], qd[3]]);
+        world.command_arm(q, &qd);
     }
 
     /// Notes how far the hand is from where the script wanted it.
@@ -893,7 +899,7 @@ impl<'a> Recorder<'a> {
                     .sample(world, &self.marker, self.sensors, &mut self.vision_rng);
                 break;
             }
-            world.command_arm([q[0], q[1], q[2], q[3]], [0.0; 4]);
+            world.command_arm(q, &[0.0; 4]);
             self.step(world);
         }
     }

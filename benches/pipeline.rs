@@ -46,14 +46,14 @@ fn map(c: &mut Criterion) {
         let demos = stages::teach(&teacher, &()).expect("demonstrations succeed");
         let models = stages::learn(&s, &demos, &()).expect("fits");
         let bench = Bench::new(&s, &teacher, &models, &demos).expect("matching models");
-        let (desired, chain) = (&bench.desired, &bench.chain);
+        let (desired, arm) = (&bench.desired, teacher.arm());
+        let chain = &arm.chain;
         let mut group = c.benchmark_group("costmap");
         group.sample_size(10);
         group.bench_function(format!("{name}_21x21"), |b| {
             b.iter(|| {
                 black_box(costmap(
-                    teacher.robot(),
-                    chain,
+                    arm,
                     desired,
                     teacher.layout(),
                     21,
@@ -67,17 +67,16 @@ fn map(c: &mut Criterion) {
         group.finish();
 
         // The hot paths of one cell, at the demonstrated context.
-        let robot = teacher.robot();
         let ctx = Context::new(
             "demonstrated",
             teacher.layout().clone(),
             teacher.layout(),
-            robot,
+            arm,
         );
-        let checker = CollisionChecker::new(robot, &bench.chain, &ctx.layout);
+        let checker = CollisionChecker::new(arm, &ctx.layout);
         let end = desired.len() - 1;
         let q = desired.theta[end].clone();
-        let poses = ctx.layout.link_poses(robot, q.as_slice());
+        let poses = ctx.layout.link_poses(arm, q.as_slice());
         let mut group = c.benchmark_group("hot");
         group.bench_function(format!("{name}_collision_check"), |b| {
             b.iter(|| black_box(checker.check(0, &poses)).len())
@@ -95,11 +94,11 @@ fn map(c: &mut Criterion) {
         // "farther", sugar "pan_left"): every time step's transfer (the collision-aware
         // method's weights, made once per context and per cost-map cell; sugar's only from the
         // grasp on, the sugar staying where it lies).
-        let moved = Context::named(&s, teacher.layout(), robot)
+        let moved = Context::named(&s, teacher.layout(), arm)
             .into_iter()
             .nth(1)
             .expect("a named context");
-        let optima = desired.optima_at(chain, &(moved.goal - moved.shift));
+        let optima = desired.optima_at(arm, &(moved.goal - moved.shift));
         group.bench_function(format!("{name}_transfer_{}", moved.name), |b| {
             b.iter(|| {
                 black_box(transferred_weights(
@@ -119,8 +118,7 @@ fn map(c: &mut Criterion) {
             group.bench_function(format!("{name}_reach_{case}"), |b| {
                 b.iter(|| {
                     black_box(reach(
-                        robot,
-                        chain,
+                        arm,
                         &checker,
                         &ctx.layout,
                         &at,

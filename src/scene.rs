@@ -1,52 +1,11 @@
-//! The scene of a task ([`crate::task`]) in each context: where its objects and the robot's
-//! waist are, and the solid shapes the physics world and the collision checker are both built
-//! from. Pure geometry: no physics engine here (that is [`crate::sim`]).
+//! The scene of a task ([`crate::task`]) in each context: where its objects are, the robot's
+//! posture there, and the solid shapes the physics world and the collision checker are both
+//! built from. Pure geometry: no physics engine here (that is [`crate::sim`]).
 
-use crate::robot::Robot;
+use crate::robot::Arm;
 use crate::task::{PlaceFrame, ShapeKind, Task, Vary};
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use std::sync::Arc;
-
-/// Height of the waist (the robot's root) above the floor (m), from the HOAP-2 figures (robots/hoap2.urdf).
-pub const WAIST_HEIGHT_M: f64 = 0.29;
-
-/// The robot's root (the waist) in the world frame: standing on the floor, facing +x.
-#[inline]
-pub fn base_pose() -> Isometry3<f64> {
-    Isometry3::translation(0.0, 0.0, WAIST_HEIGHT_M)
-}
-
-/// A point given in the robot's base (waist) frame, as the arm chain gives the hand, in the
-/// world frame.
-#[inline]
-pub fn to_world(p_base: &Vector3<f64>) -> Vector3<f64> {
-    (base_pose() * Point3::from(*p_base)).coords
-}
-
-/// A world-frame point in the robot's base (waist) frame, the arm chain's.
-#[inline]
-pub fn to_base(p_world: &Vector3<f64>) -> Vector3<f64> {
-    (base_pose().inverse() * Point3::from(*p_world)).coords
-}
-
-/// The standing posture of the HOAP-2: straight legs, left arm down, right arm down (deg):
-/// [+90, -10, +10, -25] for joints 1..4 (the HOAP-2 figures (robots/hoap2.urdf)).
-pub fn standing_posture(robot: &Robot) -> Vec<f64> {
-    let d = std::f64::consts::PI / 180.0;
-    let mut q = robot.zero_positions();
-    for (i, j) in robot.joints.iter().enumerate() {
-        q[i] = match j.name.as_str() {
-            "rarm_joint_1" | "larm_joint_1" => 90.0 * d,
-            "rarm_joint_2" => -10.0 * d,
-            "larm_joint_2" => 10.0 * d,
-            "rarm_joint_3" => 10.0 * d,
-            "larm_joint_3" => -10.0 * d,
-            "rarm_joint_4" | "larm_joint_4" => -25.0 * d,
-            _ => 0.0,
-        };
-    }
-    q
-}
 
 /// Where everything is, in the world frame (x forward, y left, z up, m), for one context of a
 /// task ([`Task`]): each object's [x, y] (heights come from the supports they stand on), the
@@ -167,7 +126,7 @@ impl SceneLayout {
     /// The goal frame's origin in the world, the point the vision system measures the hand
     /// from: on a support, the goal's [x, y] at the height the moved object's centre rests at
     /// there; a marker, its link's origin at this layout's posture.
-    pub fn goal_marker(&self, robot: &Robot) -> Vector3<f64> {
+    pub fn goal_marker(&self, arm: &Arm) -> Vector3<f64> {
         let t = &self.task;
         match (t.goal_support, t.goal_marker) {
             (Some(s), _) => Vector3::new(
@@ -177,9 +136,9 @@ impl SceneLayout {
             ),
             (None, Some(m)) => {
                 // The arm does not move a marker off the arm: the standing posture's will do.
-                let poses = self.link_poses(robot, &[]);
+                let poses = self.link_poses(arm, &[]);
                 let link = t.def.objects[m].link.as_deref().unwrap_or_default();
-                robot
+                arm.robot
                     .link_index(link)
                     .map_or_else(|_| Vector3::zeros(), |i| poses[i].translation.vector)
             }
@@ -187,32 +146,31 @@ impl SceneLayout {
         }
     }
 
-    /// The world pose of every robot link, standing in this layout with the right arm at `arm`.
+    /// The world pose of every robot link, standing in this layout with the arm at `q`.
     #[inline]
-    pub fn link_poses(&self, robot: &Robot, arm: &[f64]) -> Vec<Isometry3<f64>> {
-        robot.link_poses(&base_pose(), &self.posture(robot, arm))
+    pub fn link_poses(&self, arm: &Arm, q: &[f64]) -> Vec<Isometry3<f64>> {
+        arm.robot.link_poses(&arm.root_pose, &self.posture(arm, q))
     }
 
-    /// [`Self::link_poses`] for many arm postures in this layout: the standing posture with
-    /// the head turned, and where the right arm's joints sit in it, found once.
-    pub fn poser<'a>(&self, robot: &'a Robot) -> Poser<'a> {
-        let arm = crate::robot::RIGHT_ARM.map(|name| robot.joint_index(name).ok());
-        let posture = self.posture(robot, &[]);
+    /// [`Self::link_poses`] for many arm postures in this layout: the arm's posture with the
+    /// context's joints turned, and where the arm's joints sit in it, found once.
+    pub fn poser<'a>(&self, arm: &'a Arm) -> Poser<'a> {
+        let robot = &arm.robot;
+        let posture = self.posture(arm, &[]);
         // The joints the arm's angles move: the arm's own and every joint below them (joints
         // are stored parent-before-child).
         let mut moved = vec![false; robot.links.len()];
         let mut below_arm = Vec::new();
         for (i, j) in robot.joints.iter().enumerate() {
-            if arm.contains(&Some(i)) || moved[j.parent] {
+            if arm.joints.contains(&i) || moved[j.parent] {
                 moved[j.child] = true;
                 below_arm.push(i);
             }
         }
         Poser {
-            robot,
-            standing: robot.link_poses(&base_pose(), &posture),
-            posture,
             arm,
+            standing: robot.link_poses(&arm.root_pose, &posture),
+            posture,
             below_arm,
         }
     }
@@ -232,54 +190,44 @@ impl SceneLayout {
         }
     }
 
-    /// Every joint at the standing posture, the context's joints at this layout's values and
-    /// the right arm at `arm` (the full joint vector for [`Robot::link_poses`]).
-    pub fn posture(&self, robot: &Robot, arm: &[f64]) -> Vec<f64> {
-        let mut q = standing_posture(robot);
-        for (name, v) in self.context_joints() {
-            if let Ok(j) = robot.joint_index(name) {
-                q[j] = v;
-            }
-        }
-        for (name, v) in crate::robot::RIGHT_ARM.iter().zip(arm) {
-            if let Ok(j) = robot.joint_index(name) {
-                q[j] = *v;
-            }
-        }
-        q
+    /// Every joint at the arm's posture, the context's joints at this layout's values and the
+    /// arm at `q` (the full joint vector for [`crate::robot::Robot::link_poses`]).
+    pub fn posture(&self, arm: &Arm, q: &[f64]) -> Vec<f64> {
+        let turned: Vec<(usize, f64)> = self
+            .context_joints()
+            .into_iter()
+            .filter_map(|(name, v)| arm.robot.joint_index(name).ok().map(|j| (j, v)))
+            .collect();
+        arm.full_posture(&turned, q)
     }
 }
 
-/// The world pose of every robot link in one layout, for any right-arm posture
+/// The world pose of every robot link in one layout, for any arm posture
 /// ([`SceneLayout::poser`]): the collision queries' hot path, which would otherwise rebuild the
-/// standing posture by joint names at every step.
+/// posture by joint names at every step.
 pub struct Poser<'a> {
-    robot: &'a Robot,
-    /// The layout's posture (the right arm at its standing angles).
+    arm: &'a Arm,
+    /// The layout's posture (the arm's joints at 0).
     posture: Vec<f64>,
     /// Every link's world pose at `posture`.
     standing: Vec<Isometry3<f64>>,
-    /// The right arm's joints in the robot's joint list.
-    arm: [Option<usize>; 4],
     /// The joints whose child link the arm's angles move, parent before child.
     below_arm: Vec<usize>,
 }
 
 impl Poser<'_> {
-    /// Every link's world pose with the right arm at `arm` (as [`SceneLayout::link_poses`],
-    /// the same numbers): the links the arm does not move are the standing ones, the others
-    /// are composed down from them as [`Robot::link_poses`] does.
-    pub fn link_poses(&self, arm: &[f64]) -> Vec<Isometry3<f64>> {
-        let mut q = self.posture.clone();
-        for (j, v) in self.arm.iter().zip(arm) {
-            if let Some(j) = j {
-                q[*j] = *v;
-            }
+    /// Every link's world pose with the arm at `q` (as [`SceneLayout::link_poses`], the same
+    /// numbers): the links the arm does not move are the standing ones, the others are
+    /// composed down from them as [`crate::robot::Robot::link_poses`] does.
+    pub fn link_poses(&self, q: &[f64]) -> Vec<Isometry3<f64>> {
+        let mut all = self.posture.clone();
+        for (j, v) in self.arm.joints.iter().zip(q) {
+            all[*j] = *v;
         }
         let mut poses = self.standing.clone();
         for &i in &self.below_arm {
-            let j = &self.robot.joints[i];
-            poses[j.child] = poses[j.parent] * j.transform(q[i]);
+            let j = &self.arm.robot.joints[i];
+            poses[j.child] = poses[j.parent] * j.transform(all[i]);
         }
         poses
     }

@@ -274,7 +274,7 @@ fn an_unwritable_results_folder_is_one_line_saying_why_once() {
 }
 
 const TASKS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/tasks");
-const ROBOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf");
+const ROBOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2_right_arm.toml");
 
 /// A scenario in `dir` running the task text `task` (a file of its own), with `contexts`.
 fn write_scenario(dir: &Path, task: &str, contexts: &str) -> PathBuf {
@@ -476,8 +476,120 @@ fn a_task_file_that_cannot_be_read_names_the_scenario_line() {
     let s = dir.join("s.toml");
     std::fs::write(
         &s,
-        format!("name = \"bad\"\ntask = \"nowhere.toml\"\nother_task = \"{TASKS}/sugar.toml\"\n"),
+        format!(
+            "name = \"bad\"\ntask = \"nowhere.toml\"\nother_task = \"{TASKS}/sugar.toml\"\nrobot = \"{ROBOT}\"\n"
+        ),
     )
     .unwrap();
     fails(&dir, &s, &["s.toml", "line 2", "`task`", "nowhere.toml"]);
+}
+
+/// The HOAP-2's arm description (robots/hoap2_right_arm.toml) as a `[robot]` table of a
+/// scenario in a scratch folder (its URDF by absolute path), with `from` replaced by `to`.
+fn robot_table_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(ROBOT).unwrap();
+    assert!(text.contains(from), "{from}");
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf");
+    let body = text
+        .replacen(from, to, 1)
+        .replace("urdf = \"hoap2.urdf\"", &format!("urdf = \"{urdf}\""))
+        .replace("[posture]", "[robot.posture]");
+    format!("[robot]\n{body}")
+}
+
+/// A chess scenario in `dir` whose robot is `robot` (a `[robot]` table, or a `robot = ...`
+/// line), and the scenario's text.
+fn write_robot_scenario(dir: &Path, robot: &str) -> (PathBuf, String) {
+    let s = dir.join("s.toml");
+    let (top, table) = if robot.starts_with('[') {
+        (String::new(), robot.to_string())
+    } else {
+        (format!("{robot}\n"), String::new())
+    };
+    let text = format!(
+        "name = \"arm\"\ntask = \"{TASKS}/chess.toml\"\nother_task = \"{TASKS}/sugar.toml\"\n{top}{table}"
+    );
+    std::fs::write(&s, &text).unwrap();
+    (s, text)
+}
+
+#[test]
+fn a_robot_table_naming_a_link_the_urdf_lacks_names_the_field_line_and_nearest_links() {
+    let dir = scratch("robot-tip");
+    let robot = robot_table_with(
+        "tip_link = \"rarm_hand_point\"",
+        "tip_link = \"rarm_hand_pnt\"",
+    );
+    let (s, text) = write_robot_scenario(&dir, &robot);
+    let line = line_of(&text, "rarm_hand_pnt");
+    fails(
+        &dir,
+        &s,
+        &[
+            "s.toml",
+            &format!("line {line}"),
+            "robot.tip_link",
+            "rarm_hand_pnt",
+            "`rarm_hand_point`",
+        ],
+    );
+}
+
+#[test]
+fn a_posture_for_a_joint_the_urdf_lacks_names_it() {
+    let dir = scratch("robot-posture");
+    let robot = robot_table_with("larm_joint_4 = -25.0", "larm_joint_9 = -25.0");
+    let (s, text) = write_robot_scenario(&dir, &robot);
+    let line = line_of(&text, "[robot.posture]");
+    fails(
+        &dir,
+        &s,
+        &[&format!("line {line}"), "robot.posture", "larm_joint_9"],
+    );
+}
+
+#[test]
+fn a_hand_that_is_not_fixed_to_the_tip_and_a_habit_off_the_chain_are_refused() {
+    let dir = scratch("robot-hand");
+    let robot = robot_table_with("hand_link = \"rarm_hand\"", "hand_link = \"rarm_forearm\"");
+    let (s, _) = write_robot_scenario(&dir, &robot);
+    fails(&dir, &s, &["robot.hand_link", "through fixed joints"]);
+    let robot = robot_table_with("[\"rarm_joint_3\"]", "[\"larm_joint_3\"]");
+    let (s, _) = write_robot_scenario(&dir, &robot);
+    fails(
+        &dir,
+        &s,
+        &["robot.habit_joints", "larm_joint_3", "rarm_joint_1"],
+    );
+}
+
+#[test]
+fn an_arm_description_file_names_its_own_line() {
+    let dir = scratch("robot-file");
+    let text = std::fs::read_to_string(ROBOT)
+        .unwrap()
+        .replace(
+            "urdf = \"hoap2.urdf\"",
+            &format!(
+                "urdf = \"{}/robots/hoap2.urdf\"",
+                env!("CARGO_MANIFEST_DIR")
+            ),
+        )
+        .replace("base_link = \"waist\"", "base_link = \"wasit\"");
+    let file = dir.join("arm.toml");
+    std::fs::write(&file, &text).unwrap();
+    let (s, _) = write_robot_scenario(&dir, "robot = \"arm.toml\"");
+    let line = line_of(&text, "wasit");
+    fails(
+        &dir,
+        &s,
+        &[
+            "arm.toml",
+            &format!("line {line}"),
+            "`base_link`",
+            "`waist`",
+        ],
+    );
+    let (s, _) = write_robot_scenario(&dir, "robot = \"missing.toml\"");
+    fails(&dir, &s, &["s.toml", "line 4", "`robot`", "missing.toml"]);
 }

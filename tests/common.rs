@@ -48,18 +48,26 @@ pub fn scenario(name: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")).join(format!("{name}.toml"))
 }
 
-/// The lines that name the chess task and the task it is told apart from, by absolute paths
-/// (for scenario files written to a scratch folder): two lines.
+/// The lines that name the chess task, the task it is told apart from and the robot, by
+/// absolute paths (for scenario files written to a scratch folder): three lines.
 pub fn chess_task_lines() -> String {
-    let tasks = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/tasks");
-    format!("task = \"{tasks}/chess.toml\"\nother_task = \"{tasks}/sugar.toml\"\n")
+    let root = env!("CARGO_MANIFEST_DIR");
+    let tasks = format!("{root}/scenarios/tasks");
+    format!(
+        "task = \"{tasks}/chess.toml\"\nother_task = \"{tasks}/sugar.toml\"\n\
+         robot = \"{root}/robots/hoap2_right_arm.toml\"\n"
+    )
 }
 
-/// A shipped scenario's text with its task files made absolute paths, so that it runs from a
-/// scratch folder.
-pub fn with_absolute_tasks(text: &str) -> String {
-    let tasks = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/tasks/");
-    text.replace("task = \"tasks/", &format!("task = \"{tasks}"))
+/// A shipped scenario's text with its task and robot paths (relative to scenarios/) made
+/// absolute, so that a copy written elsewhere finds them.
+pub fn with_absolute_paths(text: &str) -> String {
+    let root = env!("CARGO_MANIFEST_DIR");
+    text.replace(
+        "task = \"tasks/",
+        &format!("task = \"{root}/scenarios/tasks/"),
+    )
+    .replace("robot = \"../robots/", &format!("robot = \"{root}/robots/"))
 }
 
 /// `imitate --quiet --threads T run scenarios/<name>.toml --out OUT --cells N`.

@@ -4,8 +4,16 @@
 
 mod common;
 use common::*;
-use imitate::robot::{Chain, RIGHT_ARM, Robot};
+use imitate::robot::{Chain, Robot};
 use std::path::Path;
+
+/// The HOAP-2 right arm's four joints (robots/hoap2_right_arm.toml).
+const HOAP2_RIGHT_ARM: [&str; 4] = [
+    "rarm_joint_1",
+    "rarm_joint_2",
+    "rarm_joint_3",
+    "rarm_joint_4",
+];
 
 fn run_demos(name: &str, out: &Path, threads: &str) {
     let o = imitate([
@@ -102,7 +110,10 @@ fn joint_angles_never_leave_the_urdf_limits() {
         "/robots/hoap2.urdf"
     )))
     .unwrap();
-    let chain = Chain::try_new(&robot, "torso", "rarm_hand_point", &RIGHT_ARM, |_| 0.0).unwrap();
+    let chain = Chain::try_new(&robot, "torso", "rarm_hand_point", &HOAP2_RIGHT_ARM, |_| {
+        0.0
+    })
+    .unwrap();
     for name in ["chess", "sugar"] {
         let dir = scratch(&format!("demos-limits-{name}"));
         run_demos(name, &dir, "2");
@@ -222,7 +233,7 @@ fn a_bad_scenario_is_a_one_line_error_with_the_field() {
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
     assert!(
-        e.contains("bad.toml") && e.contains("line 6") && e.contains("demonstrations.count"),
+        e.contains("bad.toml") && e.contains("line 7") && e.contains("demonstrations.count"),
         "{e}"
     );
     assert!(!dir.join("out").exists());
@@ -247,7 +258,7 @@ fn a_bad_margin_stops_the_run_before_anything_runs() {
         assert_eq!(o.status.code(), Some(2), "{text}");
         let e = stderr(&o);
         assert!(
-            e.contains("bad.toml") && e.contains("line 6") && e.contains(field),
+            e.contains("bad.toml") && e.contains("line 7") && e.contains(field),
             "{text}: {e}"
         );
         assert_eq!(e.trim().lines().count(), 1, "{e}");

@@ -3,12 +3,20 @@
 //! robots' Jacobians against central differences, a prismatic-and-revolute chain against a
 //! hand computation, and the Panda's STL collision meshes against the raw files.
 
-use imitate::robot::{Chain, RIGHT_ARM, Robot, Shape};
+use imitate::robot::{Chain, Robot, Shape};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
+
+/// The HOAP-2 right arm's four joints (robots/hoap2_right_arm.toml).
+const HOAP2_RIGHT_ARM: [&str; 4] = [
+    "rarm_joint_1",
+    "rarm_joint_2",
+    "rarm_joint_3",
+    "rarm_joint_4",
+];
 
 fn panda_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -135,7 +143,10 @@ fn jacobians_match_central_differences_for_both_robots() {
         check_jacobians(&arm, &q, 1e-7);
     }
     let hoap2 = hoap2();
-    let right = Chain::try_new(&hoap2, "waist", "rarm_hand_point", &RIGHT_ARM, |_| 0.0).unwrap();
+    let right = Chain::try_new(&hoap2, "waist", "rarm_hand_point", &HOAP2_RIGHT_ARM, |_| {
+        0.0
+    })
+    .unwrap();
     for q in postures(&right, 50, 8) {
         check_jacobians(&right, &q, 1e-7);
     }

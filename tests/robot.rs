@@ -1,9 +1,17 @@
 //! The HOAP-2 URDF and the kinematics built from it: known poses, finite differences, limits
 //! read from the file.
 
-use imitate::robot::{Chain, JointKind, RIGHT_ARM, Robot};
+use imitate::robot::{Chain, JointKind, Robot};
 use nalgebra::Vector3;
 use std::path::Path;
+
+/// The HOAP-2 right arm's four joints (robots/hoap2_right_arm.toml).
+const HOAP2_RIGHT_ARM: [&str; 4] = [
+    "rarm_joint_1",
+    "rarm_joint_2",
+    "rarm_joint_3",
+    "rarm_joint_4",
+];
 
 fn hoap2() -> Robot {
     Robot::from_file(Path::new(concat!(
@@ -14,7 +22,7 @@ fn hoap2() -> Robot {
 }
 
 fn arm(robot: &Robot) -> Chain {
-    Chain::try_new(robot, "torso", "rarm_hand_point", &RIGHT_ARM, |_| 0.0).unwrap()
+    Chain::try_new(robot, "torso", "rarm_hand_point", &HOAP2_RIGHT_ARM, |_| 0.0).unwrap()
 }
 
 #[test]

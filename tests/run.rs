@@ -356,15 +356,8 @@ fn a_failed_check_exits_with_1() {
         "mean_cost_demonstrated = 5.0",
         "mean_cost_demonstrated = 0.000001",
     );
-    let text = text.replace(
-        "robot = \"../robots/hoap2.urdf\"",
-        &format!(
-            "robot = \"{}/robots/hoap2.urdf\"",
-            env!("CARGO_MANIFEST_DIR")
-        ),
-    );
     let s = dir.join("strict.toml");
-    std::fs::write(&s, with_absolute_tasks(&text)).unwrap();
+    std::fs::write(&s, with_absolute_paths(&text)).unwrap();
     let out = imitate([
         "--quiet",
         "run",

@@ -197,8 +197,19 @@ fn write_sweep_files(work: &Path) -> (PathBuf, PathBuf) {
     let doomed_urdf = work.join("doomed/hoap2.urdf");
     std::fs::create_dir_all(doomed_urdf.parent().unwrap()).unwrap();
     std::fs::copy(&urdf, &doomed_urdf).unwrap();
-    let chess = with_absolute_tasks(&std::fs::read_to_string(scenario("chess")).unwrap());
-    let with = |name: &str, robot: &Path| {
+    let chess = with_absolute_paths(&std::fs::read_to_string(scenario("chess")).unwrap());
+    let with = |name: &str, urdf: &Path| {
+        // The robot: the HOAP-2's arm description on this URDF.
+        let arm = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/hoap2_right_arm.toml"),
+        )
+        .unwrap()
+        .replace(
+            "urdf = \"hoap2.urdf\"",
+            &format!("urdf = {:?}", urdf.display().to_string()),
+        );
+        let robot = work.join(format!("{name}_arm.toml"));
+        std::fs::write(&robot, arm).unwrap();
         // The top-level name and robot replaced (those before the first table).
         let table = chess.find("\n[").unwrap();
         let (top, tables) = chess.split_at(table);

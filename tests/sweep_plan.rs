@@ -151,7 +151,7 @@ fn check_manifest(s: &Path) {
     assert_eq!(lines[2]["scenario"]["learning"]["covariance"], "total");
     assert_eq!(lines[0]["scenario"]["costmap"]["physics_cells"], 0);
     assert_eq!(lines[1]["scenario"]["seed"], 4);
-    assert!(Path::new(lines[0]["scenario"]["robot"].as_str().unwrap()).is_absolute());
+    assert!(Path::new(lines[0]["scenario"]["robot"]["urdf"].as_str().unwrap()).is_absolute());
 }
 
 /// `sweep merge`: a group per grid value with its runs, the merged rates the runs' own.

@@ -4,7 +4,7 @@
 
 use clap::Args;
 use imitate::reproduce::map_ranges;
-use imitate::robot::{Chain, Robot};
+use imitate::robot::Arm;
 use imitate::scenario::Scenario;
 use imitate::scene::SceneLayout;
 use imitate::task::{Role, ShapeKind, Task, Vary, reach_report};
@@ -23,15 +23,15 @@ pub struct CheckArgs {
 /// when not.
 pub fn check(a: CheckArgs) -> anyhow::Result<ExitCode> {
     let scenario = Scenario::from_file(&a.scenario)?;
-    let robot = Robot::from_file(&scenario.robot_path())?;
-    let chain = Chain::right_arm(&robot)?;
+    let arm = scenario.arm()?;
+    let (robot, chain) = (&arm.robot, &arm.chain);
     let mut out = String::new();
     let task = scenario.task();
     let layout = SceneLayout::demonstrated(task.clone());
-    let report = reach_report(&task, &robot, &chain, &layout)?;
+    let report = reach_report(&task, &arm, &layout)?;
     let other = scenario.other_task();
     let other_layout = SceneLayout::demonstrated(other.clone());
-    reach_report(&other, &robot, &chain, &other_layout)?;
+    reach_report(&other, &arm, &other_layout)?;
     let w = &mut out;
     writeln!(w, "{}: ok", a.scenario.display())?;
     writeln!(
@@ -42,7 +42,7 @@ pub fn check(a: CheckArgs) -> anyhow::Result<ExitCode> {
         chain.dofs(),
         chain.names().join(", ")
     )?;
-    describe_task(w, &task, &layout, &robot, scenario.context_spread())?;
+    describe_task(w, &task, &layout, &arm, scenario.context_spread())?;
     writeln!(
         w,
         "  reach    {} (the arm reaches {:.3} m from its first joint)",
@@ -67,7 +67,7 @@ pub fn check(a: CheckArgs) -> anyhow::Result<ExitCode> {
             })
             .collect::<String>()
     )?;
-    let [r1, r2] = map_ranges(&robot, &layout);
+    let [r1, r2] = map_ranges(robot, &layout);
     writeln!(
         w,
         "  cost map {n} x {n} over {} [{:.4}, {:.4}] x {} [{:.4}, {:.4}]",
@@ -94,7 +94,7 @@ fn describe_task(
     w: &mut String,
     task: &Task,
     layout: &SceneLayout,
-    robot: &Robot,
+    arm: &Arm,
     spread: f64,
 ) -> std::fmt::Result {
     let def = &task.def;
@@ -133,7 +133,7 @@ fn describe_task(
             format!("{:?}", o.role).to_lowercase()
         )?;
     }
-    let g = layout.goal_marker(robot);
+    let g = layout.goal_marker(arm);
     let goal = match (&def.goal.on, &def.goal.marker) {
         (Some(on), _) => format!("on {on}"),
         (_, Some(m)) => format!("marker {m}"),

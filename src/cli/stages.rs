@@ -2,7 +2,6 @@ use clap::Args;
 use imitate::learn::TaskModel;
 use imitate::progress::Progress;
 use imitate::reproduce::{CollisionChecker, Context, Desired, Method, costmap, reproduce};
-use imitate::robot::Chain;
 use imitate::scenario::Scenario;
 use imitate::teach::Teacher;
 use std::path::PathBuf;
@@ -32,7 +31,6 @@ struct Loaded {
     scenario: Scenario,
     teacher: Teacher,
     desired: Desired,
-    chain: Chain,
 }
 
 fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
@@ -51,13 +49,11 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
         None => desired,
     };
     let teacher = Teacher::new(&scenario)?;
-    let chain = Chain::right_arm(teacher.robot())?;
-    let desired = desired.with_optima(&chain, teacher.layout().goal_marker(teacher.robot()));
+    let desired = desired.with_optima(teacher.arm(), teacher.layout().goal_marker(teacher.arm()));
     Ok(Loaded {
         scenario,
         teacher,
         desired,
-        chain,
     })
 }
 
@@ -116,16 +112,15 @@ fn demo_timing(path: &std::path::Path) -> anyhow::Result<(f64, Option<f64>)> {
 /// `imitate reproduce`: the three methods at every named context; reproductions CSV to stdout.
 pub fn reproduce_cmd(a: StageArgs) -> anyhow::Result<ExitCode> {
     let l = load(&a)?;
-    let robot = l.teacher.robot();
+    let arm = l.teacher.arm();
     let base = l.teacher.layout().clone();
-    let contexts = Context::named(&l.scenario, &base, robot);
+    let contexts = Context::named(&l.scenario, &base, arm);
     let mut reps = Vec::new();
     for ctx in &contexts {
-        let checker = CollisionChecker::new(robot, &l.chain, &ctx.layout);
+        let checker = CollisionChecker::new(arm, &ctx.layout);
         for m in Method::ALL {
             reps.push(reproduce(
-                robot,
-                &l.chain,
+                arm,
                 &l.desired,
                 ctx,
                 m,
@@ -148,8 +143,7 @@ pub fn costmap_cmd(a: CostMapArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     );
     let bar = super::Bars::begun("costmap", Some((n * n) as u64), quiet);
     let map = costmap(
-        l.teacher.robot(),
-        &l.chain,
+        l.teacher.arm(),
         &l.desired,
         l.teacher.layout(),
         n,

@@ -134,7 +134,7 @@ pub fn execute(
         costmap,
         costmap_physics,
         grasp,
-        robot: teacher.robot().clone(),
+        arm: teacher.arm().clone(),
         layout: teacher.layout().clone(),
     };
     let summary = summarize(scenario, &artifacts, recognition, timings.0);

@@ -11,12 +11,11 @@ use crate::reproduce::{
     CollisionChecker, Context, CostMap, Desired, GraspPlan, Method, ReplayedCell, Reproduced,
     SolverParams, costmap, replay_distinct, replay_subsample, reproduce, subsample_cells,
 };
-use crate::robot::{Chain, Robot};
+use crate::robot::Arm;
 use crate::scenario::Scenario;
 use crate::scene::SceneLayout;
-use crate::teach::{DemoSet, TeachError, Teacher};
+use crate::teach::{DemoSet, Teacher};
 use rayon::prelude::*;
-use std::path::PathBuf;
 
 /// The methods the cost map's subsample is replayed with.
 const MAP_METHODS: [Method; 2] = [Method::Metric, Method::Avoid];
@@ -134,14 +133,10 @@ pub fn grasp_plan(scenario: &Scenario, demos: &DemoSet) -> GraspPlan {
 /// What reproduction works with: the robot and its arm in the demonstrated scene, the desired
 /// trajectories and weights (paper III-B) and the replays' grasp.
 pub struct Bench<'a> {
-    /// The robot.
-    pub robot: &'a Robot,
-    /// Its right arm.
-    pub chain: Chain,
+    /// The robot and its arm (each physics replay loads its URDF into a world of its own).
+    pub arm: &'a Arm,
     /// The demonstrated layout.
     pub layout: &'a SceneLayout,
-    /// The robot's URDF (each physics replay loads it into a world of its own).
-    pub urdf: PathBuf,
     /// theta_d(t), x_d(t) and their weights, over the demonstrations' mean duration.
     pub desired: Desired,
     /// How the replays grasp.
@@ -161,19 +156,16 @@ impl<'a> Bench<'a> {
         demos: &DemoSet,
     ) -> Result<Self, PipelineError> {
         let grasp = grasp_plan(scenario, demos);
-        let robot = teacher.robot();
-        let chain = Chain::right_arm(robot).map_err(TeachError::from)?;
+        let arm = teacher.arm();
         let layout = teacher.layout();
         // theta*(t) once for every context the bench reproduces in.
         let desired = Desired::from_models(&models.theta, &models.x, scenario.reproduction.steps)?
             .with_duration(demos.mean_duration_s())
             .with_grasp_at(grasp.at)
-            .with_optima(&chain, layout.goal_marker(robot));
+            .with_optima(arm, layout.goal_marker(arm));
         Ok(Self {
-            robot,
-            chain,
+            arm,
             layout,
-            urdf: scenario.robot_path(),
             desired,
             grasp,
             solver: scenario.reproduction.solver_params(),
@@ -189,7 +181,7 @@ pub fn reproduce_contexts(
     bench: &Bench,
     progress: &dyn Progress,
 ) -> Result<Vec<Reproduced>, PipelineError> {
-    let contexts = Context::named(scenario, bench.layout, bench.robot);
+    let contexts = Context::named(scenario, bench.layout, bench.arm);
     let jobs: Vec<(usize, Method)> = (0..contexts.len())
         .flat_map(|c| Method::ALL.iter().map(move |m| (c, *m)))
         .collect();
@@ -198,16 +190,8 @@ pub fn reproduce_contexts(
         .par_iter()
         .map(|&(c, m)| {
             let ctx = &contexts[c];
-            let checker = CollisionChecker::new(bench.robot, &bench.chain, &ctx.layout);
-            let rep = reproduce(
-                bench.robot,
-                &bench.chain,
-                &bench.desired,
-                ctx,
-                m,
-                &checker,
-                &bench.solver,
-            );
+            let checker = CollisionChecker::new(bench.arm, &ctx.layout);
+            let rep = reproduce(bench.arm, &bench.desired, ctx, m, &checker, &bench.solver);
             progress.advance();
             rep
         })
@@ -225,7 +209,7 @@ pub fn reproduce_contexts(
         .map(|&i| (jobs[i].0, &contexts[jobs[i].0], &reps[i]))
         .collect();
     progress.begin("replay", Some(items.len() as u64));
-    let outcomes = replay_distinct(&bench.urdf, bench.robot, &items, &bench.grasp, progress)?;
+    let outcomes = replay_distinct(bench.arm, &items, &bench.grasp, progress)?;
     progress.end(&format!("{} physics replays", items.len()));
     let mut physics = vec![None; reps.len()];
     for (i, o) in replayed.into_iter().zip(outcomes) {
@@ -246,8 +230,7 @@ pub fn map_costs(bench: &Bench, cells: usize, progress: &dyn Progress) -> CostMa
     progress.begin("costmap", Some((cells * cells) as u64));
     let t = std::time::Instant::now();
     let map = costmap(
-        bench.robot,
-        &bench.chain,
+        bench.arm,
         &bench.desired,
         bench.layout,
         cells,
@@ -282,9 +265,7 @@ pub fn replay_map(
         Some((sub.len() * MAP_METHODS.len()) as u64),
     );
     let replayed = replay_subsample(
-        &bench.urdf,
-        bench.robot,
-        &bench.chain,
+        bench.arm,
         &bench.desired,
         bench.layout,
         map,

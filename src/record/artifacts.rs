@@ -5,7 +5,7 @@ use super::{
 use crate::data::{DataError, PerModality};
 use crate::learn::TaskModel;
 use crate::reproduce::{CostMap, Desired, GraspPlan, Method, ReplayedCell, Reproduced};
-use crate::robot::Robot;
+use crate::robot::Arm;
 use crate::scene::SceneLayout;
 use crate::teach::DemoSet;
 use std::path::{Path, PathBuf};
@@ -34,8 +34,8 @@ pub struct Artifacts {
     pub costmap_physics: Vec<ReplayedCell>,
     /// The replays' timing and grip, from the demonstrations.
     pub grasp: GraspPlan,
-    /// The robot model.
-    pub robot: Robot,
+    /// The robot and its arm.
+    pub arm: Arm,
     /// The demonstrated scene layout.
     pub layout: SceneLayout,
 }

@@ -51,13 +51,6 @@ pub enum RecordingError {
     },
 }
 
-const ARM: [&str; 5] = [
-    "rarm_link1",
-    "rarm_link2",
-    "rarm_upper_arm",
-    "rarm_forearm",
-    "rarm_hand",
-];
 const PALETTE: [[u8; 3]; 6] = [
     [230, 85, 13],
     [49, 130, 189],
@@ -242,7 +235,7 @@ fn blueprint(a: &Artifacts) -> rerun::blueprint::Blueprint {
 }
 
 fn log_run(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
-    let (robot, layout) = (&a.robot, &a.layout);
+    let (robot, layout) = (&a.arm.robot, &a.layout);
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     // Scene and body, static.
     let objects = &layout.task.def.objects;
@@ -254,20 +247,17 @@ fn log_run(rec: &RecordingStream, a: &Artifacts) -> Result<(), RecordingError> {
             log_shape(rec, &format!("world/{name}"), &p, &shape, o.color)?;
         }
     }
-    let poses = layout.link_poses(robot, a.desired.theta[0].as_slice());
-    let arm: Vec<usize> = ARM
-        .iter()
-        .filter_map(|n| robot.link_index(n).ok())
-        .collect();
+    let poses = layout.link_poses(&a.arm, a.desired.theta[0].as_slice());
+    let arm = a.arm.moved_links.clone();
     for (i, link) in robot.links.iter().enumerate() {
-        if arm.contains(&i) || link.visuals.is_empty() {
+        if arm.contains(&i) || (link.visuals.is_empty() && link.collisions.is_empty()) {
             continue;
         }
         let path = format!("world/robot/{}", link.name);
         rec.log_static(path.as_str(), &pose(&poses[i]))?;
         log_link(rec, &path, robot, i, [190, 190, 200])?;
     }
-    let goal = layout.goal_marker(robot);
+    let goal = layout.goal_marker(&a.arm);
     rec.log_static(
         "world/goal",
         &rerun::Points3D::new([point(&goal)])
@@ -402,7 +392,7 @@ fn log_demos(
     arm: &[usize],
     goal: &Vector3<f64>,
 ) -> Result<(), RecordingError> {
-    let (robot, layout) = (&a.robot, &a.layout);
+    let (robot, layout) = (&a.arm.robot, &a.layout);
     for d in &a.demos.train {
         let prefix = format!("demos/{}", d.index);
         let color = PALETTE[(d.index - 1) % PALETTE.len()];
@@ -418,7 +408,13 @@ fn log_demos(
         for (k, fr) in d.frames.iter().enumerate() {
             rec.set_duration_secs("sim_time", fr.t_s);
             rec.set_time_sequence("step", k as i64);
-            log_arm_pose(rec, &prefix, robot, &layout.link_poses(robot, &fr.arm), arm)?;
+            log_arm_pose(
+                rec,
+                &prefix,
+                robot,
+                &layout.link_poses(&a.arm, &fr.arm),
+                arm,
+            )?;
             log_objects(rec, &prefix, fr)?;
             for (j, v) in fr.arm.iter().enumerate() {
                 rec.log(
@@ -486,7 +482,7 @@ fn log_reproductions(
     a: &Artifacts,
     arm: &[usize],
 ) -> Result<(), RecordingError> {
-    let robot = &a.robot;
+    let robot = &a.arm.robot;
     let duration_s = a.grasp.duration_s;
     for reproduced in a.judged() {
         let r = &reproduced.reproduction;
@@ -536,12 +532,12 @@ fn log_reproductions(
             rec.set_time_sequence("step", k as i64);
             rec.set_duration_secs("sim_time", duration_s * k as f64 / (n - 1) as f64);
             rec.log(format!("{prefix}/cost"), &rerun::Scalars::new([r.cost[k]]))?;
-            let poses = context_layout.link_poses(robot, q.as_slice());
+            let poses = context_layout.link_poses(&a.arm, q.as_slice());
             log_arm_pose(rec, &prefix, robot, &poses, arm)?;
         }
         rec.reset_time();
         if let Some(p) = &reproduced.physics {
-            log_replay(rec, &format!("{prefix}/physics"), p, robot, r, arm)?;
+            log_replay(rec, &format!("{prefix}/physics"), p, &a.arm, r, arm)?;
         }
     }
     rec.reset_time();
@@ -554,10 +550,11 @@ fn log_replay(
     rec: &RecordingStream,
     prefix: &str,
     p: &crate::reproduce::PhysicsOutcome,
-    robot: &Robot,
+    model: &crate::robot::Arm,
     r: &crate::reproduce::Reproduction,
     arm: &[usize],
 ) -> Result<(), RecordingError> {
+    let robot = &model.robot;
     let color = [214, 39, 40];
     log_arm_shapes(rec, prefix, robot, arm, color)?;
     log_hand_path(rec, prefix, &p.frames, color)?;
@@ -566,7 +563,7 @@ fn log_replay(
     }
     for fr in &p.frames {
         rec.set_duration_secs("sim_time", fr.t_s);
-        let poses = r.layout.link_poses(robot, &fr.arm);
+        let poses = r.layout.link_poses(model, &fr.arm);
         log_arm_pose(rec, prefix, robot, &poses, arm)?;
         log_objects(rec, prefix, fr)?;
     }

@@ -1,4 +1,4 @@
-use crate::robot::{Chain, Robot, Shape};
+use crate::robot::{Arm, Robot, Shape};
 use crate::scene::SceneLayout;
 use crate::scene::scene_shapes;
 use nalgebra::{DVector, Isometry3, Unit, Vector3};
@@ -55,10 +55,10 @@ pub struct Clearance {
 /// rather than turns.
 type Mover = (usize, usize, Unit<Vector3<f64>>, bool);
 
-/// parry3d collision queries between the right arm and the scene and the robot's own body.
+/// parry3d collision queries between the arm and the scene and the robot's own body.
 ///
-/// The manipulated object (queen, sugar) is not an obstacle. The shoulder link, which sits in
-/// the torso by construction, is not checked against it.
+/// The manipulated object (queen, sugar) is not an obstacle. The arm's unchecked links (the
+/// HOAP-2's shoulder, which sits in the torso by construction) are not checked.
 pub struct CollisionChecker {
     arm: Vec<LinkShapes>,
     /// For each arm link (as `arm`), the arm joints that move it, the deepest first.
@@ -102,29 +102,15 @@ fn shape(s: &Shape) -> (Isometry3<f64>, SharedShape) {
     }
 }
 
-const ARM: [&str; 3] = ["rarm_upper_arm", "rarm_forearm", "rarm_hand"];
-const BODY: [&str; 11] = [
-    "torso",
-    "head_link",
-    "waist",
-    "larm_upper_arm",
-    "larm_forearm",
-    "larm_hand",
-    "larm_link1",
-    "rleg_thigh",
-    "lleg_thigh",
-    "rleg_shank",
-    "lleg_shank",
-];
-
 impl CollisionChecker {
-    /// Collision shapes of the arm (moved by `chain`), the body and the scene of `layout`
-    /// (objects at rest).
-    pub fn new(robot: &Robot, chain: &Chain, layout: &SceneLayout) -> Self {
-        let links = |names: &[&str]| {
-            names
+    /// Collision shapes of the arm (its checked links), the body (its body links) and the
+    /// scene of `layout` (objects at rest).
+    pub fn new(arm: &Arm, layout: &SceneLayout) -> Self {
+        let (robot, chain) = (&arm.robot, &arm.chain);
+        let links = |indices: &[usize]| {
+            indices
                 .iter()
-                .filter_map(|n| robot.link_index(n).ok().map(|i| (i, Arc::from(*n))))
+                .map(|&i| (i, Arc::from(robot.links[i].name.as_str())))
                 .map(|(i, n)| {
                     let shapes = robot.links[i]
                         .collisions
@@ -147,8 +133,8 @@ impl CollisionChecker {
                 (Arc::from(name), to_pose(&(pose * fix)), sh)
             })
             .collect();
-        let arm = links(&ARM);
-        let movers: Vec<Vec<Mover>> = arm
+        let checked = links(&arm.checked_links);
+        let movers: Vec<Vec<Mover>> = checked
             .iter()
             .map(|(link, _, _)| {
                 let mut out = Vec::new();
@@ -170,13 +156,13 @@ impl CollisionChecker {
                 out
             })
             .collect();
-        let levers = arm_levers(robot, &arm, &movers, chain.dofs());
+        let levers = arm_levers(robot, &checked, &movers, chain.dofs());
         Self {
-            arm,
+            arm: checked,
             movers,
             levers,
             dofs: chain.dofs(),
-            body: links(&BODY),
+            body: links(&arm.body_links),
             scene,
         }
     }
@@ -411,14 +397,14 @@ mod tests {
 
     #[test]
     fn the_poser_gives_the_layout_s_link_poses_exactly() {
-        let (robot, _, mut layout) = setup();
+        let (arm, mut layout) = setup();
         layout.joints = [0.3, -0.1];
-        let poser = layout.poser(&robot);
-        let hand = robot.link_index("rarm_hand").unwrap();
+        let poser = layout.poser(&arm);
+        let hand = arm.robot.link_index("rarm_hand").unwrap();
         let mut hands = Vec::new();
         for q in [[0.9, -0.3, -0.2, -1.0], [0.0; 4], [1.5, 0.2, 0.7, -0.3]] {
             let poses = poser.link_poses(&q);
-            assert_eq!(poses, layout.link_poses(&robot, &q));
+            assert_eq!(poses, layout.link_poses(&arm, &q));
             hands.push(poses[hand].translation.vector);
         }
         assert!((hands[0] - hands[1]).norm() > 0.01 && (hands[1] - hands[2]).norm() > 0.01);
@@ -426,13 +412,13 @@ mod tests {
 
     /// The distance of one pair at posture q (m), from a query wide enough to find it.
     fn distance(
-        robot: &Robot,
+        arm: &Arm,
         layout: &SceneLayout,
         checker: &CollisionChecker,
         q: &Vector4<f64>,
         pair: (&str, &str),
     ) -> Option<Clearance> {
-        let poses = layout.link_poses(robot, q.as_slice());
+        let poses = layout.link_poses(arm, q.as_slice());
         checker
             .clearances(&poses, 0.2, &[0.0; 4])
             .into_iter()
@@ -443,21 +429,22 @@ mod tests {
     fn the_clearance_gradient_is_the_distance_derivative() {
         // Central differences of parry3d's distance between the hand and the board, and the
         // forearm and the table, against the analytic n^T J_p, at a posture above the board.
-        let (robot, chain, layout) = setup();
-        let checker = CollisionChecker::new(&robot, &chain, &layout);
+        let (arm, layout) = setup();
+        let chain = &arm.chain;
+        let checker = CollisionChecker::new(&arm, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let hand = crate::scene::to_world(&chain.position(q.as_slice())).z;
+        let hand = arm.to_world(&chain.position(q.as_slice())).z;
         let board = layout.task.def.object_index("board").unwrap();
         assert!(hand > layout.top(board), "the posture is above the board");
         for pair in [("rarm_hand", "board"), ("rarm_forearm", "table")] {
-            let c = distance(&robot, &layout, &checker, &q, pair).expect("pair within 0.2 m");
+            let c = distance(&arm, &layout, &checker, &q, pair).expect("pair within 0.2 m");
             assert!(c.distance > 0.0, "{pair:?} separated");
             let h = 1e-3;
             for i in 0..4 {
                 let mut e = Vector4::zeros();
                 e[i] = h;
-                let up = distance(&robot, &layout, &checker, &(q + e), pair).unwrap();
-                let down = distance(&robot, &layout, &checker, &(q - e), pair).unwrap();
+                let up = distance(&arm, &layout, &checker, &(q + e), pair).unwrap();
+                let down = distance(&arm, &layout, &checker, &(q - e), pair).unwrap();
                 let fd = (up.distance - down.distance) / (2.0 * h);
                 assert!(
                     (fd - c.gradient[i]).abs() <= 0.02 * c.gradient.amax() + 1e-3,
@@ -470,10 +457,10 @@ mod tests {
 
     #[test]
     fn pairs_are_reported_when_a_step_could_bring_them_within_the_margin() {
-        let (robot, chain, layout) = setup();
-        let checker = CollisionChecker::new(&robot, &chain, &layout);
+        let (arm, layout) = setup();
+        let checker = CollisionChecker::new(&arm, &layout);
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let poses = layout.link_poses(&robot, q.as_slice());
+        let poses = layout.link_poses(&arm, q.as_slice());
         let all = checker.clearances(&poses, 0.2, &[0.0; 4]);
         let board = all
             .iter()
@@ -499,7 +486,11 @@ mod tests {
         let hand = &checker.levers[2];
         assert!(hand.iter().all(|l| *l > 0.02 && *l < 0.5), "{hand}");
         for c in &all {
-            let k = ARM.iter().position(|n| *n == &*c.link).unwrap();
+            let k = checker
+                .arm
+                .iter()
+                .position(|(_, n, _)| *n == c.link)
+                .unwrap();
             let bound = checker.levers[k].sum() + 1e-9;
             assert!(
                 c.gradient.abs().sum() <= bound,

@@ -2,7 +2,7 @@ use super::{
     CollisionChecker, Context, Desired, Method, ReachParams, SolverParams, reach, reproduce,
 };
 use crate::progress::Progress;
-use crate::robot::{Chain, Robot};
+use crate::robot::{Arm, Robot};
 use crate::scene::SceneLayout;
 use crate::task::{Task, Vary};
 use rayon::prelude::*;
@@ -160,8 +160,8 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 }
 
 /// The context of a cost-map cell at `coords`: what the task's context varies set there.
-pub fn cell_context(robot: &Robot, layout: &SceneLayout, coords: [f64; 2]) -> Context {
-    Context::new("cell", layout.with_context_coords(coords), layout, robot)
+pub fn cell_context(arm: &Arm, layout: &SceneLayout, coords: [f64; 2]) -> Context {
+    Context::new("cell", layout.with_context_coords(coords), layout, arm)
 }
 
 /// The metric reproduction and the collision-aware one over an `n x n` grid of contexts, in parallel (each cell is
@@ -172,15 +172,14 @@ pub fn cell_context(robot: &Robot, layout: &SceneLayout, coords: [f64; 2]) -> Co
 /// then theta_d(T), then its own spread of starts). `progress`
 /// advances as each cell finishes.
 pub fn costmap(
-    robot: &Robot,
-    chain: &Chain,
+    arm: &Arm,
     desired: &Desired,
     layout: &SceneLayout,
     n: usize,
     solver: &SolverParams,
     progress: &dyn Progress,
 ) -> CostMap {
-    let [r1, r2] = map_ranges(robot, layout);
+    let [r1, r2] = map_ranges(&arm.robot, layout);
     let (first, second) = (linspace(r1[0], r1[1], n), linspace(r2[0], r2[1], n));
     let coords: Vec<[f64; 2]> = first
         .iter()
@@ -189,29 +188,20 @@ pub fn costmap(
     let cells = coords
         .par_iter()
         .map(|&c| {
-            let ctx = cell_context(robot, layout, c);
-            let checker = CollisionChecker::new(robot, chain, &ctx.layout);
+            let ctx = cell_context(arm, layout, c);
+            let checker = CollisionChecker::new(arm, &ctx.layout);
             // The map keeps only the paper's H of the metric, so its transferred weights (the
             // collision-aware method's, scored for the named contexts' baselines) are not made.
             let paper = super::SolverParams {
                 joint_weights: super::JointWeights::Demonstrated,
                 ..*solver
             };
-            let r = reproduce(
-                robot,
-                chain,
-                desired,
-                &ctx,
-                Method::Metric,
-                &checker,
-                &paper,
-            );
-            let avoid = reproduce(robot, chain, desired, &ctx, Method::Avoid, &checker, solver);
+            let r = reproduce(arm, desired, &ctx, Method::Metric, &checker, &paper);
+            let avoid = reproduce(arm, desired, &ctx, Method::Avoid, &checker, solver);
             let end = desired.len() - 1;
             let target = ctx.goal + desired.x[end];
             let reference = reach(
-                robot,
-                chain,
+                arm,
                 &checker,
                 &ctx.layout,
                 &target,

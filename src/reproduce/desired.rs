@@ -1,6 +1,6 @@
 use crate::data::Modality;
 use crate::learn::TaskModel;
-use crate::robot::Chain;
+use crate::robot::Arm;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::borrow::Cow;
 use thiserror::Error;
@@ -123,18 +123,18 @@ impl Desired {
 
     /// The same trajectories with theta*(t) computed for the demonstrated context whose goal
     /// marker is `goal` (world, m), so that every context reproduced from them shares it.
-    pub fn with_optima(mut self, chain: &Chain, goal: Vector3<f64>) -> Self {
-        let theta = super::solver::demonstrated_optima(chain, &self, &goal);
+    pub fn with_optima(mut self, arm: &Arm, goal: Vector3<f64>) -> Self {
+        let theta = super::solver::demonstrated_optima(arm, &self, &goal);
         self.optima = Some(Optima { goal, theta });
         self
     }
 
     /// theta*(t) for the demonstrated context whose goal marker is `goal`: the stored one when
     /// it was computed for that goal (to a nanometre), else computed now.
-    pub fn optima_at(&self, chain: &Chain, goal: &Vector3<f64>) -> Cow<'_, [DVector<f64>]> {
+    pub fn optima_at(&self, arm: &Arm, goal: &Vector3<f64>) -> Cow<'_, [DVector<f64>]> {
         match &self.optima {
             Some(o) if (o.goal - goal).amax() <= 1e-9 => Cow::Borrowed(&o.theta),
-            _ => Cow::Owned(super::solver::demonstrated_optima(chain, self, goal)),
+            _ => Cow::Owned(super::solver::demonstrated_optima(arm, self, goal)),
         }
     }
 

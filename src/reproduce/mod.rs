@@ -54,18 +54,12 @@ pub(crate) fn dynamic_matrix<const N: usize>(
     nalgebra::DMatrix::from_column_slice(N, N, m.as_slice())
 }
 
-/// The HOAP-2 robot, its right arm and the chess scenario's demonstrated layout: the scene the
+/// The HOAP-2 and its right arm and the chess scenario's demonstrated layout: the scene the
 /// stage's unit tests reproduce in.
 #[cfg(test)]
-fn chess_scene() -> (
-    crate::robot::Robot,
-    crate::robot::Chain,
-    crate::scene::SceneLayout,
-) {
+fn chess_scene() -> (crate::robot::Arm, crate::scene::SceneLayout) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/chess.toml");
     let s = crate::scenario::Scenario::from_file(std::path::Path::new(path)).unwrap();
-    let robot = crate::robot::Robot::from_file(&s.robot_path()).unwrap();
-    let chain = crate::robot::Chain::right_arm(&robot).unwrap();
     let layout = crate::scene::SceneLayout::demonstrated(s.task());
-    (robot, chain, layout)
+    (s.arm().unwrap(), layout)
 }

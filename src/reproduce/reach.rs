@@ -4,8 +4,8 @@
 
 use super::CollisionChecker;
 use super::{dynamic, fixed};
-use crate::robot::{Chain, IkParams, Robot, dls_step_at};
-use crate::scene::{SceneLayout, to_base};
+use crate::robot::{Arm, IkParams, dls_step_at};
+use crate::scene::SceneLayout;
 use nalgebra::{DVector, SVector, Vector3};
 
 /// Settings of [`reach`].
@@ -73,30 +73,29 @@ fn halton<const N: usize>(i: usize) -> [f64; N] {
 /// so that the starts explore different branches. The search stops at the first
 /// collision-free posture within `p.tolerance_m`.
 pub fn reach(
-    robot: &Robot,
-    chain: &Chain,
+    arm: &Arm,
     checker: &CollisionChecker,
     layout: &SceneLayout,
     target: &Vector3<f64>,
     guesses: &[DVector<f64>],
     p: &ReachParams,
 ) -> Reach {
-    crate::with_dofs!(chain.dofs(), N => {
-        reach_fixed::<N>(robot, chain, checker, layout, target, guesses, p)
+    crate::with_dofs!(arm.dofs(), N => {
+        reach_fixed::<N>(arm, checker, layout, target, guesses, p)
     })
 }
 
 /// [`reach`] for a chain of N joints.
 fn reach_fixed<const N: usize>(
-    robot: &Robot,
-    chain: &Chain,
+    arm: &Arm,
     checker: &CollisionChecker,
     layout: &SceneLayout,
     target: &Vector3<f64>,
     guesses: &[DVector<f64>],
     p: &ReachParams,
 ) -> Reach {
-    let target_base = to_base(target);
+    let chain = &arm.chain;
+    let target_base = arm.to_base(target);
     let ik = IkParams::default();
     let limits = chain.limits();
     let inner = |i: usize| {
@@ -116,7 +115,7 @@ fn reach_fixed<const N: usize>(
                 lo + (hi - lo) * u[i]
             })
         }));
-    let poser = layout.poser(robot);
+    let poser = layout.poser(arm);
     let collides = |q: &SVector<f64, N>| {
         let poses = poser.link_poses(q.as_slice());
         !checker.check(0, &poses).is_empty()
@@ -178,7 +177,7 @@ fn reach_fixed<const N: usize>(
 mod tests {
     use super::*;
     use crate::reproduce::chess_scene as setup;
-    use crate::scene::to_world;
+
     #[allow(unused_imports)]
     use nalgebra::{DMatrix, DVector, Matrix3x4, Matrix4, Vector4};
 
@@ -199,43 +198,28 @@ mod tests {
 
     #[test]
     fn a_point_the_arm_was_at_is_reachable_and_one_beyond_its_length_is_not() {
-        let (robot, chain, layout) = setup();
-        let checker = CollisionChecker::new(&robot, &chain, &layout);
+        let (arm, layout) = setup();
+        let chain = &arm.chain;
+        let checker = CollisionChecker::new(&arm, &layout);
         // A collision-free posture in front of the robot, above the board.
         let q = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let poses = layout.link_poses(&robot, q.as_slice());
+        let poses = layout.link_poses(&arm, q.as_slice());
         assert!(checker.check(0, &poses).is_empty());
-        let at = to_world(&chain.position(q.as_slice()));
+        let at = arm.to_world(&chain.position(q.as_slice()));
         // From far-off starts only (no guess), the search finds a posture that puts the hand there.
-        let r = reach(
-            &robot,
-            &chain,
-            &checker,
-            &layout,
-            &at,
-            &[],
-            &ReachParams::default(),
-        );
+        let r = reach(&arm, &checker, &layout, &at, &[], &ReachParams::default());
         assert!(r.reachable && r.error <= 0.005, "{r:?}");
-        let hand = to_world(&chain.position(r.posture.as_slice()));
+        let hand = arm.to_world(&chain.position(r.posture.as_slice()));
         assert!((hand - at).norm() <= 0.005);
         // 0.5 m beyond the upper arm's frame is far beyond the arm (0.201 m from the shoulder
         // joint to the hand point, the joint a few centimetres from that frame): the best miss
         // is at least the difference, less that offset.
-        let shoulder = layout.link_poses(&robot, q.as_slice())
-            [robot.link_index("rarm_upper_arm").unwrap()]
+        let shoulder = layout.link_poses(&arm, q.as_slice())
+            [arm.robot.link_index("rarm_upper_arm").unwrap()]
         .translation
         .vector;
         let far = shoulder + Vector3::new(0.5, 0.0, 0.0);
-        let r = reach(
-            &robot,
-            &chain,
-            &checker,
-            &layout,
-            &far,
-            &[],
-            &ReachParams::default(),
-        );
+        let r = reach(&arm, &checker, &layout, &far, &[], &ReachParams::default());
         assert!(!r.reachable && r.error >= 0.5 - 0.25, "{r:?}");
     }
 }

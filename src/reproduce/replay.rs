@@ -1,11 +1,10 @@
 use super::{Context, Reproduction};
 use crate::progress::Progress;
-use crate::robot::Robot;
+use crate::robot::Arm;
 use crate::sim::{Frame, SceneWatch, SimError, World, WorldParams};
 use nalgebra::{DVector, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
-use std::path::Path;
 
 /// The timing and grip a replay takes from the demonstrations.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,8 +73,7 @@ const FRAME_RATE_HZ: f64 = 15.0;
 /// constraint binds) takes that replay's outcome instead of running it again. `progress`
 /// advances once per item: as its replay finishes, or, for a twin, when the outcomes are in.
 pub fn replay_distinct(
-    urdf: &Path,
-    robot: &Robot,
+    arm: &Arm,
     items: &[(usize, &Context, &Reproduction)],
     grasp: &GraspPlan,
     progress: &dyn Progress,
@@ -88,7 +86,7 @@ pub fn replay_distinct(
         .par_iter()
         .map(|&i| {
             let (_, ctx, rep) = items[i];
-            let outcome = replay(urdf, robot, ctx, rep, grasp)?;
+            let outcome = replay(arm, ctx, rep, grasp)?;
             progress.advance();
             Ok(outcome)
         })
@@ -119,8 +117,7 @@ pub fn replay_distinct(
 /// (in the hand frame), if within the plan's capture range, and centres it there;
 /// the object is released at the end if the task's script releases it.
 pub fn replay(
-    urdf: &Path,
-    robot: &Robot,
+    arm: &Arm,
     ctx: &Context,
     rep: &Reproduction,
     grasp: &GraspPlan,
@@ -134,7 +131,7 @@ pub fn replay(
         grasp_tolerance_m: grasp.tolerance_m + gripper.grip.map_or(0.0, |g| g.norm()),
         ..WorldParams::default()
     };
-    let mut world = World::new(urdf, robot, &ctx.layout, q0.as_slice(), params)?;
+    let mut world = World::new(arm, &ctx.layout, q0.as_slice(), params)?;
     let watch = SceneWatch::start(&world, &ctx.layout);
     let object = watch.object();
     let steps = (duration_s * world.rate_hz()).round().max(1.0) as usize;

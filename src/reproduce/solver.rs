@@ -2,8 +2,8 @@
 use super::dynamic_matrix;
 use super::{Collision, CollisionChecker, Desired};
 use super::{dynamic, fixed, fixed_matrix};
-use crate::robot::{Chain, Robot};
-use crate::scene::{SceneLayout, to_world};
+use crate::robot::Arm;
+use crate::scene::SceneLayout;
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 use serde::Serialize;
 
@@ -68,15 +68,11 @@ pub struct Context {
 impl Context {
     /// "demonstrated" (the demonstrations' layout) and the scenario's named contexts: what the
     /// task's context varies set to each one's value (the goal moved, joints turned).
-    pub fn named(
-        scenario: &crate::scenario::Scenario,
-        base: &SceneLayout,
-        robot: &Robot,
-    ) -> Vec<Self> {
-        let mut out = vec![Self::new(DEMONSTRATED, base.clone(), base, robot)];
+    pub fn named(scenario: &crate::scenario::Scenario, base: &SceneLayout, arm: &Arm) -> Vec<Self> {
+        let mut out = vec![Self::new(DEMONSTRATED, base.clone(), base, arm)];
         for c in &scenario.contexts {
             let layout = base.with_context_coords(c.coords());
-            out.push(Self::new(c.name.clone(), layout, base, robot));
+            out.push(Self::new(c.name.clone(), layout, base, arm));
         }
         out
     }
@@ -87,13 +83,13 @@ impl Context {
         name: impl Into<String>,
         layout: SceneLayout,
         demonstrated: &SceneLayout,
-        robot: &Robot,
+        arm: &Arm,
     ) -> Self {
-        let goal = layout.goal_marker(robot);
+        let goal = layout.goal_marker(arm);
         let object = layout.task_object();
         Self {
             name: name.into(),
-            shift: goal - demonstrated.goal_marker(robot),
+            shift: goal - demonstrated.goal_marker(arm),
             object_shift: layout.object_center(object) - demonstrated.object_center(object),
             layout,
             goal,
@@ -277,7 +273,7 @@ type Hand<const N: usize> = (Vector3<f64>, SMatrix<f64, 3, N>);
 /// `H(theta) = (theta - theta_d)^T Wt (theta - theta_d) + (x(theta) - x_d)^T Wx (x(theta) - x_d)`
 /// (eq. 2, x relative to the goal) over theta in the box `lo..hi` (absolute joint angles).
 struct StepProblem<'a, const N: usize> {
-    chain: &'a Chain,
+    arm: &'a Arm,
     goal: &'a Vector3<f64>,
     theta_d: SVector<f64, N>,
     x_d: Vector3<f64>,
@@ -293,15 +289,15 @@ impl<'a, const N: usize> StepProblem<'a, N> {
     /// Time `k` of `desired` minimised with joint weights `wt` over the whole joint box: no
     /// speed limit, no clearance (the task as the metric wants it at that time, not a path).
     fn over_limits(
-        chain: &'a Chain,
+        arm: &'a Arm,
         goal: &'a Vector3<f64>,
         desired: &Desired,
         k: usize,
         wt: SMatrix<f64, N, N>,
     ) -> Self {
-        let limits = chain.limits();
+        let limits = arm.chain.limits();
         Self {
-            chain,
+            arm,
             goal,
             theta_d: fixed(&desired.theta[k]),
             x_d: desired.x[k],
@@ -321,14 +317,14 @@ impl<'a, const N: usize> StepProblem<'a, N> {
 
     /// The hand relative to the goal at `theta`, and the position Jacobian there.
     fn hand(&self, theta: &SVector<f64, N>) -> Hand<N> {
-        let (p, j) = self.chain.position_jacobian_fixed(theta.as_slice());
-        (to_world(&p) - self.goal, j)
+        let (p, j) = self.arm.chain.position_jacobian_fixed(theta.as_slice());
+        (self.arm.to_world(&p) - self.goal, j)
     }
 
     /// H at `theta` (the tests' measure of a solution).
     #[cfg(test)]
     fn cost(&self, theta: &SVector<f64, N>) -> f64 {
-        let x = to_world(&self.chain.position(theta.as_slice())) - self.goal;
+        let x = self.arm.hand_world(theta.as_slice()) - self.goal;
         self.cost_with(theta, &x)
     }
 
@@ -480,32 +476,31 @@ fn step_bounds<const N: usize>(
 /// gradient over the joints ([`CollisionChecker::clearances`]). Every step is checked for
 /// collisions.
 pub fn reproduce(
-    robot: &Robot,
-    chain: &Chain,
+    arm: &Arm,
     desired: &Desired,
     ctx: &Context,
     method: Method,
     checker: &CollisionChecker,
     solver: &SolverParams,
 ) -> Reproduction {
-    crate::with_dofs!(chain.dofs(), N => {
-        reproduce_fixed::<N>(robot, chain, desired, ctx, method, checker, solver)
+    crate::with_dofs!(arm.dofs(), N => {
+        reproduce_fixed::<N>(arm, desired, ctx, method, checker, solver)
     })
 }
 
 /// [`reproduce`] for a chain of N joints.
 fn reproduce_fixed<const N: usize>(
-    robot: &Robot,
-    chain: &Chain,
+    arm: &Arm,
     desired: &Desired,
     ctx: &Context,
     method: Method,
     checker: &CollisionChecker,
     solver: &SolverParams,
 ) -> Reproduction {
+    let chain = &arm.chain;
     let limits = chain.limits();
     let clamp = |q: SVector<f64, N>| chain.clamp_to_limits(&q);
-    let world = |q: &SVector<f64, N>| to_world(&chain.position(q.as_slice()));
+    let world = |q: &SVector<f64, N>| arm.hand_world(q.as_slice());
     let n = desired.len();
     let max_step = match desired.step_s() {
         Some(dt) => SVector::<f64, N>::from_fn(|i, _| chain.max_velocity()[i] * dt),
@@ -518,7 +513,7 @@ fn reproduce_fixed<const N: usize>(
     saturations += (0..N).filter(|&i| start[i] != theta_d0[i]).count();
     theta.push(start);
     // The link poses of the context's layout, for the clearance queries and the collision check.
-    let poser = ctx.layout.poser(robot);
+    let poser = ctx.layout.poser(arm);
     let mut guard = (method == Method::Avoid).then_some(ClearanceGuard {
         poser: &poser,
         checker,
@@ -527,7 +522,7 @@ fn reproduce_fixed<const N: usize>(
         near: None,
     });
     let transferred = (solver.joint_weights == super::JointWeights::Transferred).then(|| {
-        let optima = desired.optima_at(chain, &(ctx.goal - ctx.shift));
+        let optima = desired.optima_at(arm, &(ctx.goal - ctx.shift));
         super::transferred_weights(desired, chain, &optima, &ctx.shift, &ctx.object_shift)
     });
     let w_theta = match (method, &transferred) {
@@ -535,7 +530,7 @@ fn reproduce_fixed<const N: usize>(
         _ => &desired.w_theta,
     };
     let steps = Steps {
-        chain,
+        arm,
         desired,
         w_theta,
         ctx,
@@ -603,7 +598,7 @@ const OPTIMUM_ITERATIONS: usize = 100;
 /// limits) inside the joint limits, with the demonstrated weights and no speed limit or
 /// clearance (the task as the metric wants it, not a path).
 pub(super) fn demonstrated_optima(
-    chain: &Chain,
+    arm: &Arm,
     desired: &Desired,
     goal: &Vector3<f64>,
 ) -> Vec<DVector<f64>> {
@@ -612,12 +607,12 @@ pub(super) fn demonstrated_optima(
         max_iterations: OPTIMUM_ITERATIONS,
         ..SolverParams::default()
     };
-    crate::with_dofs!(chain.dofs(), N => {
+    crate::with_dofs!(arm.dofs(), N => {
         (0..desired.len())
             .map(|k| {
                 let wt = fixed_matrix::<N>(&desired.w_theta[k]);
-                let problem = StepProblem::over_limits(chain, goal, desired, k, wt);
-                let start = chain.clamp_to_limits(&fixed::<N>(&desired.theta[k]));
+                let problem = StepProblem::over_limits(arm, goal, desired, k, wt);
+                let start = arm.chain.clamp_to_limits(&fixed::<N>(&desired.theta[k]));
                 dynamic(&problem.solve(start, &params))
             })
             .collect()
@@ -626,7 +621,7 @@ pub(super) fn demonstrated_optima(
 
 /// What every time step of one reproduction shares.
 struct Steps<'a, const N: usize> {
-    chain: &'a Chain,
+    arm: &'a Arm,
     desired: &'a Desired,
     /// The W_theta(t) the method minimises with (the desired one, or transferred to the context).
     w_theta: &'a [DMatrix<f64>],
@@ -648,7 +643,7 @@ impl<const N: usize> Steps<'_, N> {
         guard: &mut Option<ClearanceGuard<N>>,
     ) -> SVector<f64, N> {
         let (desired, method) = (self.desired, self.method);
-        let bounds = step_bounds(&prev, self.chain.limits(), &self.max_step);
+        let bounds = step_bounds(&prev, self.arm.chain.limits(), &self.max_step);
         let theta_d = fixed::<N>(&desired.theta[k]);
         if method == Method::Joints {
             let want = theta_d - prev;
@@ -660,7 +655,7 @@ impl<const N: usize> Steps<'_, N> {
             _ => (fixed_matrix(&self.w_theta[k]), desired.w_x[k]),
         };
         let problem = StepProblem {
-            chain: self.chain,
+            arm: self.arm,
             goal: &self.ctx.goal,
             theta_d,
             x_d: desired.x[k],
@@ -895,11 +890,8 @@ mod tests {
         assert!((q[3] - 4.0).abs() < 1e-12);
     }
 
-    fn hoap2_arm() -> (Robot, Chain) {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf");
-        let robot = Robot::from_file(std::path::Path::new(path)).unwrap();
-        let chain = Chain::right_arm(&robot).unwrap();
-        (robot, chain)
+    fn hoap2_arm() -> Arm {
+        crate::reproduce::chess_scene().0
     }
 
     #[test]
@@ -908,14 +900,15 @@ mod tests {
         // Gauss-Newton answer the finite-difference gradient of the true H(t) vanishes along
         // every free joint and points out of the box along every held one (the KKT conditions),
         // and H is below the single step's and below theta_d's.
-        let (_, chain) = hoap2_arm();
+        let arm = hoap2_arm();
+        let chain = &arm.chain;
         let goal = Vector3::new(0.17, -0.10, 0.30);
         let prev = Vector4::new(0.9, -0.4, 0.1, -1.2);
         let wt = random_spd4(3) * 2.0;
         let wx = Matrix3::from_diagonal(&Vector3::new(4000.0, 2500.0, 6000.0));
         for max_step in [0.35f64, 0.05] {
             let problem = StepProblem {
-                chain: &chain,
+                arm: &arm,
                 goal: &goal,
                 theta_d: Vector4::new(0.7, -0.3, 0.0, -1.0),
                 x_d: Vector3::new(-0.02, 0.03, 0.04),
@@ -967,14 +960,10 @@ mod tests {
 
     /// A still arm whose two models disagree: theta_d's hand `offset` (m) from x_d, held there
     /// for 30 steps over 3 s.
-    fn disagreeing(
-        robot: &Robot,
-        chain: &Chain,
-        layout: &SceneLayout,
-        offset: Vector3<f64>,
-    ) -> Desired {
+    fn disagreeing(arm: &Arm, layout: &SceneLayout, offset: Vector3<f64>) -> Desired {
+        let chain = &arm.chain;
         let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let hand = to_world(&chain.position(q0.as_slice())) - layout.goal_marker(robot);
+        let hand = arm.to_world(&chain.position(q0.as_slice())) - layout.goal_marker(arm);
         let n = 30;
         Desired {
             times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
@@ -990,11 +979,11 @@ mod tests {
 
     #[test]
     fn the_demonstrated_optimum_minimises_h() {
-        let (robot, chain, layout) = crate::reproduce::chess_scene();
-        let goal = layout.goal_marker(&robot);
+        let (arm, layout) = crate::reproduce::chess_scene();
+        let goal = layout.goal_marker(&arm);
         // Where the models agree, H = 0 at theta_d: the minimum itself.
-        let agree = disagreeing(&robot, &chain, &layout, Vector3::zeros());
-        let optima = demonstrated_optima(&chain, &agree, &goal);
+        let agree = disagreeing(&arm, &layout, Vector3::zeros());
+        let optima = demonstrated_optima(&arm, &agree, &goal);
         assert!(
             (&optima[0] - &agree.theta[0]).amax() < 1e-9,
             "{}",
@@ -1002,10 +991,10 @@ mod tests {
         );
         // 20 mm apart: H's gradient vanishes at the optimum (central differences), which lies
         // inside the limits, below H at theta_d and with the hand between the two.
-        let apart = disagreeing(&robot, &chain, &layout, Vector3::new(0.0, 0.02, 0.0));
-        let q = fixed::<4>(&demonstrated_optima(&chain, &apart, &goal)[0]);
+        let apart = disagreeing(&arm, &layout, Vector3::new(0.0, 0.02, 0.0));
+        let q = fixed::<4>(&demonstrated_optima(&arm, &apart, &goal)[0]);
         let problem =
-            StepProblem::over_limits(&chain, &goal, &apart, 0, fixed_matrix(&apart.w_theta[0]));
+            StepProblem::over_limits(&arm, &goal, &apart, 0, fixed_matrix(&apart.w_theta[0]));
         let (h, h_d) = (problem.cost(&q), problem.cost(&fixed(&apart.theta[0])));
         assert!(h < 0.5 * h_d, "{h} vs {h_d}");
         for i in 0..4 {
@@ -1016,14 +1005,14 @@ mod tests {
         let miss = (problem.hand(&q).0 - apart.x[0]).norm();
         assert!(miss > 1e-4 && miss < 0.02, "{miss}");
         // Stored for the demonstrated goal, it is used for it alone.
-        let stored = apart.clone().with_optima(&chain, goal);
+        let stored = apart.clone().with_optima(&arm, goal);
         assert!(matches!(
-            stored.optima_at(&chain, &goal),
+            stored.optima_at(&arm, &goal),
             std::borrow::Cow::Borrowed(_)
         ));
         let elsewhere = goal + Vector3::x() * 0.01;
         assert!(matches!(
-            stored.optima_at(&chain, &elsewhere),
+            stored.optima_at(&arm, &elsewhere),
             std::borrow::Cow::Owned(_)
         ));
     }
@@ -1036,7 +1025,8 @@ mod tests {
         // Carrying theta_d's hand, the minimum of H' over the whole joint box is 11 mm off the
         // moved x_d; carrying theta*'s, the metric's own posture, it is as near as where the
         // demonstrations were given.
-        let (robot, chain, layout) = crate::reproduce::chess_scene();
+        let (arm, layout) = crate::reproduce::chess_scene();
+        let chain = &arm.chain;
         let sym = |u: [f64; 10]| {
             Matrix4::new(
                 u[0], u[1], u[2], u[3], u[1], u[4], u[5], u[6], u[2], u[5], u[7], u[8], u[3], u[6],
@@ -1064,21 +1054,21 @@ mod tests {
             grasp_at: None,
             optima: None,
         };
-        let goal = layout.goal_marker(&robot);
-        let left = Context::new("left", layout.with_goal([0.171, -0.05]), &layout, &robot);
+        let goal = layout.goal_marker(&arm);
+        let left = Context::new("left", layout.with_goal([0.171, -0.05]), &layout, &arm);
         let limits = chain.limits();
         // The smallest H'(T) over the joint box (Gauss-Newton from 200 spread starts), and how
         // far its hand ends from the moved x_d(T).
         let nearest = |optima: &[DVector<f64>]| {
             let w = super::super::transferred_weights(
                 &desired,
-                &chain,
+                chain,
                 optima,
                 &left.shift,
                 &left.object_shift,
             );
             let problem =
-                StepProblem::<4>::over_limits(&chain, &left.goal, &desired, 0, fixed_matrix(&w[0]));
+                StepProblem::<4>::over_limits(&arm, &left.goal, &desired, 0, fixed_matrix(&w[0]));
             let params = SolverParams {
                 max_iterations: 200,
                 ..SolverParams::default()
@@ -1095,11 +1085,11 @@ mod tests {
                 .unwrap();
             (problem.hand(&best).0 - desired.x[0]).norm()
         };
-        let theta_d_hand = to_world(&chain.position(desired.theta[0].as_slice())) - goal;
+        let theta_d_hand = arm.to_world(&chain.position(desired.theta[0].as_slice())) - goal;
         assert!((theta_d_hand - desired.x[0]).norm() > 0.025);
-        let here = demonstrated_optima(&chain, &desired, &goal);
+        let here = demonstrated_optima(&arm, &desired, &goal);
         let miss_here =
-            (to_world(&chain.position(here[0].as_slice())) - goal - desired.x[0]).norm();
+            (arm.to_world(&chain.position(here[0].as_slice())) - goal - desired.x[0]).norm();
         let (carried_theta_d, carried_optimum) = (nearest(&desired.theta), nearest(&here));
         assert!(carried_theta_d > 0.01, "{carried_theta_d}");
         assert!(
@@ -1113,11 +1103,12 @@ mod tests {
         // x_d(t) takes the hand 60 mm straight down from above the board, through it, with
         // W_x far above W_theta: the metric follows it into the board; the collision-aware
         // reproduction stops above it, colliding nowhere, and keeps the damper's clearance.
-        let (robot, chain, layout) = crate::reproduce::chess_scene();
-        let ctx = Context::new("test", layout.clone(), &layout, &robot);
-        let checker = CollisionChecker::new(&robot, &chain, &layout);
+        let (arm, layout) = crate::reproduce::chess_scene();
+        let chain = &arm.chain;
+        let ctx = Context::new("test", layout.clone(), &layout, &arm);
+        let checker = CollisionChecker::new(&arm, &layout);
         let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
-        let start = to_world(&chain.position(q0.as_slice())) - ctx.goal;
+        let start = arm.to_world(&chain.position(q0.as_slice())) - ctx.goal;
         let n = 60;
         let desired = Desired {
             times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
@@ -1132,24 +1123,8 @@ mod tests {
             optima: None,
         };
         let params = SolverParams::default();
-        let metric = reproduce(
-            &robot,
-            &chain,
-            &desired,
-            &ctx,
-            Method::Metric,
-            &checker,
-            &params,
-        );
-        let avoid = reproduce(
-            &robot,
-            &chain,
-            &desired,
-            &ctx,
-            Method::Avoid,
-            &checker,
-            &params,
-        );
+        let metric = reproduce(&arm, &desired, &ctx, Method::Metric, &checker, &params);
+        let avoid = reproduce(&arm, &desired, &ctx, Method::Avoid, &checker, &params);
         assert!(
             metric.collision_steps > 0,
             "the metric goes through the board"
@@ -1158,7 +1133,7 @@ mod tests {
         let lowest = |r: &Reproduction| r.hand_world.iter().map(|h| h.z).fold(f64::MAX, f64::min);
         assert!(lowest(&avoid) > lowest(&metric) + 0.01);
         for q in &avoid.theta {
-            let poses = layout.link_poses(&robot, q.as_slice());
+            let poses = layout.link_poses(&arm, q.as_slice());
             for c in checker.clearances(&poses, 0.02, &[0.0; 4]) {
                 // The safeguard's floor: half the damper's safety distance.
                 let floor = 0.5 * params.clearance.clearance_m;

@@ -6,12 +6,11 @@ use super::{
     replay_distinct, reproduce,
 };
 use crate::progress::Progress;
-use crate::robot::{Chain, Robot};
+use crate::robot::Arm;
 use crate::scene::SceneLayout;
 use crate::sim::SimError;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::path::Path;
 
 /// One cost-map cell's reproduction replayed in physics.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -54,9 +53,7 @@ pub fn subsample_indices(n: usize, per_axis: usize) -> Vec<usize> {
 /// order, then method order, whatever the thread count; `progress` advances once per result.
 #[allow(clippy::too_many_arguments)]
 pub fn replay_subsample(
-    urdf: &Path,
-    robot: &Robot,
-    chain: &Chain,
+    arm: &Arm,
     desired: &Desired,
     layout: &SceneLayout,
     map: &CostMap,
@@ -68,7 +65,7 @@ pub fn replay_subsample(
 ) -> Result<Vec<ReplayedCell>, SimError> {
     let contexts: Vec<_> = cells
         .iter()
-        .map(|&c| cell_context(robot, layout, map.cells[c].coords))
+        .map(|&c| cell_context(arm, layout, map.cells[c].coords))
         .collect();
     let jobs: Vec<(usize, Method)> = (0..cells.len())
         .flat_map(|k| methods.iter().map(move |m| (k, *m)))
@@ -76,16 +73,8 @@ pub fn replay_subsample(
     let reps: Vec<_> = jobs
         .par_iter()
         .map(|&(k, method)| {
-            let checker = CollisionChecker::new(robot, chain, &contexts[k].layout);
-            reproduce(
-                robot,
-                chain,
-                desired,
-                &contexts[k],
-                method,
-                &checker,
-                solver,
-            )
+            let checker = CollisionChecker::new(arm, &contexts[k].layout);
+            reproduce(arm, desired, &contexts[k], method, &checker, solver)
         })
         .collect();
     let items: Vec<_> = jobs
@@ -93,7 +82,7 @@ pub fn replay_subsample(
         .zip(&reps)
         .map(|(&(k, _), r)| (k, &contexts[k], r))
         .collect();
-    let outcomes = replay_distinct(urdf, robot, &items, grasp, progress)?;
+    let outcomes = replay_distinct(arm, &items, grasp, progress)?;
     Ok(jobs
         .iter()
         .zip(outcomes)

@@ -459,7 +459,8 @@ mod tests {
 
     #[test]
     fn the_transfer_moves_the_hoap2_hand_by_the_shift() {
-        let (_, chain, _) = crate::reproduce::chess_scene();
+        let (arm, _) = crate::reproduce::chess_scene();
+        let chain = &arm.chain;
         let theta_d = Vector4::new(0.6, -0.5, -0.1, -1.2);
         let w = spd(2) * 100.0;
         for shift in [
@@ -467,7 +468,7 @@ mod tests {
             Vector3::new(0.0, 0.05, 0.0),
             Vector3::new(-0.03, -0.04, 0.01),
         ] {
-            let (v, _) = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
+            let (v, _) = transfer(chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
             let moved =
                 chain.position((theta_d + v).as_slice()) - chain.position(theta_d.as_slice());
             assert!((moved - shift).norm() < 1e-8, "{moved} vs {shift}");
@@ -475,7 +476,7 @@ mod tests {
         // For a small shift it solves J v = dg with the hand's orientation changed least: the
         // turn J_w v is orthogonal to the turn J_w n of the null direction n of J.
         let shift = Vector3::new(0.0005, -0.0003, 0.0002);
-        let (v, _) = transfer(&chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
+        let (v, _) = transfer(chain, &theta_d, &w.try_inverse().unwrap(), &shift, None);
         let (_, j) = chain.position_jacobian_fixed::<4>(theta_d.as_slice());
         let (_, _, jw) = chain.pose_jacobians(theta_d.as_slice());
         let jw = Matrix3x4::from_iterator(jw.iter().copied());
@@ -497,7 +498,8 @@ mod tests {
 
     #[test]
     fn out_of_reach_the_last_change_that_reached_is_kept() {
-        let (_, chain, _) = crate::reproduce::chess_scene();
+        let (arm, _) = crate::reproduce::chess_scene();
+        let chain = &arm.chain;
         // The elbow straightens along the path, so a hand moved 4 cm outwards is reached early
         // and out of reach late.
         let n = 30;
@@ -519,12 +521,12 @@ mod tests {
         };
         let q = chain.position(theta[0].as_slice());
         let shift = (q - chain.position(&[0.6, -0.5, -0.1, 0.0])).normalize() * -0.04;
-        let got = transferred_weights(&desired, &chain, &desired.theta, &shift, &shift);
+        let got = transferred_weights(&desired, chain, &desired.theta, &shift, &shift);
         // The same steps one by one: each time's change from the previous one's where that
         // reached (afresh otherwise), and whether it reached.
         let (mut previous, mut reached, mut kept) = (None, None, 0);
         for k in 0..n {
-            let (v, miss) = transfer(&chain, &theta[k], &sigma, &shift, previous);
+            let (v, miss) = transfer(chain, &theta[k], &sigma, &shift, previous);
             previous = (miss <= REACHED_M).then_some(v);
             let used = if miss <= REACHED_M {
                 reached = Some(v);
@@ -533,7 +535,7 @@ mod tests {
                 kept += 1;
                 reached.expect("the start is in reach")
             };
-            let g = goal_relative_share(&chain, &theta[k], &sigma, &w_x).unwrap();
+            let g = goal_relative_share(chain, &theta[k], &sigma, &w_x).unwrap();
             let want = relaxed(&w, &(used * g));
             assert!(
                 (&got[k] - dynamic_matrix(&want)).amax() < 1e-9 * want.amax(),
@@ -545,14 +547,15 @@ mod tests {
 
     #[test]
     fn the_share_follows_which_frame_held_the_hand_still() {
-        let (_, chain, _) = crate::reproduce::chess_scene();
+        let (arm, _) = crate::reproduce::chess_scene();
+        let chain = &arm.chain;
         let theta_d = Vector4::new(0.6, -0.5, -0.1, -1.2);
         let (_, j) = chain.position_jacobian_fixed::<4>(theta_d.as_slice());
         let w_theta = Matrix4::identity() / 0.05f64.powi(2);
         let p = j * w_theta.try_inverse().unwrap() * j.transpose();
         let share = |sigma_x: Matrix3<f64>| {
             goal_relative_share(
-                &chain,
+                chain,
                 &theta_d,
                 &w_theta.try_inverse().unwrap(),
                 &sigma_x.try_inverse().unwrap(),
@@ -576,7 +579,8 @@ mod tests {
 
     #[test]
     fn no_shift_leaves_the_paper_s_weights() {
-        let (_, chain, _) = crate::reproduce::chess_scene();
+        let (arm, _) = crate::reproduce::chess_scene();
+        let chain = &arm.chain;
         let desired = Desired {
             times: vec![0.0, 1.0],
             theta: vec![dynamic(&Vector4::new(0.6, -0.5, -0.1, -1.2)); 2],
@@ -590,7 +594,7 @@ mod tests {
         assert_eq!(
             transferred_weights(
                 &desired,
-                &chain,
+                chain,
                 &desired.theta,
                 &Vector3::zeros(),
                 &Vector3::zeros()
@@ -598,7 +602,7 @@ mod tests {
             desired.w_theta
         );
         let shift = Vector3::new(0.02, 0.0, 0.0);
-        let moved = transferred_weights(&desired, &chain, &desired.theta, &shift, &shift);
+        let moved = transferred_weights(&desired, chain, &desired.theta, &shift, &shift);
         assert!(
             moved
                 .iter()
@@ -609,7 +613,8 @@ mod tests {
 
     #[test]
     fn before_the_grasp_the_object_s_shift_counts() {
-        let (_, chain, _) = crate::reproduce::chess_scene();
+        let (arm, _) = crate::reproduce::chess_scene();
+        let chain = &arm.chain;
         let n = 8;
         let theta: Vec<Vector4<f64>> = (0..n)
             .map(|k| Vector4::new(0.6, -0.5 + 0.02 * k as f64, -0.1, -1.2))
@@ -629,7 +634,7 @@ mod tests {
         // The sugar's case: the object stays, the goal moves. Before the grasp (times 0 to
         // 3/7) the paper's weights; from it on, what the goal's shift alone gives the times
         // from the grasp on, started afresh there.
-        let got = transferred_weights(&desired, &chain, &desired.theta, &shift, &Vector3::zeros());
+        let got = transferred_weights(&desired, chain, &desired.theta, &shift, &Vector3::zeros());
         let first = desired.times.iter().position(|&t| t >= 0.5).unwrap();
         assert_eq!(first, 4);
         assert_eq!(&got[..first], &desired.w_theta[..first]);
@@ -644,7 +649,7 @@ mod tests {
         };
         assert_eq!(
             &got[first..],
-            &transferred_weights(&after, &chain, &after.theta, &shift, &shift)[..]
+            &transferred_weights(&after, chain, &after.theta, &shift, &shift)[..]
         );
         assert!(got[first..].iter().all(|g| (g - w).amax() > 1e-6));
         // The chess case: the object moved with the goal (to rounding), the grasp changes
@@ -655,8 +660,8 @@ mod tests {
             ..desired.clone()
         };
         assert_eq!(
-            transferred_weights(&desired, &chain, &desired.theta, &shift, &along),
-            transferred_weights(&without, &chain, &without.theta, &shift, &shift)
+            transferred_weights(&desired, chain, &desired.theta, &shift, &along),
+            transferred_weights(&without, chain, &without.theta, &shift, &shift)
         );
     }
 }

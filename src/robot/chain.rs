@@ -177,14 +177,6 @@ impl Chain {
         Self::try_new(robot, from, to, &controlled, |n| held(n).unwrap_or(0.0))
     }
 
-    /// The paper's arm: from the waist (the robot's root) to the right hand point, moved by the
-    /// four right-arm joints, the gripper joint held at 0.
-    pub fn right_arm(robot: &Robot) -> Result<Self, RobotError> {
-        Self::try_new(robot, "waist", "rarm_hand_point", &super::RIGHT_ARM, |_| {
-            0.0
-        })
-    }
-
     /// The same chain with its tip moved by `local` in the tip frame: the point of a body held
     /// rigidly by the tip (e.g. the centre of a grasped object).
     pub fn with_tip_offset(&self, local: &Vector3<f64>) -> Self {

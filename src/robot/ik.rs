@@ -120,9 +120,14 @@ mod tests {
     use crate::robot::Robot;
     use nalgebra::{DVector, Matrix3};
 
+    /// The HOAP-2's right arm, as robots/hoap2_right_arm.toml makes it.
     fn arm() -> Chain {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2.urdf");
-        Chain::right_arm(&Robot::from_file(std::path::Path::new(path)).unwrap()).unwrap()
+        let robot = Robot::from_file(std::path::Path::new(path)).unwrap();
+        Chain::between(&robot, "waist", "rarm_hand_point", |n| {
+            ["body_joint_1", "rarm_joint_5"].contains(&n).then_some(0.0)
+        })
+        .unwrap()
     }
 
     #[test]

@@ -2,12 +2,14 @@
 //! forward kinematics, the 3 x n position Jacobian and joint limits, in f64; collision meshes
 //! as their convex hulls.
 
+mod arm;
 mod chain;
 mod error;
 mod ik;
 mod mesh;
 mod model;
 
+pub use arm::{Arm, ArmError, ArmLoadError, ArmSpec};
 pub use chain::Chain;
 pub use error::RobotError;
 pub use ik::{IkParams, dls_step, dls_step_at, solve_position};
@@ -67,14 +69,6 @@ macro_rules! with_dofs {
         }
     };
 }
-
-/// The four controlled joints of the right arm (paper section IV-A).
-pub const RIGHT_ARM: [&str; 4] = [
-    "rarm_joint_1",
-    "rarm_joint_2",
-    "rarm_joint_3",
-    "rarm_joint_4",
-];
 
 /// The (at most) three of `names` nearest `name` by [`edit_distance`], quoted and
 /// comma-separated: how an error suggests what was meant.

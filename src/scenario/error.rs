@@ -20,6 +20,18 @@ pub enum ScenarioError {
         /// toml's message, flattened to one line.
         message: String,
     },
+    /// The `[robot]` table does not describe an arm of its URDF, or the URDF cannot be used.
+    #[error("{}: line {line}: `{field}`: {message}", path.display())]
+    Robot {
+        /// The scenario file.
+        path: PathBuf,
+        /// Line of the key (0 when not found).
+        line: usize,
+        /// Dotted field path, e.g. `robot.tip_link`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A value outside its range.
     #[error("{}: line {line}: `{field}` = {value}: {expected}", path.display())]
     OutOfRange {

@@ -53,6 +53,72 @@ impl TaskRef {
     }
 }
 
+/// The robot: an arm description file's path (relative to the scenario file's folder;
+/// `robots/hoap2_right_arm.toml`), or a `[robot]` table in the scenario itself. Read, a scenario
+/// holds the description, its paths relative to the scenario's folder or absolute.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum RobotRef {
+    /// `robot = "../robots/hoap2_right_arm.toml"`.
+    File(PathBuf),
+    /// A `[robot]` table ([`crate::robot::ArmSpec`]).
+    Inline(Box<crate::robot::ArmSpec>),
+}
+
+impl RobotRef {
+    /// The description (a scenario read by [`Scenario::from_str_at`] holds it).
+    pub fn spec(&self) -> &crate::robot::ArmSpec {
+        match self {
+            Self::Inline(s) => s,
+            Self::File(p) => panic!("robot file {} not read", p.display()),
+        }
+    }
+
+    /// Reads the arm description file, if this names one, relative to the folder of
+    /// `scenario`; its URDF and package paths, relative to the file's own folder, become
+    /// absolute.
+    fn resolve(&mut self, scenario: &Path, text: &str) -> Result<(), ScenarioError> {
+        let Self::File(p) = self else {
+            return Ok(());
+        };
+        let dir = scenario.parent().unwrap_or(Path::new("."));
+        let path = if p.is_absolute() {
+            p.clone()
+        } else {
+            dir.join(&p)
+        };
+        let unreadable = |message: String| ScenarioError::OutOfRange {
+            path: scenario.into(),
+            line: crate::task::line_in(text, "", None, "robot"),
+            field: "robot".into(),
+            value: format!("{:?}", p.display().to_string()),
+            expected: message,
+        };
+        let body = std::fs::read_to_string(&path).map_err(|e| {
+            unreadable(format!(
+                "an arm description file, relative to the scenario's folder ({} cannot be \
+                 read: {e})",
+                path.display()
+            ))
+        })?;
+        let mut spec: crate::robot::ArmSpec =
+            toml::from_str(&body).map_err(|e| ScenarioError::Parse {
+                path: path.clone(),
+                message: one_line(&e.to_string()),
+            })?;
+        spec.source = path.clone();
+        let folder = path.parent().unwrap_or(Path::new("."));
+        let absolute = |q: &Path| {
+            let q = folder.join(q);
+            std::path::absolute(&q).unwrap_or(q)
+        };
+        spec.urdf = absolute(&spec.urdf);
+        spec.package_path = spec.package_path.iter().map(|q| absolute(q)).collect();
+        *self = Self::Inline(Box::new(spec));
+        Ok(())
+    }
+}
+
 /// The demonstrations the scripted teacher gives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -401,9 +467,9 @@ pub struct Scenario {
     /// Seed of every random stream.
     #[serde(default)]
     pub seed: u64,
-    /// URDF of the robot, relative to the scenario file's folder.
-    #[serde(default = "default_robot")]
-    pub robot: PathBuf,
+    /// The robot: its URDF, the arm's chain, where it stands and how the rest of it is posed
+    /// ([`crate::robot::ArmSpec`]), in a file of its own or as a `[robot]` table.
+    pub robot: RobotRef,
     /// Teacher settings.
     #[serde(default)]
     pub demonstrations: Demonstrations,
@@ -428,10 +494,6 @@ pub struct Scenario {
     /// Where the file was read from (not part of the TOML).
     #[serde(skip)]
     pub source: PathBuf,
-}
-
-fn default_robot() -> PathBuf {
-    PathBuf::from("../robots/hoap2.urdf")
 }
 
 impl Learning {
@@ -473,6 +535,7 @@ impl Scenario {
             message: one_line(&e.to_string()),
         })?;
         s.source = path.into();
+        s.robot.resolve(path, text)?;
         s.task.resolve(path, text, "task")?;
         s.other_task.resolve(path, text, "other_task")?;
         s.validate(text)?;
@@ -498,14 +561,65 @@ impl Scenario {
 
     /// The robot file, resolved against the scenario's folder.
     pub fn robot_path(&self) -> PathBuf {
-        if self.robot.is_absolute() {
-            self.robot.clone()
+        let urdf = &self.robot.spec().urdf;
+        if urdf.is_absolute() {
+            urdf.clone()
         } else {
-            self.source
-                .parent()
-                .unwrap_or(Path::new("."))
-                .join(&self.robot)
+            self.folder().join(urdf)
         }
+    }
+
+    /// The folder relative paths in the scenario are resolved against.
+    pub fn folder(&self) -> &Path {
+        self.source.parent().unwrap_or(Path::new("."))
+    }
+
+    /// The robot and its arm as `[robot]` describes them: an error names the scenario file,
+    /// the field and its line.
+    pub fn arm(&self) -> Result<crate::robot::Arm, ScenarioError> {
+        use crate::robot::{Arm, ArmLoadError};
+        let spec = self.robot.spec();
+        // A robot file names its own fields; a `[robot]` table the scenario's.
+        let (file, prefix) = if spec.source.as_os_str().is_empty() {
+            (self.source.clone(), "robot.")
+        } else {
+            (spec.source.clone(), "")
+        };
+        Arm::load(spec, self.folder()).map_err(|e| {
+            let (key, message) = match e {
+                ArmLoadError::Robot(r) => ("urdf", r.to_string()),
+                ArmLoadError::Spec(s) => (s.field, s.message),
+            };
+            ScenarioError::Robot {
+                line: line_of_robot(&file, prefix, key),
+                path: file,
+                field: format!("{prefix}{key}"),
+                message,
+            }
+        })
+    }
+}
+
+/// The line of `key` in `file`: in its `[robot]` table when `prefix` is `robot.` (a scenario),
+/// at its top level otherwise (an arm description file); 0 when not found.
+fn line_of_robot(file: &Path, prefix: &str, key: &str) -> usize {
+    let Ok(text) = std::fs::read_to_string(file) else {
+        return 0;
+    };
+    let table = prefix.trim_end_matches('.');
+    match key {
+        // The joints' posture is a table of its own.
+        "posture" => {
+            let header = if table.is_empty() {
+                "[posture]".to_string()
+            } else {
+                format!("[{table}.posture]")
+            };
+            text.lines()
+                .position(|l| l.trim() == header)
+                .map_or(0, |i| i + 1)
+        }
+        _ => super::validate::line_of(&text, table, key),
     }
 }
 
@@ -513,10 +627,27 @@ impl Scenario {
 mod tests {
     use super::*;
 
+    /// The HOAP-2's arm description (robots/hoap2_right_arm.toml) as a scenario's `[robot]`
+    /// table, to append to a scenario text without moving its lines.
+    fn hoap2_table() -> String {
+        let file = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/hoap2_right_arm.toml");
+        let body = std::fs::read_to_string(file)
+            .unwrap()
+            .replace("urdf = \"hoap2.urdf\"", "urdf = \"../robots/hoap2.urdf\"")
+            .replace("[posture]", "[robot.posture]");
+        format!("\n[robot]\n{body}")
+    }
+
+    /// `text` read as a scenario beside the shipped ones (so that `tasks/chess.toml` is found),
+    /// with the HOAP-2's arm appended unless it names a robot.
     fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-        // Beside the shipped scenarios, so that `tasks/chess.toml` is found.
+        let text = if text.contains("robot") {
+            text.to_string()
+        } else {
+            format!("{text}{}", hoap2_table())
+        };
         Scenario::from_str_at(
-            text,
+            &text,
             Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/s.toml")),
         )
     }
@@ -528,7 +659,8 @@ mod tests {
                 .unwrap();
         assert_eq!(s.demonstrations.count, 5);
         assert_eq!(s.demonstrations.samples, None);
-        assert!(s.robot_path().ends_with("scenarios/../robots/hoap2.urdf"));
+        assert!(s.robot_path().ends_with("robots/hoap2.urdf"));
+        assert!(s.robot_path().is_absolute());
         assert_eq!(s.task.def().name, "chess");
         assert_eq!(s.other_task.def().name, "sugar");
         assert_eq!(s.context_spread(), 0.025);

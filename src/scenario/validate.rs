@@ -30,7 +30,7 @@ impl Fields<'_> {
 }
 
 /// The 1-based line of `key` inside `[table]` (or at top level for an empty table), or 0.
-fn line_of(text: &str, table: &str, key: &str) -> usize {
+pub(super) fn line_of(text: &str, table: &str, key: &str) -> usize {
     let mut current = String::new();
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();

@@ -1,6 +1,6 @@
 use super::SimError;
-use crate::robot::{JointKind, RIGHT_ARM, Robot, Shape};
-use crate::scene::{SceneLayout, base_pose, standing_posture};
+use crate::robot::{Arm, JointKind, Robot, Shape};
+use crate::scene::SceneLayout;
 use crate::task::{Role, Task};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -101,46 +101,38 @@ pub struct World {
 }
 
 impl World {
-    /// Builds the world for `layout`, the robot standing with its right arm at `arm_start` (rad).
+    /// Builds the world for `layout`, the robot standing in its posture with its arm at
+    /// `arm_start` (rad, or m for a prismatic joint).
     pub fn new(
-        urdf_path: &Path,
-        robot: &Robot,
+        arm_model: &Arm,
         layout: &SceneLayout,
         arm_start: &[f64],
         params: WorldParams,
     ) -> Result<Self, SimError> {
-        let (mut urdf_robot, urdf) = load_urdf(urdf_path)?;
+        let robot = &arm_model.robot;
+        let (mut urdf_robot, urdf) = load_urdf(&arm_model.urdf, &arm_model.root_pose)?;
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
         physics.integration_parameters.dt = params.dt_s as f32;
-        let arm = RIGHT_ARM
-            .iter()
-            .map(|n| find_joint(robot, n))
-            .collect::<Result<Vec<_>, _>>()?;
-        let targets = start_targets(robot, layout, &arm, arm_start)?;
+        let arm = arm_model.joints.clone();
+        let targets = start_targets(arm_model, layout, arm_start)?;
         hold_undriven_joints(&mut urdf_robot, &urdf, robot, &arm, &targets)?;
         let inserted = insert_robot(&mut physics, urdf_robot, &urdf, robot)?;
-        let hand_link = find_link(robot, "rarm_hand")?;
-        let hand_point_link = find_link(robot, "rarm_hand_point")?;
-        let hand_point = robot.joints[robot
-            .parent_joint(hand_point_link)
-            .expect("hand point has a parent joint")]
-        .origin;
-        let arm_colliders = ["rarm_link1", "rarm_upper_arm", "rarm_forearm", "rarm_hand"]
+        let (hand_link, hand_point) = (arm_model.hand_link, arm_model.hand_point);
+        let arm_colliders = arm_model
+            .moved_links
             .iter()
-            .map(|n| find_link(robot, n).map(|i| (i, *n)))
-            .collect::<Result<Vec<_>, _>>()?
-            .into_iter()
-            .flat_map(|(i, n)| {
+            .flat_map(|&i| {
+                let name = &robot.links[i].name;
                 inserted.link_colliders[i]
                     .iter()
-                    .map(move |c| (*c, n.to_string()))
+                    .map(move |c| (*c, name.clone()))
             })
             .collect();
         let mut world = Self {
             physics,
             robot: robot.clone(),
-            base: base_pose(),
+            base: arm_model.base_pose,
             link_bodies: inserted.link_bodies,
             joint_handles: inserted.joint_handles,
             arm,
@@ -293,8 +285,9 @@ impl World {
     /// closed, the grasp holds the object to the hand; every other contact stays.
     fn open_fingers_around(&mut self, kind: usize) {
         const HAND: Group = Group::GROUP_2;
+        let hand = &self.robot.links[self.hand_link].name;
         for (c, link) in &self.arm_colliders {
-            if link == "rarm_hand"
+            if link == hand
                 && let Some(col) = self.physics.colliders.get_mut(*c)
             {
                 col.set_collision_groups(col.collision_groups().with_memberships(HAND));
@@ -565,20 +558,15 @@ fn arm_moved_links(robot: &Robot, first: usize) -> Vec<bool> {
     moved
 }
 
-/// The robot's link `name`, or the error naming it.
-fn find_link(robot: &Robot, name: &str) -> Result<usize, SimError> {
-    robot.link_index(name).map_err(|_| SimError::Missing {
-        what: "link",
-        name: name.into(),
-    })
-}
-
-/// The robot file loaded by rapier3d-urdf, its root fixed at the waist pose; bodies never fall
-/// asleep (a sleeping arm ignores new motor targets).
-fn load_urdf(urdf_path: &Path) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> {
+/// The robot file loaded by rapier3d-urdf, its root fixed at `root` in the world; bodies never
+/// fall asleep (a sleeping arm ignores new motor targets).
+fn load_urdf(
+    urdf_path: &Path,
+    root: &Isometry3<f64>,
+) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> {
     let options = UrdfLoaderOptions {
         make_roots_fixed: true,
-        shift: to_pose(&base_pose()),
+        shift: to_pose(root),
         rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
         ..Default::default()
     };
@@ -588,25 +576,17 @@ fn load_urdf(urdf_path: &Path) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> 
     })
 }
 
-/// Every joint's target at the start: the standing posture, the context's joints at the
-/// layout's values, the right arm (joints `arm`) at `arm_start`.
-fn start_targets(
-    robot: &Robot,
-    layout: &SceneLayout,
-    arm: &[usize],
-    arm_start: &[f64],
-) -> Result<Vec<f64>, SimError> {
-    let mut targets = standing_posture(robot);
+/// Every joint's target at the start: the arm's posture, the context's joints at the
+/// layout's values, the arm's joints at `arm_start`.
+fn start_targets(arm: &Arm, layout: &SceneLayout, arm_start: &[f64]) -> Result<Vec<f64>, SimError> {
+    let mut turned = Vec::new();
     for (name, v) in layout.context_joints() {
-        targets[find_joint(robot, name)?] = v;
+        turned.push((find_joint(&arm.robot, name)?, v));
     }
-    for (k, &j) in arm.iter().enumerate() {
-        targets[j] = arm_start[k];
-    }
-    Ok(targets)
+    Ok(arm.full_posture(&turned, arm_start))
 }
 
-/// Every joint but the four driven ones is held at its posture for the whole run (legs, waist,
+/// Every joint but the arm's driven ones is held at its posture for the whole run (legs, waist,
 /// left arm, gripper, and a context's joints at its values): they become fixed joints with the
 /// posture angle baked into the joint frame. The multibody then has 4 degrees of freedom instead
 /// of 25, which makes its mass matrix 40x cheaper to update; [`World::fix_still_links`] then
@@ -620,13 +600,22 @@ fn hold_undriven_joints(
 ) -> Result<(), SimError> {
     for j in &mut urdf_robot.joints {
         let i = robot.joint_index(&urdf.joints[j.urdf_joint_index].name)?;
-        if !arm.contains(&i) && matches!(robot.joints[i].kind, JointKind::Revolute { .. }) {
-            let frame1 = j.joint.local_frame1
-                * Pose::from_rotation(Rotation::from_rotation_x(targets[i] as f32));
-            j.joint.local_frame1 = frame1;
-            j.joint.locked_axes = JointAxesMask::LOCKED_FIXED_AXES;
-            j.joint.limit_axes = JointAxesMask::empty();
+        if arm.contains(&i) {
+            continue;
         }
+        // rapier3d-urdf puts a joint's axis along its frame's local x.
+        let held = match robot.joints[i].kind {
+            JointKind::Revolute { .. } | JointKind::Continuous { .. } => {
+                Pose::from_rotation(Rotation::from_rotation_x(targets[i] as f32))
+            }
+            JointKind::Prismatic { .. } => {
+                Pose::from_translation(Vector::new(targets[i] as f32, 0.0, 0.0))
+            }
+            JointKind::Fixed => continue,
+        };
+        j.joint.local_frame1 *= held;
+        j.joint.locked_axes = JointAxesMask::LOCKED_FIXED_AXES;
+        j.joint.limit_axes = JointAxesMask::empty();
     }
     Ok(())
 }

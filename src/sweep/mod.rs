@@ -445,7 +445,8 @@ mod tests {
     fn scenario(extra: &str) -> Scenario {
         Scenario::from_str_at(
             &format!(
-                "name = \"s\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n[checks]\n{extra}"
+                "name = \"s\"\ntask = \"tasks/chess.toml\"\nother_task = \"tasks/sugar.toml\"\n\
+                 robot = \"../robots/hoap2_right_arm.toml\"\n[checks]\n{extra}"
             ),
             Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/s.toml")),
         )

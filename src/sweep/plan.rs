@@ -108,16 +108,34 @@ impl BaseScenario {
             path: file.clone(),
             message: e.to_string(),
         })?;
-        let robot = std::fs::canonicalize(own.robot_path())
-            .or_else(|_| std::path::absolute(own.robot_path()))
-            .map_err(|error| PlanError::Io {
-                path: own.robot_path(),
-                error,
-            })?;
-        table.insert(
-            "robot".into(),
-            toml::Value::String(robot.to_string_lossy().into_owned()),
-        );
+        // The robot's paths made absolute, so that the runs' manifests, elsewhere, find them:
+        // an arm description file's path, or a `[robot]` table's URDF and package folders.
+        let absolute = |p: &Path| {
+            let p = own.folder().join(p);
+            std::fs::canonicalize(&p)
+                .or_else(|_| std::path::absolute(&p))
+                .map_err(|error| PlanError::Io { path: p, error })
+                .map(|p| toml::Value::String(p.to_string_lossy().into_owned()))
+        };
+        match table.get_mut("robot") {
+            Some(v @ toml::Value::String(_)) => {
+                let file = PathBuf::from(v.as_str().expect("a string"));
+                *v = absolute(&file)?;
+            }
+            Some(toml::Value::Table(robot)) => {
+                let spec = own.robot.spec();
+                robot.insert("urdf".into(), absolute(&spec.urdf)?);
+                if !spec.package_path.is_empty() {
+                    let dirs = spec
+                        .package_path
+                        .iter()
+                        .map(|p| absolute(p))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    robot.insert("package_path".into(), toml::Value::Array(dirs));
+                }
+            }
+            _ => {}
+        }
         let scenario = Scenario::from_str_at(&toml::to_string(&table).expect("TOML"), &file)?;
         Ok(Self {
             file,
@@ -550,12 +568,15 @@ impl SweepFile {
                     .map_or(message.as_str(), |(_, m)| m)
                     .trim()
                     .to_string(),
-                ScenarioError::Io { .. } => e.to_string(),
+                ScenarioError::Io { .. } | ScenarioError::Robot { .. } => e.to_string(),
             };
             fail(key, value, message)
         })?;
-        if overrides.iter().any(|(k, _)| k == "robot") && !scenario.robot_path().is_file() {
-            let (key, value) = overrides.iter().find(|(k, _)| k == "robot").expect("found");
+        if overrides.iter().any(|(k, _)| k == "robot.urdf") && !scenario.robot_path().is_file() {
+            let (key, value) = overrides
+                .iter()
+                .find(|(k, _)| k == "robot.urdf")
+                .expect("found");
             return Err(fail(key, value, "no such robot file".into()));
         }
         Ok(scenario)

@@ -5,7 +5,7 @@
 use super::schema::{
     GripAction, Guide, ObjectDef, PlaceFrame, PointDef, PointFrame, Role, ShapeKind, TaskDef, Vary,
 };
-use crate::robot::{Chain, Robot};
+use crate::robot::Arm;
 use crate::scenario::ScenarioError;
 use nalgebra::Vector3;
 use std::path::Path;
@@ -746,29 +746,26 @@ pub struct ReachReport {
 /// the line of an error (every teacher runs this check, once per seed of a sweep).
 pub fn reach_report(
     task: &super::Task,
-    robot: &Robot,
-    chain: &Chain,
+    arm: &Arm,
     layout: &crate::scene::SceneLayout,
 ) -> Result<ReachReport, ScenarioError> {
     let path = &task.def.source;
     let unlined = Fields { path, text: "" };
-    reach_checks(task, robot, chain, layout, &unlined).map_err(|e| {
+    reach_checks(task, arm, layout, &unlined).map_err(|e| {
         let text = std::fs::read_to_string(path).unwrap_or_default();
         let f = Fields { path, text: &text };
-        reach_checks(task, robot, chain, layout, &f)
-            .err()
-            .unwrap_or(e)
+        reach_checks(task, arm, layout, &f).err().unwrap_or(e)
     })
 }
 
 /// [`reach_report`]'s checks, their errors' lines found in `f`'s text.
 fn reach_checks(
     task: &super::Task,
-    robot: &Robot,
-    chain: &Chain,
+    arm: &Arm,
     layout: &crate::scene::SceneLayout,
     f: &Fields,
 ) -> Result<ReachReport, ScenarioError> {
+    let (robot, chain) = (&arm.robot, &arm.chain);
     let def = &task.def;
     let near = |name: &str, all: Vec<&str>| {
         let mut by: Vec<(usize, &str)> = all
@@ -839,9 +836,9 @@ fn reach_checks(
     // The first controlled joint's position, in the world, and the chain's reach from it.
     let zero = vec![0.0; n];
     let (shoulder, reach_m) = chain.reach_from_first_joint(&zero);
-    let shoulder = crate::scene::to_world(&shoulder);
+    let shoulder = arm.to_world(&shoulder);
     let object = layout.object_center(task.moved) + Vector3::from(def.grip.hand_offset_m);
-    let goal = layout.goal_marker(robot);
+    let goal = layout.goal_marker(arm);
     let mut points = Vec::new();
     for (what, p, table, key) in [
         (

@@ -1,8 +1,8 @@
 use super::{MinimumJerk, Tremor, quantize_encoder, vision_sample};
 use crate::data::{Modality, Sequence};
-use crate::robot::{Chain, IkParams, Robot, RobotError, dls_step, solve_position};
+use crate::robot::{Arm, Chain, IkParams, Robot, RobotError, dls_step, solve_position};
 use crate::scenario::{Scenario, ScenarioError, Sensors};
-use crate::scene::{SceneLayout, to_base, to_world};
+use crate::scene::SceneLayout;
 use crate::seed;
 use crate::sim::{Contact, Frame, SceneWatch, SimError, World, WorldParams};
 use crate::task::{GripAction, PointDef, PointFrame, Task, Vary};
@@ -12,7 +12,6 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 use serde::Serialize;
-use std::path::PathBuf;
 use std::sync::Arc;
 use thiserror::Error;
 
@@ -54,17 +53,17 @@ const IK_CALLS_PER_STEP: usize = 2;
 /// A point the script takes the arm through, with the rest posture (deg) there.
 enum Waypoint {
     /// The hand point at a place (world frame).
-    Hand(Vector3<f64>, [f64; 4]),
+    Hand(Vector3<f64>, Vec<f64>),
     /// The hand point where it grasps, and the object's centre then.
-    Grasp(Vector3<f64>, Vector3<f64>, [f64; 4]),
+    Grasp(Vector3<f64>, Vector3<f64>, Vec<f64>),
     /// The held object's centre at a place.
-    Object(Vector3<f64>, [f64; 4]),
+    Object(Vector3<f64>, Vec<f64>),
 }
 
 impl Waypoint {
-    fn point_and_rest(&self) -> (Vector3<f64>, [f64; 4]) {
+    fn point_and_rest(&self) -> (Vector3<f64>, &[f64]) {
         match self {
-            Self::Hand(p, r) | Self::Grasp(p, _, r) | Self::Object(p, r) => (*p, *r),
+            Self::Hand(p, r) | Self::Grasp(p, _, r) | Self::Object(p, r) => (*p, r),
         }
     }
 }
@@ -183,7 +182,7 @@ struct Phase {
     at_start: Action,
     at_end: Action,
     /// Posture (deg) the IK's null space pulls towards in this phase.
-    rest_deg: [f64; 4],
+    rest_deg: Vec<f64>,
 }
 
 impl Phase {
@@ -194,7 +193,7 @@ impl Phase {
         to: Vector3<f64>,
         bump: Vector3<f64>,
         duration_s: f64,
-        rest_deg: [f64; 4],
+        rest_deg: Vec<f64>,
     ) -> Self {
         Self {
             guide: Guide::Hand(MinimumJerk {
@@ -216,7 +215,7 @@ impl Phase {
         to: Vector3<f64>,
         bump: Vector3<f64>,
         duration_s: f64,
-        rest_deg: [f64; 4],
+        rest_deg: Vec<f64>,
     ) -> Self {
         Self {
             guide: Guide::Object(
@@ -243,27 +242,21 @@ impl Phase {
 pub struct Teacher {
     scenario: Scenario,
     task: Arc<Task>,
-    urdf: PathBuf,
-    robot: Robot,
-    chain: Chain,
+    arm: Arm,
     layout: SceneLayout,
 }
 
 impl Teacher {
     /// Loads the robot and lays out the demonstrated scene.
     pub fn new(scenario: &Scenario) -> Result<Self, TeachError> {
-        let urdf = scenario.robot_path();
-        let robot = Robot::from_file(&urdf)?;
-        let chain = Chain::right_arm(&robot)?;
+        let arm = scenario.arm()?;
         let task = scenario.task();
         let layout = SceneLayout::demonstrated(task.clone());
-        crate::task::reach_report(&task, &robot, &chain, &layout)?;
+        crate::task::reach_report(&task, &arm, &layout)?;
         Ok(Self {
             scenario: scenario.clone(),
             task,
-            urdf,
-            robot,
-            chain,
+            arm,
             layout,
         })
     }
@@ -283,14 +276,19 @@ impl Teacher {
         &self.layout
     }
 
-    /// The robot.
-    pub fn robot(&self) -> &Robot {
-        &self.robot
+    /// The robot and its arm.
+    pub fn arm(&self) -> &Arm {
+        &self.arm
     }
 
-    /// The arm chain (waist to hand point).
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.arm.robot
+    }
+
+    /// The arm chain (base link to hand point).
     pub fn chain(&self) -> &Chain {
-        &self.chain
+        &self.arm.chain
     }
 
     /// All demonstrations, in parallel; demonstration i uses the random stream ("teach", i), so
@@ -303,14 +301,14 @@ impl Teacher {
     }
 
     /// The teacher's ready posture (deg).
-    fn ready_deg(&self) -> [f64; 4] {
-        arm4(&self.task.def.teacher.ready_deg)
+    fn ready_deg(&self) -> &[f64] {
+        &self.task.def.teacher.ready_deg
     }
 
     /// The start posture of demonstration `index`: the ready posture plus Gaussian spread,
     /// redrawn until the hand is inside the task's start box (`[teacher] start_min_m`,
     /// `start_max_m`: clear above the table, in front of the body).
-    fn start_posture(&self, rng: &mut ChaCha8Rng) -> [f64; 4] {
+    fn start_posture(&self, rng: &mut ChaCha8Rng) -> Vec<f64> {
         let spread = Normal::new(
             0.0,
             self.scenario.demonstrations.start_spread_rad.max(1e-12),
@@ -321,18 +319,19 @@ impl Teacher {
             self.task.def.teacher.start_min_m,
             self.task.def.teacher.start_max_m,
         );
+        let chain = &self.arm.chain;
         for _ in 0..1000 {
-            let mut q = [0.0; 4];
-            for k in 0..4 {
-                let [lo, hi] = self.chain.limits()[k];
-                q[k] = (ready[k].to_radians() + spread.sample(rng)).clamp(lo + 0.05, hi - 0.05);
+            let mut q = vec![0.0; chain.dofs()];
+            for (k, v) in q.iter_mut().enumerate() {
+                let [lo, hi] = chain.limits()[k];
+                *v = (ready[k].to_radians() + spread.sample(rng)).clamp(lo + 0.05, hi - 0.05);
             }
-            let p = to_world(&self.chain.position(&q));
+            let p = self.arm.hand_world(&q);
             if (0..3).all(|k| p[k] > lo_box[k] && p[k] < hi_box[k]) {
                 return q;
             }
         }
-        ready.map(f64::to_radians)
+        ready.iter().map(|v| v.to_radians()).collect()
     }
 
     fn jitter(rng: &mut ChaCha8Rng, sd: f64) -> Vector3<f64> {
@@ -352,14 +351,13 @@ impl Teacher {
 
     /// The posture (deg) the null space pulls towards in phase `i` by default: the phase's
     /// own `rest_deg`, else the teacher's.
-    fn rest_deg(&self, i: usize) -> [f64; 4] {
+    fn rest_deg(&self, i: usize) -> Vec<f64> {
         let def = &self.task.def;
-        arm4(
-            def.phases[i]
-                .rest_deg
-                .as_ref()
-                .unwrap_or(&def.teacher.rest_deg),
-        )
+        def.phases[i]
+            .rest_deg
+            .as_ref()
+            .unwrap_or(&def.teacher.rest_deg)
+            .clone()
     }
 
     /// The points the script takes the arm through in `layout` (world frame, no jitter), each
@@ -372,7 +370,7 @@ impl Teacher {
         let frames = Frames {
             layout,
             object: c,
-            goal: layout.goal_marker(&self.robot),
+            goal: layout.goal_marker(&self.arm),
             grasp,
             pre: grasp + g.pre_offset,
         };
@@ -381,7 +379,7 @@ impl Teacher {
             if phase.at_start == Some(GripAction::Close)
                 && let Some(Waypoint::Hand(hand, rest)) = out.last()
             {
-                let (hand, rest) = (*hand, *rest);
+                let (hand, rest) = (*hand, rest.clone());
                 *out.last_mut().expect("present") = Waypoint::Grasp(hand, c, rest);
             }
             if let Some(to) = &phase.to {
@@ -426,33 +424,38 @@ impl Teacher {
     /// where the grasp put it in the hand: it turns with the hand, which a 4-joint arm cannot
     /// keep level. A demonstrator sets the task up where the robot can do it, and knows how the
     /// arm gets there.
-    pub fn reach_postures(&self, layout: &SceneLayout) -> Option<Vec<[f64; 4]>> {
+    pub fn reach_postures(&self, layout: &SceneLayout) -> Option<Vec<Vec<f64>>> {
         let ik = IkParams::default();
-        let mut q = self.ready_deg().map(f64::to_radians).to_vec();
+        let mut q: Vec<f64> = self.ready_deg().iter().map(|v| v.to_radians()).collect();
         let mut holding: Option<Chain> = None;
         let mut out = Vec::new();
         for w in self.waypoints(layout) {
             let (point, rest_deg) = w.point_and_rest();
             let chain = match (&w, &holding) {
                 (Waypoint::Object(..), Some(held)) => held,
-                _ => &self.chain,
+                _ => &self.arm.chain,
             };
-            let rest = rest_deg.map(f64::to_radians);
-            let target = to_base(&point);
+            let rest: Vec<f64> = rest_deg.iter().map(|v| v.to_radians()).collect();
+            let target = self.arm.to_base(&point);
             let (solved, left) = solve_position(chain, &q, &target, &rest, &ik, 3000);
             if left >= 5e-4 {
                 return None;
             }
             q = solved;
             if let Waypoint::Grasp(hand, object, _) = w {
-                // The object's centre in the tip frame at the grasp (the base only translates).
-                let tip = self.chain.tip_pose(&q);
+                // The object's centre in the tip frame at the grasp.
+                let tip = self.arm.chain.tip_pose(&q);
+                let in_base = self
+                    .arm
+                    .base_pose
+                    .inverse_transform_vector(&(object - hand));
                 holding = Some(
-                    self.chain
-                        .with_tip_offset(&(tip.rotation.inverse() * (object - hand))),
+                    self.arm
+                        .chain
+                        .with_tip_offset(&(tip.rotation.inverse() * in_base)),
                 );
             }
-            out.push([q[0], q[1], q[2], q[3]]);
+            out.push(q.clone());
         }
         Some(out)
     }
@@ -466,7 +469,7 @@ impl Teacher {
         &self,
         layout: &SceneLayout,
         start: Vector3<f64>,
-        reach: Option<&[[f64; 4]]>,
+        reach: Option<&[Vec<f64>]>,
         rng: &mut ChaCha8Rng,
     ) -> Vec<Phase> {
         let d = &self.scenario.demonstrations;
@@ -502,7 +505,7 @@ impl Teacher {
             Some(j) => pre + j,
             None => pre,
         };
-        let goal = layout.goal_marker(&self.robot);
+        let goal = layout.goal_marker(&self.arm);
         let frames = Frames {
             layout,
             object: c,
@@ -538,7 +541,7 @@ impl Teacher {
                 None => Vector3::zeros(),
             };
             let rest = match (p.rest_reached, reach.and_then(|r| r.get(ends[i]))) {
-                (true, Some(q)) => q.map(f64::to_degrees),
+                (true, Some(q)) => q.iter().map(|v| v.to_degrees()).collect(),
                 _ => self.rest_deg(i),
             };
             let mut phase = match p.guide {
@@ -564,7 +567,7 @@ impl Teacher {
     /// The layout of one demonstration: the demonstrated one with what a context varies placed
     /// with the scenario's spread, drawn again (up to 100 times, then the demonstrated layout
     /// itself) until the robot can reach every waypoint of the task ([`Self::reachable`]).
-    fn demonstration_layout(&self, rng: &mut ChaCha8Rng) -> (SceneLayout, Option<Vec<[f64; 4]>>) {
+    fn demonstration_layout(&self, rng: &mut ChaCha8Rng) -> (SceneLayout, Option<Vec<Vec<f64>>>) {
         for _ in 0..100 {
             let layout = self.draw_layout(rng);
             if let Some(p) = self.reach_postures(&layout) {
@@ -589,7 +592,8 @@ impl Teacher {
             Vary::Joints => {
                 let joints = &self.task.def.context.joints;
                 let limit = |k: usize| {
-                    self.robot
+                    self.arm
+                        .robot
                         .joint_limits(&joints[k])
                         .unwrap_or([f64::NEG_INFINITY, f64::INFINITY])
                 };
@@ -604,7 +608,7 @@ impl Teacher {
 
     /// The goal marker of the task in the demonstrated layout.
     pub fn goal_marker(&self) -> Vector3<f64> {
-        self.layout.goal_marker(&self.robot)
+        self.layout.goal_marker(&self.arm)
     }
 
     /// Whether a demonstration met its task: the object within `success_error_m` of its goal
@@ -651,20 +655,14 @@ impl Teacher {
             index as u64,
         ));
         let q0 = self.start_posture(&mut rng);
-        let mut world = World::new(
-            &self.urdf,
-            &self.robot,
-            &layout,
-            &q0,
-            WorldParams::default(),
-        )?;
+        let mut world = World::new(&self.arm, &layout, &q0, WorldParams::default())?;
         let phases = self.script(&layout, world.hand_point(), reach.as_deref(), &mut rng);
-        let mut hand = Hand::new(self, &world, &phases, q0, &mut rng);
+        let mut hand = Hand::new(self, &world, &phases, &q0, &mut rng);
         let mut rec = Recorder::new(
             &world,
             &layout,
             &self.task,
-            &self.robot,
+            &self.arm,
             &self.scenario.sensors,
             seed::stream(self.scenario.seed, "vision", stream),
         );
@@ -711,8 +709,9 @@ impl Teacher {
 struct Hand<'a> {
     teacher: &'a Teacher,
     tremor: Tremor,
-    /// The humeral rotation the demonstrator prefers (rad, added to each rest posture).
-    habit: [f64; 4],
+    /// The posture the demonstrator prefers (rad, added to each rest posture): a habitual
+    /// offset of the arm's redundant joints (`[robot] habit_joints`).
+    habit: Vec<f64>,
     /// The whole script's duration (s).
     total_s: f64,
     /// The teacher's loop period: one physics step (s).
@@ -732,15 +731,20 @@ impl<'a> Hand<'a> {
         teacher: &'a Teacher,
         world: &World,
         phases: &[Phase],
-        q0: [f64; 4],
+        q0: &[f64],
         rng: &mut ChaCha8Rng,
     ) -> Self {
         let d = &teacher.scenario.demonstrations;
         let tremor = Tremor::new(d.tremor_m, rng);
         let habit = Normal::new(0.0, d.posture_spread_rad.max(1e-12)).expect("valid");
-        // The habit is the humeral rotation the demonstrator prefers: the arm's redundant
-        // degree of freedom (elbow swivel about the shoulder-hand line).
-        let habit: [f64; 4] = [0.0, 0.0, habit.sample(rng), 0.0];
+        // The habit is the posture the demonstrator prefers along the arm's redundant degrees
+        // of freedom (the HOAP-2's humeral rotation: the elbow's swivel about the
+        // shoulder-hand line), one draw per habit joint in the order `[robot]` names them.
+        let mut offsets = vec![0.0; q0.len()];
+        for &k in &teacher.arm.habit_joints {
+            offsets[k] = habit.sample(rng);
+        }
+        let habit = offsets;
         let dt = world.dt_s();
         // Each call moves the posture by dt / (calls tau) of the way to the rest posture, and
         // no joint faster than its velocity limit.
@@ -795,10 +799,16 @@ impl<'a> Hand<'a> {
     /// One loop period: IK steps towards `target` near `rest`, commanded with the velocity
     /// that gets there in one period.
     fn move_towards(&mut self, world: &mut World, target: &Vector3<f64>, rest: &[f64]) {
-        let target_base = to_base(target);
+        let target_base = self.teacher.arm.to_base(target);
         let mut q_new = self.q_cmd.clone();
         for _ in 0..IK_CALLS_PER_STEP {
-            q_new = dls_step(&self.teacher.chain, &q_new, &target_base, rest, &self.ik);
+            q_new = dls_step(
+                &self.teacher.arm.chain,
+                &q_new,
+                &target_base,
+                rest,
+                &self.ik,
+            );
         }
         let qd: Vec<f64> = q_new
             .iter()
@@ -829,6 +839,8 @@ struct Recorder<'a> {
     watch: SceneWatch,
     grasp_s: f64,
     grasp_offset: Vector3<f64>,
+    /// The arm's joint count (the joint-angle sequence's width).
+    dofs: usize,
 }
 
 impl<'a> Recorder<'a> {
@@ -836,16 +848,17 @@ impl<'a> Recorder<'a> {
         world: &World,
         layout: &SceneLayout,
         task: &'a Task,
-        robot: &Robot,
+        arm: &Arm,
         sensors: &'a Sensors,
         vision_rng: ChaCha8Rng,
     ) -> Self {
         Self {
+            dofs: arm.dofs(),
             task,
             log: SensorLog::default(),
             spans: Vec::new(),
             next_sample: 0,
-            marker: layout.goal_marker(robot),
+            marker: layout.goal_marker(arm),
             sensors,
             vision_rng,
             watch: SceneWatch::start(world, layout),
@@ -899,7 +912,7 @@ impl<'a> Recorder<'a> {
                     .sample(world, &self.marker, self.sensors, &mut self.vision_rng);
                 break;
             }
-            world.command_arm(q, &[0.0; 4]);
+            world.command_arm(q, &vec![0.0; q.len()]);
             self.step(world);
         }
     }
@@ -928,7 +941,12 @@ impl<'a> Recorder<'a> {
         let marker = self.marker;
         Demonstration {
             index,
-            joints: Sequence::new(format!("theta_{index}"), log.times.clone(), log.joints, 4),
+            joints: Sequence::new(
+                format!("theta_{index}"),
+                log.times.clone(),
+                log.joints,
+                self.dofs,
+            ),
             hand: Sequence::new(format!("x_{index}"), log.times, log.hand, 3),
             frames: log.frames,
             goal_marker: [marker.x, marker.y, marker.z],
@@ -984,11 +1002,6 @@ fn add_contact(spans: &mut Vec<ContactSpan>, c: Contact) {
             steps: 1,
         }),
     }
-}
-
-/// A posture of the arm's four joints from a checked task's list (deg).
-fn arm4(v: &[f64]) -> [f64; 4] {
-    [v[0], v[1], v[2], v[3]]
 }
 
 /// The frames a script point can be given in, in one layout: the moved object's resting

@@ -42,13 +42,14 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
     let theta: TaskModel = super::learn::load_model(&dir.join("model_theta.json"))?;
     let x: TaskModel = super::learn::load_model(&dir.join("model_x.json"))?;
     let (duration_s, grasp_at) = demo_timing(&dir.join("demos").join("summary.json"))?;
-    let desired =
-        Desired::from_models(&theta, &x, scenario.reproduction.steps)?.with_duration(duration_s);
+    let teacher = Teacher::new(&scenario)?;
+    let joints = teacher.arm().joint_names();
+    let desired = Desired::from_models(&theta, &x, joints, scenario.reproduction.steps)?
+        .with_duration(duration_s);
     let desired = match grasp_at {
         Some(at) => desired.with_grasp_at(at),
         None => desired,
     };
-    let teacher = Teacher::new(&scenario)?;
     let desired = desired.with_optima(teacher.arm(), teacher.layout().goal_marker(teacher.arm()));
     Ok(Loaded {
         scenario,
@@ -129,7 +130,10 @@ pub fn reproduce_cmd(a: StageArgs) -> anyhow::Result<ExitCode> {
             ));
         }
     }
-    super::emit(&imitate::record::reproductions_csv(&reps))?;
+    super::emit(&imitate::record::reproductions_csv(
+        &reps,
+        l.teacher.arm().joint_names(),
+    ))?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -13,4 +13,4 @@ mod modality;
 pub use csv_io::{read_dataset, read_sequence, read_times, sequence_to_csv, write_sequence};
 pub use dataset::{Dataset, Sequence};
 pub use error::DataError;
-pub use modality::{HAND_COLUMNS, JOINT_COLUMNS, Modality, PerModality};
+pub use modality::{HAND_COLUMNS, Modality, PerModality};

@@ -3,8 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Signal names of the joint modality.
-pub const JOINT_COLUMNS: [&str; 4] = ["theta1", "theta2", "theta3", "theta4"];
 /// Signal names of the hand modality.
 pub const HAND_COLUMNS: [&str; 3] = ["x1", "x2", "x3"];
 
@@ -13,7 +11,8 @@ pub const HAND_COLUMNS: [&str; 3] = ["x1", "x2", "x3"];
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Modality {
-    /// theta: the right arm's four joint angles (rad).
+    /// theta: the arm's joint angles (rad; m for a prismatic joint), one signal per joint,
+    /// named after the URDF's joints.
     Theta,
     /// x: the hand point relative to the goal marker (m).
     X,
@@ -31,11 +30,11 @@ impl Modality {
         }
     }
 
-    /// The signal names (CSV columns after `t`).
-    pub fn columns(self) -> &'static [&'static str] {
+    /// The signal names (CSV columns after `t`) for an arm whose joints are `joints`.
+    pub fn columns(self, joints: &[String]) -> Vec<String> {
         match self {
-            Modality::Theta => &JOINT_COLUMNS,
-            Modality::X => &HAND_COLUMNS,
+            Modality::Theta => joints.to_vec(),
+            Modality::X => HAND_COLUMNS.iter().map(|c| c.to_string()).collect(),
         }
     }
 
@@ -116,8 +115,9 @@ mod tests {
     fn names_and_columns_are_the_file_contract() {
         assert_eq!(Modality::Theta.name(), "theta");
         assert_eq!(Modality::X.to_string(), "x");
-        assert_eq!(Modality::Theta.columns().len(), 4);
-        assert_eq!(Modality::X.columns(), ["x1", "x2", "x3"]);
+        let joints = ["shoulder".to_string(), "elbow".to_string()];
+        assert_eq!(Modality::Theta.columns(&joints), joints);
+        assert_eq!(Modality::X.columns(&joints), ["x1", "x2", "x3"]);
         assert_eq!(
             serde_json::to_string(&Modality::ALL).unwrap(),
             r#"["theta","x"]"#
@@ -129,7 +129,8 @@ mod tests {
         let mut order = Vec::new();
         let p = PerModality::from_fn(|m| {
             order.push(m);
-            m.columns().len()
+            m.columns(&["a".into(), "b".into(), "c".into(), "d".into()])
+                .len()
         });
         assert_eq!(order, Modality::ALL);
         assert_eq!((p[Modality::Theta], p[Modality::X]), (4, 3));

@@ -53,7 +53,7 @@ pub fn learn(
     );
     let models = PerModality::try_from_fn(|m| {
         let data = Dataset {
-            columns: m.columns().iter().map(|s| s.to_string()).collect(),
+            columns: demos.train[0].columns(m),
             sequences: demos
                 .train
                 .iter()
@@ -89,9 +89,8 @@ pub fn recognize(
     ] {
         for (m, model) in models.iter() {
             let file = format!("demos/{folder}/{m}_{}.csv", demo.index);
-            let columns: Vec<String> = std::iter::once("t")
-                .chain(m.columns().iter().copied())
-                .map(String::from)
+            let columns: Vec<String> = std::iter::once("t".to_string())
+                .chain(demo.columns(m))
                 .collect();
             let r = model
                 .recognize(&file, &columns, &demo.normalized(m, samples))
@@ -159,10 +158,16 @@ impl<'a> Bench<'a> {
         let arm = teacher.arm();
         let layout = teacher.layout();
         // theta*(t) once for every context the bench reproduces in.
-        let desired = Desired::from_models(&models.theta, &models.x, scenario.reproduction.steps)?
-            .with_duration(demos.mean_duration_s())
-            .with_grasp_at(grasp.at)
-            .with_optima(arm, layout.goal_marker(arm));
+        let joints = arm.joint_names();
+        let desired = Desired::from_models(
+            &models.theta,
+            &models.x,
+            joints,
+            scenario.reproduction.steps,
+        )?
+        .with_duration(demos.mean_duration_s())
+        .with_grasp_at(grasp.at)
+        .with_optima(arm, layout.goal_marker(arm));
         Ok(Self {
             arm,
             layout,

@@ -103,10 +103,13 @@ pub fn write_artifacts(dir: &Path, a: &Artifacts) -> Result<f64, RecordError> {
     for (m, model) in a.models.iter() {
         write_file(&dir.join(format!("model_{m}.json")), model.to_json())?;
     }
-    write_file(&dir.join("desired.csv"), desired_csv(&a.desired))?;
+    write_file(
+        &dir.join("desired.csv"),
+        desired_csv(&a.desired, a.arm.joint_names()),
+    )?;
     write_file(
         &dir.join("reproductions.csv"),
-        reproductions_csv(&a.reproductions),
+        reproductions_csv(&a.reproductions, a.arm.joint_names()),
     )?;
     write_file(&dir.join("costmap.csv"), costmap_csv(&a.costmap))?;
     write_file(

@@ -5,7 +5,7 @@ use crate::teach::{DemoSummary, Demonstration};
 use std::path::Path;
 
 /// Writes the demonstrations into `dir` (replacing it whole):
-/// - `theta_<i>.csv` (`t,theta1..theta4`) and `x_<i>.csv` (`t,x1,x2,x3`), time normalised to
+/// - `theta_<i>.csv` (`t` and the arm's joints by their URDF names) and `x_<i>.csv` (`t,x1,x2,x3`), time normalised to
 ///   [0, 1], at the sensors' own samples or interpolated to `samples` rows: the `imitate learn` input;
 /// - `raw/theta_<i>.csv` and `raw/x_<i>.csv`: the sensor-rate recordings, t in seconds;
 /// - `summary.json`: one [`DemoSummary`] per demonstration.
@@ -30,7 +30,7 @@ pub fn write_demos_into(
     for d in demos {
         let i = d.index;
         for m in Modality::ALL {
-            let columns: Vec<String> = m.columns().iter().map(|s| s.to_string()).collect();
+            let columns = d.columns(m);
             write_sequence(
                 &tmp.join(format!("{m}_{i}.csv")),
                 &columns,

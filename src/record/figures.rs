@@ -106,7 +106,16 @@ fn demos_figure(root: &Area, a: &Artifacts, modality: Modality) -> DrawResult {
     };
     let (top, body) = root.split_vertically(50);
     top.titled(title, ("sans-serif", 28))?;
-    let panels = body.split_evenly(if names.len() > 3 { (2, 2) } else { (1, 3) });
+    // A row of up to three panels; beyond, a near-square grid (2 x 2 for four joints, 3 x 3
+    // for seven).
+    let n = names.len().max(1);
+    let grid = if n <= 3 {
+        (1, 3)
+    } else {
+        let cols = (n as f64).sqrt().ceil() as usize;
+        (n.div_ceil(cols), cols)
+    };
+    let panels = body.split_evenly(grid);
     let times: Vec<f64> = (0..101)
         .map(|i| {
             model.time_range[0] + (model.time_range[1] - model.time_range[0]) * i as f64 / 100.0

@@ -7,9 +7,9 @@
 //!   demonstration i, posed on the `sim_time` timeline (s from its start) and on `step`
 //!   (sample index);
 //! - `demos/<i>/hand` (world frame) and `demos/<i>/hand_rel` (relative to the goal, drawn at
-//!   the demonstrated goal): hand paths; `demos/<i>/theta/theta<j>`: joint angles (scalars);
+//!   the demonstrated goal): hand paths; `demos/<i>/theta/<joint>`: joint angles (scalars);
 //! - `model/x/states/<k>` and `model/theta/states/<k>`: GMM states as 1- and 2-sigma ellipsoids
-//!   (hand states at the goal; joint states over theta1..theta3); `model/x/desired`: x_d(t) at
+//!   (hand states at the goal; joint states over the first three joints); `model/x/desired`: x_d(t) at
 //!   the goal; `model/x/weights`: W_x(t) as a chain of 1-sigma ellipsoids along it;
 //! - `reproductions/<context>/hand` (x'(t)), `.../desired` (x_d at the goal), `.../desired_joints`
 //!   (f(theta_d(t))), `.../collisions` (points), `.../cost` (H(t), scalars),
@@ -416,11 +416,8 @@ fn log_demos(
                 arm,
             )?;
             log_objects(rec, &prefix, fr)?;
-            for (j, v) in fr.arm.iter().enumerate() {
-                rec.log(
-                    format!("{prefix}/theta/theta{}", j + 1),
-                    &rerun::Scalars::new([*v]),
-                )?;
+            for (name, v) in a.arm.joint_names().iter().zip(&fr.arm) {
+                rec.log(format!("{prefix}/theta/{name}"), &rerun::Scalars::new([*v]))?;
             }
         }
         if let Some(fr) = d.frames.first() {

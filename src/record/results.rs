@@ -2,13 +2,14 @@ use crate::reproduce::{CostMap, Desired, Reproduction};
 use crate::task::Task;
 use std::fmt::Write as _;
 
-/// `desired.csv`: `t`, `theta1..theta4`, `x1..x3` (relative to the goal), then the upper
-/// triangles (row-major, diagonal included) of W_theta as `wtheta_<i>_<j>` and of W_x as
-/// `wx_<i>_<j>`, 1-based.
-pub fn desired_csv(d: &Desired) -> String {
-    let mut out = String::from("t,theta1,theta2,theta3,theta4,x1,x2,x3");
-    for i in 1..=4 {
-        for j in i..=4 {
+/// `desired.csv`: `t`, the arm's joints (`joints`, the URDF's names), `x1..x3` (relative to
+/// the goal), then the upper triangles (row-major, diagonal included) of W_theta as
+/// `wtheta_<i>_<j>` and of W_x as `wx_<i>_<j>`, 1-based.
+pub fn desired_csv(d: &Desired, joints: &[String]) -> String {
+    let n = joints.len();
+    let mut out = format!("t,{},x1,x2,x3", joints.join(","));
+    for i in 1..=n {
+        for j in i..=n {
             write!(out, ",wtheta_{i}_{j}").expect("string write");
         }
     }
@@ -23,8 +24,8 @@ pub fn desired_csv(d: &Desired) -> String {
         for v in d.theta[k].iter().chain(d.x[k].iter()) {
             write!(out, ",{v}").expect("string write");
         }
-        for i in 0..4 {
-            for j in i..4 {
+        for i in 0..n {
+            for j in i..n {
                 write!(out, ",{}", d.w_theta[k][(i, j)]).expect("string write");
             }
         }
@@ -38,11 +39,15 @@ pub fn desired_csv(d: &Desired) -> String {
     out
 }
 
-/// `reproductions.csv`: `context,method,t,goal1,goal2,goal3,theta1..theta4,x1..x3,cost`, x
-/// relative to the goal, cost H(t) of eq. 2.
-pub fn reproductions_csv<R: std::borrow::Borrow<Reproduction>>(reps: &[R]) -> String {
-    let mut out = String::from(
-        "context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost\n",
+/// `reproductions.csv`: `context,method,t,goal1,goal2,goal3`, the arm's joints (`joints`, the
+/// URDF's names), `x1..x3`, `cost`; x relative to the goal, cost H(t) of eq. 2.
+pub fn reproductions_csv<R: std::borrow::Borrow<Reproduction>>(
+    reps: &[R],
+    joints: &[String],
+) -> String {
+    let mut out = format!(
+        "context,method,t,goal1,goal2,goal3,{},x1,x2,x3,cost\n",
+        joints.join(",")
     );
     for r in reps.iter().map(R::borrow) {
         for k in 0..r.times.len() {

@@ -74,14 +74,16 @@ fn precision(cov: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 impl Desired {
-    /// Conditions both models on `steps` times over their time range.
+    /// Conditions both models on `steps` times over their time range; the joint-angle model's
+    /// signals must be the arm's joints, `joints`.
     pub fn from_models(
         theta: &TaskModel,
         x: &TaskModel,
+        joints: &[String],
         steps: usize,
     ) -> Result<Self, ReproduceError> {
         let check = |m: &TaskModel, which: Modality| {
-            let expected = which.columns();
+            let expected = which.columns(joints);
             if m.signals() != expected {
                 return Err(ReproduceError::Signals {
                     which,

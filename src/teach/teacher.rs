@@ -138,9 +138,16 @@ pub struct Demonstration {
     pub goal_marker: [f64; 3],
     /// Outcome.
     pub summary: DemoSummary,
+    /// The arm's joints, the joint angles' signal names.
+    pub joint_names: Vec<String>,
 }
 
 impl Demonstration {
+    /// The signal names of modality `m` (CSV columns after `t`).
+    pub fn columns(&self, m: Modality) -> Vec<String> {
+        m.columns(&self.joint_names)
+    }
+
     /// The recording of modality `m` at the sensor rate, t in seconds.
     pub fn signals(&self, m: Modality) -> &Sequence {
         match m {
@@ -839,8 +846,8 @@ struct Recorder<'a> {
     watch: SceneWatch,
     grasp_s: f64,
     grasp_offset: Vector3<f64>,
-    /// The arm's joint count (the joint-angle sequence's width).
-    dofs: usize,
+    /// The arm's joints (the joint-angle sequence's columns).
+    joint_names: Vec<String>,
 }
 
 impl<'a> Recorder<'a> {
@@ -853,7 +860,7 @@ impl<'a> Recorder<'a> {
         vision_rng: ChaCha8Rng,
     ) -> Self {
         Self {
-            dofs: arm.dofs(),
+            joint_names: arm.joint_names().to_vec(),
             task,
             log: SensorLog::default(),
             spans: Vec::new(),
@@ -919,6 +926,7 @@ impl<'a> Recorder<'a> {
 
     /// Demonstration `index` as recorded, and what it achieved.
     fn finish(self, world: &World, index: usize, max_tracking_error_m: f64) -> Demonstration {
+        let joint_names = self.joint_names.clone();
         let obstacle_contact = self
             .spans
             .iter()
@@ -945,12 +953,13 @@ impl<'a> Recorder<'a> {
                 format!("theta_{index}"),
                 log.times.clone(),
                 log.joints,
-                self.dofs,
+                self.joint_names.len(),
             ),
             hand: Sequence::new(format!("x_{index}"), log.times, log.hand, 3),
             frames: log.frames,
             goal_marker: [marker.x, marker.y, marker.z],
             summary,
+            joint_names,
         }
     }
 }

@@ -58,6 +58,7 @@ fn map(c: &mut Criterion) {
                     teacher.layout(),
                     21,
                     &s.reproduction.solver_params(),
+                    s.costmap.solved_m,
                     &(),
                 ))
                 .cells

@@ -64,7 +64,7 @@ fn chess_demonstrations_push_the_queen_to_its_square_without_touching_the_others
     let x = std::fs::read_to_string(dir.join("x_1.csv")).unwrap();
     assert!(x.starts_with("t,x1,x2,x3\n"));
     let th = std::fs::read_to_string(dir.join("theta_3.csv")).unwrap();
-    assert!(th.starts_with("t,theta1,theta2,theta3,theta4\n"));
+    assert!(th.starts_with("t,rarm_joint_1,rarm_joint_2,rarm_joint_3,rarm_joint_4\n"));
     let raw = read_rows(&dir.join("raw/x_1.csv"));
     let normalized = read_rows(&dir.join("x_1.csv"));
     assert_eq!(normalized.len(), raw.len());

@@ -129,7 +129,7 @@ fn recording_holds_the_documented_entities() {
         Some(samples)
     );
     assert_eq!(
-        get("demos/1/theta/theta2").1.get("sim_time").copied(),
+        get("demos/1/theta/rarm_joint_2").1.get("sim_time").copied(),
         Some(samples)
     );
     assert_eq!(

@@ -69,14 +69,16 @@ fn check_files_and_headers(dir: &Path) {
     }
     let desired = header(&dir.join("desired.csv"));
     assert!(
-        desired.starts_with("t,theta1,theta2,theta3,theta4,x1,x2,x3,wtheta_1_1,wtheta_1_2,"),
+        desired.starts_with(
+            "t,rarm_joint_1,rarm_joint_2,rarm_joint_3,rarm_joint_4,x1,x2,x3,wtheta_1_1,wtheta_1_2,"
+        ),
         "{desired}"
     );
     assert!(desired.ends_with(",wx_2_2,wx_2_3,wx_3_3"), "{desired}");
     assert_eq!(desired.split(',').count(), 8 + 10 + 6);
     assert_eq!(
         header(&dir.join("reproductions.csv")),
-        "context,method,t,goal1,goal2,goal3,theta1,theta2,theta3,theta4,x1,x2,x3,cost"
+        "context,method,t,goal1,goal2,goal3,rarm_joint_1,rarm_joint_2,rarm_joint_3,rarm_joint_4,x1,x2,x3,cost"
     );
 }
 

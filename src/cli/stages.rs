@@ -152,6 +152,7 @@ pub fn costmap_cmd(a: CostMapArgs, quiet: bool) -> anyhow::Result<ExitCode> {
         l.teacher.layout(),
         n,
         &l.scenario.reproduction.solver_params(),
+        l.scenario.costmap.solved_m,
         &bar,
     );
     bar.end(&format!("{} cells", map.cells.len()));

@@ -142,6 +142,8 @@ pub struct Bench<'a> {
     pub grasp: GraspPlan,
     /// `[reproduction]`'s solver settings.
     pub solver: SolverParams,
+    /// `[costmap] solved_m`: how near its end a map cell's reproduction solves the task (m).
+    pub solved_m: f64,
     /// `[reproduction] physics`: whether reproductions are replayed in physics.
     pub physics: bool,
 }
@@ -174,6 +176,7 @@ impl<'a> Bench<'a> {
             desired,
             grasp,
             solver: scenario.reproduction.solver_params(),
+            solved_m: scenario.costmap.solved_m,
             physics: scenario.reproduction.physics,
         })
     }
@@ -240,6 +243,7 @@ pub fn map_costs(bench: &Bench, cells: usize, progress: &dyn Progress) -> CostMa
         bench.layout,
         cells,
         &bench.solver,
+        bench.solved_m,
         progress,
     );
     progress.end(&format!(

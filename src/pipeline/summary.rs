@@ -226,9 +226,9 @@ pub fn costmap_summary(
         ],
         cells_with_collisions: count(&|c| c.collisions > 0),
         reachable_cells: count(&|c| c.reachable),
-        reachable_cells_solved: count(&|c| c.solved()),
+        reachable_cells_solved: count(&|c| c.solved(map.solved_m)),
         avoid_cells_with_collisions: count(&|c| c.avoid.collisions > 0),
-        reachable_cells_solved_avoid: count(&|c| c.avoid_solved()),
+        reachable_cells_solved_avoid: count(&|c| c.avoid_solved(map.solved_m)),
         physics: map_physics(replayed, threshold_m),
     }
 }

@@ -432,15 +432,18 @@ fn draw_cells(
                 RGBColor(200, 200, 200).filled(),
             )
         });
-    // Reachable cells where the reproduction ends more than 10 mm off.
+    // Reachable cells where the reproduction ends farther off than a solved one.
     chart
         .draw_series(
             map.cells
                 .iter()
-                .filter(|c| c.reachable && outcome(c).final_error > crate::reproduce::SOLVED_M)
+                .filter(|c| c.reachable && outcome(c).final_error > map.solved_m)
                 .map(|c| Circle::new((c.coords[0], c.coords[1]), 3, BLACK.filled())),
         )?
-        .label("reachable, ends > 10 mm off")
+        .label(format!(
+            "reachable, ends > {:.0} mm off",
+            map.solved_m * 1000.0
+        ))
         .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
     // Cells where the arm collides in the kinematic reproduction.
     chart

@@ -51,25 +51,22 @@ impl MethodOutcome {
         }
     }
 
-    /// Ends within [`SOLVED_M`] of x_d(T) with no collision.
-    pub fn solved(&self) -> bool {
-        self.final_error <= SOLVED_M && self.collisions == 0
+    /// Ends within `solved_m` of x_d(T) with no collision.
+    pub fn solved(&self, solved_m: f64) -> bool {
+        self.final_error <= solved_m && self.collisions == 0
     }
 }
 
-/// A cost-map cell's reproduction solves the task when it ends within this of x_d(T) (m).
-pub const SOLVED_M: f64 = 0.01;
-
 impl CostMapCell {
     /// The reachability reference reaches the cell and the reproduction ends within
-    /// [`SOLVED_M`] of x_d(T) with no collision.
-    pub fn solved(&self) -> bool {
-        self.reachable && self.outcome(Method::Metric).solved()
+    /// `solved_m` of x_d(T) with no collision.
+    pub fn solved(&self, solved_m: f64) -> bool {
+        self.reachable && self.outcome(Method::Metric).solved(solved_m)
     }
 
     /// As [`Self::solved`], for the collision-aware reproduction.
-    pub fn avoid_solved(&self) -> bool {
-        self.reachable && self.avoid.solved()
+    pub fn avoid_solved(&self, solved_m: f64) -> bool {
+        self.reachable && self.avoid.solved(solved_m)
     }
 
     /// How `method`'s reproduction ends here (the metric's or the collision-aware one's; the
@@ -97,6 +94,9 @@ pub struct CostMap {
     pub second: Vec<f64>,
     /// Cells, the first coordinate outer: cell (i, j) at `i * second.len() + j`.
     pub cells: Vec<CostMapCell>,
+    /// A cell's reproduction solves the task when it ends within this of x_d(T) (m;
+    /// `[costmap] solved_m`); its reachability reference reaches within half of it.
+    pub solved_m: f64,
 }
 
 /// The ranges of the cost map's two coordinates: the task's `[context.map] range` if given;
@@ -177,8 +177,13 @@ pub fn costmap(
     layout: &SceneLayout,
     n: usize,
     solver: &SolverParams,
+    solved_m: f64,
     progress: &dyn Progress,
 ) -> CostMap {
+    let reach_params = ReachParams {
+        tolerance_m: solved_m / 2.0,
+        ..ReachParams::default()
+    };
     let [r1, r2] = map_ranges(&arm.robot, layout);
     let (first, second) = (linspace(r1[0], r1[1], n), linspace(r2[0], r2[1], n));
     let coords: Vec<[f64; 2]> = first
@@ -210,7 +215,7 @@ pub fn costmap(
                     r.theta.last().expect("steps").clone(),
                     desired.theta[end].clone(),
                 ],
-                &ReachParams::default(),
+                &reach_params,
             );
             progress.advance();
             CostMapCell {
@@ -230,5 +235,6 @@ pub fn costmap(
         first,
         second,
         cells,
+        solved_m,
     }
 }

@@ -12,9 +12,7 @@ mod subsample;
 mod transfer;
 
 pub use collision::{Clearance, Collision, CollisionChecker};
-pub use costmap::{
-    CostMap, CostMapCell, MethodOutcome, SOLVED_M, cell_context, costmap, map_ranges,
-};
+pub use costmap::{CostMap, CostMapCell, MethodOutcome, cell_context, costmap, map_ranges};
 pub use desired::{Desired, Optima, ReproduceError};
 pub use reach::{Reach, ReachParams, reach};
 pub use replay::{GraspPlan, PhysicsOutcome, Reproduced, replay, replay_distinct};

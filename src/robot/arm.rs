@@ -85,6 +85,8 @@ pub struct Arm {
     /// The links the arm moves: along the chain from its first controlled joint to the hand,
     /// then every link below the hand that has a shape (fingers).
     pub moved_links: Vec<usize>,
+    /// The gripper: the hand link and every link below it that has a shape (fingers).
+    pub hand_links: Vec<usize>,
     /// The moved links the kinematic collision checks compare, in that order.
     pub checked_links: Vec<usize>,
     /// The other links they are compared with, in order.
@@ -225,6 +227,11 @@ impl Arm {
             robot.link_poses(&root_pose, &posture)[base]
         };
         let moved_links = moved_links(&robot, &joints, hand_link);
+        let hand_at = moved_links
+            .iter()
+            .position(|l| *l == hand_link)
+            .expect("the hand is a moved link");
+        let hand_links = moved_links[hand_at..].to_vec();
         let unchecked = spec
             .unchecked_links
             .iter()
@@ -262,6 +269,7 @@ impl Arm {
             hand_point,
             habit_joints,
             moved_links,
+            hand_links,
             checked_links,
             body_links,
         })

@@ -155,6 +155,10 @@ pub struct Demonstrations {
     /// How many times the teacher may redo a demonstration that did not meet the task, with a
     /// fresh draw of its variation (default 3); `redone` in demos/summary.json counts them.
     pub max_redos: usize,
+    /// The hard-coded gripper's capture range while demonstrating: "close" holds the object if
+    /// its centre is within this distance of the hand point (m, default 0.03; the task's
+    /// `[grip] hand_offset_m` must be well inside it).
+    pub grasp_tolerance_m: f64,
 }
 
 impl Default for Demonstrations {
@@ -171,6 +175,7 @@ impl Default for Demonstrations {
             duration_spread: 0.15,
             success_error_m: 0.01,
             max_redos: 3,
+            grasp_tolerance_m: 0.03,
         }
     }
 }
@@ -230,6 +235,9 @@ pub struct CostMapConfig {
     /// with the grid's ends; its reachable cells are replayed; 0: none). Needs
     /// `reproduction.physics`.
     pub physics_cells: usize,
+    /// A cell's reproduction solves the task when it ends within this of the task's end (m,
+    /// default 0.01); the cell's reachability reference must reach within half of it.
+    pub solved_m: f64,
 }
 
 impl Default for CostMapConfig {
@@ -237,6 +245,7 @@ impl Default for CostMapConfig {
         Self {
             cells: 21,
             physics_cells: 5,
+            solved_m: 0.01,
         }
     }
 }

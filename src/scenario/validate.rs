@@ -195,6 +195,7 @@ impl Demonstrations {
             ("tremor_m", self.tremor_m, 0.01),
             ("duration_spread", self.duration_spread, 0.5),
             ("success_error_m", self.success_error_m, 0.1),
+            ("grasp_tolerance_m", self.grasp_tolerance_m, 0.2),
         ] {
             if !(v >= 0.0 && v <= max) {
                 return Err(err(key, v.to_string(), &format!("between 0 and {max}")));
@@ -379,6 +380,14 @@ impl CostMapConfig {
                 "cells",
                 self.cells.to_string(),
                 "between 2 and 201",
+            ));
+        }
+        if !(self.solved_m > 0.0 && self.solved_m <= 1.0) {
+            return Err(f.err(
+                "costmap",
+                "solved_m",
+                self.solved_m.to_string(),
+                "a distance above 0 and at most 1 m",
             ));
         }
         Ok(())

@@ -90,6 +90,8 @@ pub struct World {
     /// The hand point in the hand link's frame.
     hand_point: Isometry3<f64>,
     arm_colliders: Vec<(ColliderHandle, String)>,
+    /// The gripper's links (the hand and its fingers), by name.
+    hand_names: Vec<String>,
     scenery: Vec<(ColliderHandle, String)>,
     /// The task whose scene this is (object names and roles).
     task: Arc<Task>,
@@ -140,6 +142,11 @@ impl World {
             hand_link,
             hand_point,
             arm_colliders,
+            hand_names: arm_model
+                .hand_links
+                .iter()
+                .map(|&l| robot.links[l].name.clone())
+                .collect(),
             scenery: Vec::new(),
             task: layout.task.clone(),
             objects: Vec::new(),
@@ -280,14 +287,14 @@ impl World {
     }
 
     /// The hard-coded gripper's fingers are open around the object the task takes, so the hand
-    /// does not knock it over on the way in: the hand link's colliders and `kind`'s never touch
-    /// (a solid box stands in for the hand, whose open fingers would surround the piece). Once
-    /// closed, the grasp holds the object to the hand; every other contact stays.
+    /// does not knock it over on the way in: the gripper's colliders (the hand link's and its
+    /// fingers') and `kind`'s never touch (a solid box stands in for the HOAP-2's hand, whose
+    /// open fingers would surround the piece). Once closed, the grasp holds the object to the
+    /// hand; every other contact stays.
     fn open_fingers_around(&mut self, kind: usize) {
         const HAND: Group = Group::GROUP_2;
-        let hand = &self.robot.links[self.hand_link].name;
         for (c, link) in &self.arm_colliders {
-            if link == hand
+            if self.hand_names.contains(link)
                 && let Some(col) = self.physics.colliders.get_mut(*c)
             {
                 col.set_collision_groups(col.collision_groups().with_memberships(HAND));

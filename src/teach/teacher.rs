@@ -662,7 +662,11 @@ impl Teacher {
             index as u64,
         ));
         let q0 = self.start_posture(&mut rng);
-        let mut world = World::new(&self.arm, &layout, &q0, WorldParams::default())?;
+        let params = WorldParams {
+            grasp_tolerance_m: self.scenario.demonstrations.grasp_tolerance_m,
+            ..WorldParams::default()
+        };
+        let mut world = World::new(&self.arm, &layout, &q0, params)?;
         let phases = self.script(&layout, world.hand_point(), reach.as_deref(), &mut rng);
         let mut hand = Hand::new(self, &world, &phases, &q0, &mut rng);
         let mut rec = Recorder::new(

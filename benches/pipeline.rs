@@ -39,7 +39,7 @@ fn teach(c: &mut Criterion) {
 }
 
 fn map(c: &mut Criterion) {
-    for name in ["chess", "sugar"] {
+    for name in ["chess", "sugar", "panda_chess"] {
         let s = scenario(name);
         let teacher = Teacher::new(&s).expect("loads");
         // Desired trajectories as the pipeline makes them (the scenario's 100 steps).

@@ -48,3 +48,45 @@ fn a_robot_table_and_the_arm_file_it_copies_teach_the_same_demonstrations() {
     assert!(!csvs[0].is_empty());
     assert_eq!(csvs[0], csvs[1]);
 }
+
+#[test]
+fn no_joint_count_and_no_hoap2_name_is_fixed_in_the_code() {
+    // Outside the unit tests (which reproduce on the HOAP-2's chess scene), no code names a
+    // HOAP-2 link or joint or fixes the arm at four joints.
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let banned = [
+        "rarm_",
+        "larm_",
+        "rleg_",
+        "lleg_",
+        "head_joint",
+        "body_joint_",
+        "\"waist\"",
+        "RIGHT_ARM",
+        "Vector4",
+        "Matrix4",
+        "Matrix3x4",
+        "[f64; 4]",
+    ];
+    for f in files_under(&src) {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let code = text.split("#[cfg(test)]").next().unwrap();
+        for (i, line) in code.lines().enumerate() {
+            let l = line.trim_start();
+            if l.starts_with("//") {
+                continue;
+            }
+            for b in banned {
+                // An RGBA colour is four numbers, not a posture.
+                let colour = b == "[f64; 4]" && (l.contains("color") || l.contains("objects"));
+                let lanes = b == "[f64; 4]" && f.ends_with("em_pass.rs");
+                assert!(
+                    !l.contains(b) || colour || lanes,
+                    "{}:{}: `{b}` in {line}",
+                    f.display(),
+                    i + 1
+                );
+            }
+        }
+    }
+}

@@ -35,6 +35,10 @@ fn known_below(name: &str) -> &'static [&'static str] {
         // the rigidly held red cube 16-20 mm off (its offset turns with the hand) or knock the
         // blue cube (docs/findings.md, "The tower task").
         "tower" => &["costmap.avoid_physics_rate"],
+        // 19 of these 20 (seed 12): the hand path of the Panda tower's demonstration, which
+        // also ends lowering the held object onto the goal, is accepted as chess
+        // (docs/findings.md, "The Franka Panda").
+        "panda_chess" => &["recognition.other_task_accepted"],
         _ => &[
             // 0.96 over the 200 seeds, 18 of these 20.
             "states.x_spread_ratio",
@@ -125,6 +129,12 @@ fn sugar_over_20_seeds() {
 #[test]
 fn tower_over_20_seeds() {
     sweep_of_20_seeds("tower");
+}
+
+/// The Franka Panda, a 7-joint arm from its makers' URDF, over the same 20 seeds.
+#[test]
+fn panda_chess_over_20_seeds() {
+    sweep_of_20_seeds("panda_chess");
 }
 
 #[test]

@@ -178,10 +178,12 @@ impl CollisionChecker {
         margin: f64,
         max_step: &[f64],
     ) -> Vec<Clearance> {
-        let step = DVector::from_iterator(
-            self.dofs,
-            max_step.iter().map(|s| s.min(std::f64::consts::PI)),
-        );
+        // On the stack: the query runs at every step of every reproduction.
+        let dofs = self.dofs;
+        let mut step = [0.0; crate::robot::MAX_DOFS];
+        for (s, m) in step.iter_mut().zip(max_step) {
+            *s = m.min(std::f64::consts::PI);
+        }
         let mut out = Vec::new();
         for (((i, name, shapes), movers), levers) in
             self.arm.iter().zip(&self.movers).zip(&self.levers)
@@ -192,7 +194,7 @@ impl CollisionChecker {
             // posture-free lever, and in this posture at most the distance of the point's
             // shape centre from the axis plus the shape's radius (the gradient's k-th entry
             // is bounded by the same, so a pair beyond this is never kept below).
-            let mut posture_levers = DVector::zeros(self.dofs);
+            let mut posture_levers = [0.0; crate::robot::MAX_DOFS];
             for (k, child, axis, slides) in movers {
                 if *slides {
                     // A slide moves every point of the link by its own travel.
@@ -207,7 +209,10 @@ impl CollisionChecker {
                     posture_levers[*k] = f64::max(posture_levers[*k], lever);
                 }
             }
-            let prediction = margin + levers.zip_map(&posture_levers, f64::min).dot(&step);
+            let prediction = margin
+                + (0..dofs)
+                    .map(|k| levers[k].min(posture_levers[k]) * step[k])
+                    .sum::<f64>();
             let nearest = |p2: &Pose, s2: &SharedShape| {
                 let r2 = s2.compute_local_bounding_sphere().radius;
                 placed
@@ -237,7 +242,7 @@ impl CollisionChecker {
                 let Some(c) = contact else { continue };
                 let v = |v: Vector| Vector3::new(v.x, v.y, v.z);
                 let (p, n) = (v(c.point1), v(c.normal1));
-                let mut gradient = DVector::zeros(self.dofs);
+                let mut gradient = [0.0; crate::robot::MAX_DOFS];
                 for (k, child, axis, slides) in movers {
                     let frame = &poses[*child];
                     let a = frame.rotation * axis.into_inner();
@@ -248,7 +253,7 @@ impl CollisionChecker {
                     };
                 }
                 let distance = c.dist;
-                let reach: f64 = gradient
+                let reach: f64 = gradient[..dofs]
                     .iter()
                     .zip(max_step)
                     .map(|(g, s)| g.abs() * s)
@@ -260,7 +265,7 @@ impl CollisionChecker {
                     link: name.clone(),
                     other: other.clone(),
                     distance,
-                    gradient,
+                    gradient: DVector::from_column_slice(&gradient[..dofs]),
                 });
             }
         }

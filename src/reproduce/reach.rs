@@ -151,7 +151,7 @@ fn reach_fixed<const N: usize>(
             if left < p.tolerance_m * 1e-3 || stalled >= 10 {
                 break;
             }
-            q = dls_step_at(chain, &q, &at, &target_base, &rest, &ik);
+            q = dls_step_at(chain, &q, &at, &target_base, &rest, &ik, None);
             at = chain.position_jacobian_fixed(&q);
             let now = miss(&at.0);
             // Progress below a micrometre per step for 10 steps: a limit or a singularity holds it.

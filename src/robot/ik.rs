@@ -49,13 +49,14 @@ pub fn dls_step(
 ) -> Vec<f64> {
     assert_eq!(q.len(), chain.dofs(), "one position per joint of the chain");
     crate::with_dofs!(q.len(), N => {
-        dls_step_at::<N>(chain, q, &chain.position_jacobian_fixed(q), target, rest, p)
+        dls_step_at::<N>(chain, q, &chain.position_jacobian_fixed(q), target, rest, p, None)
     })
 }
 
 /// [`dls_step`] from `q` with its tip position and position Jacobian `at` already known
 /// ([`Chain::position_jacobian_fixed`] at `q`): a search that measures each posture's miss from the
-/// same pass saves one forward kinematics per step.
+/// same pass saves one forward kinematics per step. `extra`, when given, is a second
+/// objective's quadratic `(A, b)` added to the hand point's ([`dls_step_keeping`]'s).
 ///
 /// # Panics
 /// When the chain does not have N joints.
@@ -66,14 +67,19 @@ pub fn dls_step_at<const N: usize>(
     target: &Vector3<f64>,
     rest: &[f64],
     p: &IkParams,
+    extra: Option<(SMatrix<f64, N, N>, SVector<f64, N>)>,
 ) -> Vec<f64> {
     assert_eq!(q.len(), N, "one position per joint of the chain");
     let (x, j) = at;
     let e = target - x;
     let lambda2 = p.damping * p.damping;
     let pull = SVector::<f64, N>::from_fn(|i, _| p.posture_gain * (rest[i] - q[i]));
-    let a = j.transpose() * j + SMatrix::<f64, N, N>::identity() * lambda2;
-    let b = j.transpose() * e + pull * lambda2;
+    let mut a = j.transpose() * j + SMatrix::<f64, N, N>::identity() * lambda2;
+    let mut b = j.transpose() * e + pull * lambda2;
+    if let Some((ea, eb)) = extra {
+        a += ea;
+        b += eb;
+    }
     let limits = chain.limits();
     let (lo, hi) = (
         |i: usize| limits[i][0] + p.limit_margin_rad,
@@ -89,6 +95,50 @@ pub fn dls_step_at<const N: usize>(
     });
     let (dq, _) = crate::qp::box_qp(&a, &b, &bounds);
     (0..N).map(|i| (q[i] + dq[i]).clamp(lo(i), hi(i))).collect()
+}
+
+/// A tip axis the IK keeps pointing one way, as a weighted second objective beside the hand
+/// point ([`dls_step_keeping`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeepAxis {
+    /// The unit axis in the tip frame.
+    pub local: Vector3<f64>,
+    /// The unit direction in the chain's base frame it is kept along.
+    pub towards: Vector3<f64>,
+    /// How much a radian of misalignment counts against a metre of hand-point error (m/rad).
+    pub weight_m: f64,
+}
+
+/// [`dls_step`] with a second objective: the tip axis `keep.local` turned towards
+/// `keep.towards`. The step minimises `|J dq - e|^2 + w^2 |P (J_w dq - e_w)|^2 +
+/// lambda^2 |dq - p|^2`, with `a` the axis in the base frame, `e_w = a x towards` (the rotation
+/// that takes `a` onto `towards`, of length the sine of the angle), `P = I - a a^T` (a turn
+/// about `a` itself does not move it) and `w = keep.weight_m`; inside the joint and speed
+/// limits as [`dls_step`].
+///
+/// # Panics
+/// When `q` does not have one position per joint of the chain.
+pub fn dls_step_keeping(
+    chain: &Chain,
+    q: &[f64],
+    target: &Vector3<f64>,
+    rest: &[f64],
+    p: &IkParams,
+    keep: &KeepAxis,
+) -> Vec<f64> {
+    assert_eq!(q.len(), chain.dofs(), "one position per joint of the chain");
+    let (pose, jp, jw) = chain.pose_jacobians(q);
+    let a = pose.rotation * keep.local;
+    let e_w = a.cross(&keep.towards);
+    let project = nalgebra::Matrix3::identity() - a * a.transpose();
+    let jw = project * jw;
+    crate::with_dofs!(q.len(), N => {
+        let j = SMatrix::<f64, 3, N>::from_iterator(jp.iter().copied());
+        let jw = SMatrix::<f64, 3, N>::from_iterator(jw.iter().copied());
+        let w2 = keep.weight_m * keep.weight_m;
+        let extra = (jw.transpose() * jw * w2, jw.transpose() * e_w * w2);
+        dls_step_at::<N>(chain, q, &(pose.translation.vector, j), target, rest, p, Some(extra))
+    })
 }
 
 /// A posture that puts the chain's tip at `target` (base frame, m): [`dls_step`] iterated from

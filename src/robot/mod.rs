@@ -12,7 +12,7 @@ mod model;
 pub use arm::{Arm, ArmError, ArmLoadError, ArmSpec};
 pub use chain::Chain;
 pub use error::RobotError;
-pub use ik::{IkParams, dls_step, dls_step_at, solve_position};
+pub use ik::{IkParams, KeepAxis, dls_step, dls_step_at, dls_step_keeping, solve_position};
 pub use mesh::{ConvexHull, MeshPaths, load_convex_hull};
 pub use model::{Geometry, Joint, JointKind, Link, Robot, Shape};
 

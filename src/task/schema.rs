@@ -242,6 +242,23 @@ pub struct TeacherDef {
     pub start_min_m: [f64; 3],
     /// Upper corner of the start box.
     pub start_max_m: [f64; 3],
+    /// A hand axis the demonstrator keeps pointing one way while moving the arm: the hand
+    /// point's frame's `axis` along the world's `towards` (a parallel gripper kept pointing
+    /// down: `{ axis = [0, 0, 1], towards = [0, 0, -1] }`), as far as the arm's redundant joints
+    /// allow (the hand point comes first). Absent: the hand's orientation is left to the
+    /// posture the null space pulls towards (a 4-joint arm cannot hold it).
+    #[serde(default)]
+    pub keep_axis: Option<KeepAxisDef>,
+}
+
+/// `[teacher] keep_axis`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeepAxisDef {
+    /// The axis in the hand point's frame (the chain's tip).
+    pub axis: [f64; 3],
+    /// The direction in the world it is kept along.
+    pub towards: [f64; 3],
 }
 
 /// How the gripper takes the moved object.

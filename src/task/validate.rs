@@ -529,6 +529,17 @@ impl TaskDef {
                 "finite corners (m), above `start_min_m` on every axis",
             ));
         }
+        if let Some(k) = &t.keep_axis {
+            let unit = |v: &[f64; 3]| finite(v) && v.iter().map(|c| c * c).sum::<f64>() > 1e-12;
+            if !unit(&k.axis) || !unit(&k.towards) {
+                return Err(f.table(
+                    "teacher",
+                    "keep_axis",
+                    format!("{{ axis = {:?}, towards = {:?} }}", k.axis, k.towards),
+                    "two non-zero directions",
+                ));
+            }
+        }
         Ok(())
     }
 

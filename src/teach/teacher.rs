@@ -1,6 +1,8 @@
 use super::{MinimumJerk, Tremor, quantize_encoder, vision_sample};
 use crate::data::{Modality, Sequence};
-use crate::robot::{Arm, Chain, IkParams, Robot, RobotError, dls_step, solve_position};
+use crate::robot::{
+    Arm, Chain, IkParams, KeepAxis, Robot, RobotError, dls_step, dls_step_keeping, solve_position,
+};
 use crate::scenario::{Scenario, ScenarioError, Sensors};
 use crate::scene::SceneLayout;
 use crate::seed;
@@ -47,6 +49,9 @@ pub enum TeachError {
 /// changes (measured before: 8.5 rad/s swings, over the robot's 6 rad/s), which no one moving
 /// a robot's arm by hand does.
 const POSTURE_TIME_S: f64 = 0.2;
+/// How much a radian of the kept hand axis's misalignment counts against a metre of the hand
+/// point's tracking error in the teacher's IK (m/rad): 1 mm against 10 mrad.
+const KEEP_AXIS_WEIGHT_M: f64 = 0.1;
 /// IK steps per millisecond of the teacher's loop.
 const IK_CALLS_PER_STEP: usize = 2;
 
@@ -723,6 +728,8 @@ struct Hand<'a> {
     /// The posture the demonstrator prefers (rad, added to each rest posture): a habitual
     /// offset of the arm's redundant joints (`[robot] habit_joints`).
     habit: Vec<f64>,
+    /// The hand axis the demonstrator keeps pointing one way (`[teacher] keep_axis`).
+    keep: Option<KeepAxis>,
     /// The whole script's duration (s).
     total_s: f64,
     /// The teacher's loop period: one physics step (s).
@@ -764,10 +771,25 @@ impl<'a> Hand<'a> {
             step_s: dt / IK_CALLS_PER_STEP as f64,
             ..IkParams::default()
         };
+        let keep = teacher
+            .task
+            .def
+            .teacher
+            .keep_axis
+            .as_ref()
+            .map(|k| KeepAxis {
+                local: Vector3::from(k.axis).normalize(),
+                towards: teacher
+                    .arm
+                    .base_pose
+                    .inverse_transform_vector(&Vector3::from(k.towards).normalize()),
+                weight_m: KEEP_AXIS_WEIGHT_M,
+            });
         Self {
             teacher,
             tremor,
             habit,
+            keep,
             total_s: phases.iter().map(Phase::duration).sum(),
             dt,
             ik,
@@ -812,14 +834,12 @@ impl<'a> Hand<'a> {
     fn move_towards(&mut self, world: &mut World, target: &Vector3<f64>, rest: &[f64]) {
         let target_base = self.teacher.arm.to_base(target);
         let mut q_new = self.q_cmd.clone();
+        let chain = &self.teacher.arm.chain;
         for _ in 0..IK_CALLS_PER_STEP {
-            q_new = dls_step(
-                &self.teacher.arm.chain,
-                &q_new,
-                &target_base,
-                rest,
-                &self.ik,
-            );
+            q_new = match &self.keep {
+                Some(keep) => dls_step_keeping(chain, &q_new, &target_base, rest, &self.ik, keep),
+                None => dls_step(chain, &q_new, &target_base, rest, &self.ik),
+            };
         }
         let qd: Vec<f64> = q_new
             .iter()

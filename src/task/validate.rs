@@ -778,23 +778,11 @@ fn reach_checks(
 ) -> Result<ReachReport, ScenarioError> {
     let (robot, chain) = (&arm.robot, &arm.chain);
     let def = &task.def;
-    let near = |name: &str, all: Vec<&str>| {
-        let mut by: Vec<(usize, &str)> = all
-            .into_iter()
-            .map(|n| (crate::robot::edit_distance(name, n), n))
-            .collect();
-        by.sort();
-        by.iter()
-            .take(3)
-            .map(|(_, n)| format!("`{n}`"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
     for (i, o) in def.objects.iter().enumerate() {
         if let Some(l) = &o.link
             && robot.link_index(l).is_err()
         {
-            let links = robot.links.iter().map(|k| k.name.as_str()).collect();
+            let links = robot.links.iter().map(|k| k.name.as_str());
             return Err(f.object(
                 i,
                 "link",
@@ -802,7 +790,7 @@ fn reach_checks(
                 format!(
                     "a link of the robot {} (nearest: {})",
                     robot.name,
-                    near(l, links)
+                    crate::robot::nearest_names(l, links)
                 ),
             ));
         }
@@ -810,7 +798,7 @@ fn reach_checks(
     if def.context.vary == Vary::Joints {
         for j in &def.context.joints {
             if robot.joint_index(j).is_err() {
-                let joints = robot.joints.iter().map(|k| k.name.as_str()).collect();
+                let joints = robot.joints.iter().map(|k| k.name.as_str());
                 return Err(f.table(
                     "context",
                     "joints",
@@ -818,7 +806,7 @@ fn reach_checks(
                     format!(
                         "a joint of the robot {} (nearest: {})",
                         robot.name,
-                        near(j, joints)
+                        crate::robot::nearest_names(j, joints)
                     ),
                 ));
             }

@@ -328,3 +328,56 @@ fn a_missing_mesh_is_named() {
     // Found through the user's package path instead of the URDF's ancestors.
     Robot::from_file_with(&path, &[robots]).unwrap();
 }
+
+/// A posture of `arm` whose `link` has its origin `depth` below the table's top, over the
+/// table, found by a seeded search within the joint limits.
+fn link_below_table(
+    arm: &imitate::robot::Arm,
+    layout: &imitate::scene::SceneLayout,
+    link: usize,
+    top: f64,
+) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    for _ in 0..200_000 {
+        let q: Vec<f64> = arm
+            .chain
+            .limits()
+            .iter()
+            .map(|[lo, hi]| rng.random_range(*lo..*hi))
+            .collect();
+        let p = layout.link_poses(arm, &q)[link].translation.vector;
+        if (top - 0.03..top - 0.01).contains(&p.z) && (0.35..0.75).contains(&p.x) && p.y.abs() < 0.3
+        {
+            return q;
+        }
+    }
+    panic!("no posture puts the link under the table top");
+}
+
+#[test]
+fn stl_collision_meshes_touch_the_scene_in_physics() {
+    // The Panda's hand pushed 10-30 mm into the table: its collider touches the table in the
+    // rapier world, whether the URDF gives it as spheres (panda_collision.urdf) or as an STL
+    // mesh behind a `package://` path (panda.urdf), which physics takes as its convex hull.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let at = root.join("scenarios/panda_chess.toml");
+    let text = std::fs::read_to_string(&at).unwrap();
+    for urdf in ["panda_collision.urdf", "panda.urdf"] {
+        let text = text.replace("urdf/panda_collision.urdf", &format!("urdf/{urdf}"));
+        let scenario = imitate::scenario::Scenario::from_str_at(&text, &at).unwrap();
+        let arm = scenario.arm().unwrap();
+        let layout = imitate::scene::SceneLayout::demonstrated(scenario.task());
+        let hand = arm.robot.link_index("panda_hand").unwrap();
+        let q = link_below_table(&arm, &layout, hand, 0.30);
+        let mut world =
+            imitate::sim::World::new(&arm, &layout, &q, imitate::sim::WorldParams::default())
+                .unwrap();
+        let contacts = world.step();
+        assert!(
+            contacts
+                .iter()
+                .any(|c| c.link == "panda_hand" && c.other == "table"),
+            "{urdf}: the hand under the table top touches nothing: {contacts:?}"
+        );
+    }
+}

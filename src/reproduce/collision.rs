@@ -57,8 +57,8 @@ type Mover = (usize, usize, Unit<Vector3<f64>>, bool);
 
 /// parry3d collision queries between the arm and the scene and the robot's own body.
 ///
-/// The manipulated object (queen, sugar) is not an obstacle. The arm's unchecked links (the
-/// HOAP-2's shoulder, which sits in the torso by construction) are not checked.
+/// The manipulated object is not an obstacle. The arm's unchecked links (`[robot]
+/// unchecked_links`: a link inside its parent's shapes by construction) are not checked.
 pub struct CollisionChecker {
     arm: Vec<LinkShapes>,
     /// For each arm link (as `arm`), the arm joints that move it, the deepest first.

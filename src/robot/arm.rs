@@ -68,6 +68,8 @@ pub struct Arm {
     pub chain: Chain,
     /// The URDF file it was read from.
     pub urdf: PathBuf,
+    /// Where its `package://` meshes are looked for first ([`super::MeshPaths`]).
+    pub package_path: Vec<PathBuf>,
     /// The URDF's root link in the world.
     pub root_pose: Isometry3<f64>,
     /// The chain's base link in the world (the root's pose where they are one link).
@@ -130,7 +132,9 @@ impl Arm {
         let urdf = at(&spec.urdf);
         let package_path: Vec<PathBuf> = spec.package_path.iter().map(|p| at(p)).collect();
         let robot = Robot::from_file_with(&urdf, &package_path)?;
-        Ok(Self::new(robot, urdf, spec)?)
+        let mut arm = Self::new(robot, urdf, spec)?;
+        arm.package_path = package_path;
+        Ok(arm)
     }
 
     /// The arm `spec` describes on `robot` (read from `urdf`).
@@ -261,6 +265,7 @@ impl Arm {
             robot,
             chain,
             urdf,
+            package_path: spec.package_path.clone(),
             root_pose,
             base_pose,
             posture,

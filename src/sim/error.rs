@@ -14,8 +14,8 @@ pub enum SimError {
         /// Its message.
         message: String,
     },
-    /// A link or joint the world needs is missing from the URDF.
-    #[error("the robot has no {what} `{name}`, which the simulated HOAP-2 scene needs")]
+    /// A joint the scene turns (a context's) is missing from the URDF.
+    #[error("the robot has no {what} `{name}`, which the task's context turns")]
     Missing {
         /// "link" or "joint".
         what: &'static str,

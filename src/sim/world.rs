@@ -1,5 +1,5 @@
 use super::SimError;
-use crate::robot::{Arm, JointKind, Robot, Shape};
+use crate::robot::{Arm, JointKind, MeshPaths, Robot, Shape};
 use crate::scene::SceneLayout;
 use crate::task::{Role, Task};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
@@ -71,8 +71,8 @@ fn from_pose(p: &Pose) -> Isometry3<f64> {
 
 /// The simulated world of one demonstration or replay.
 ///
-/// The robot's waist is fixed 0.29 m above the floor; the right arm's four joints are driven by
-/// position motors with velocity feed-forward; every other joint is held at the standing posture
+/// The robot's root is fixed where the arm description puts it; the arm's joints are driven by
+/// position motors with velocity feed-forward; every other joint is held at the arm's posture
 /// (a context's joints at the layout's values) for the whole run.
 pub struct World {
     physics: PhysicsWorld,
@@ -112,7 +112,7 @@ impl World {
         params: WorldParams,
     ) -> Result<Self, SimError> {
         let robot = &arm_model.robot;
-        let (mut urdf_robot, urdf) = load_urdf(&arm_model.urdf, &arm_model.root_pose)?;
+        let (mut urdf_robot, urdf) = load_urdf(arm_model)?;
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
         physics.integration_parameters.dt = params.dt_s as f32;
@@ -288,8 +288,8 @@ impl World {
 
     /// The hard-coded gripper's fingers are open around the object the task takes, so the hand
     /// does not knock it over on the way in: the gripper's colliders (the hand link's and its
-    /// fingers') and `kind`'s never touch (a solid box stands in for the HOAP-2's hand, whose
-    /// open fingers would surround the piece). Once closed, the grasp holds the object to the
+    /// fingers') and `kind`'s never touch (the gripper's collision model need not leave room
+    /// for the piece between its fingers: the HOAP-2's hand is a solid box). Once closed, the grasp holds the object to the
     /// hand; every other contact stays.
     fn open_fingers_around(&mut self, kind: usize) {
         const HAND: Group = Group::GROUP_2;
@@ -565,22 +565,45 @@ fn arm_moved_links(robot: &Robot, first: usize) -> Vec<bool> {
     moved
 }
 
-/// The robot file loaded by rapier3d-urdf, its root fixed at `root` in the world; bodies never
-/// fall asleep (a sleeping arm ignores new motor targets).
-fn load_urdf(
-    urdf_path: &Path,
-    root: &Isometry3<f64>,
-) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> {
+/// The arm's URDF loaded by rapier3d-urdf, its root fixed at the arm's root pose in the world;
+/// bodies never fall asleep (a sleeping arm ignores new motor targets). A collision mesh
+/// becomes its convex hull, as in the kinematic model ([`crate::robot::load_convex_hull`]).
+fn load_urdf(arm: &Arm) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> {
+    let urdf_error = |message: String| SimError::Urdf {
+        path: arm.urdf.display().to_string(),
+        message,
+    };
     let options = UrdfLoaderOptions {
         make_roots_fixed: true,
-        shift: to_pose(root),
+        shift: to_pose(&arm.root_pose),
         rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+        mesh_converter: Some(MeshConverter::ConvexHull),
         ..Default::default()
     };
-    UrdfRobot::from_file(urdf_path, options, None).map_err(|e| SimError::Urdf {
-        path: urdf_path.display().to_string(),
-        message: format!("{e:#}"),
-    })
+    let (loaded, mut urdf) = UrdfRobot::from_file(&arm.urdf, options.clone(), None)
+        .map_err(|e| urdf_error(format!("{e:#}")))?;
+    // rapier3d-urdf joins a mesh's file name to the URDF's directory, so a `package://` or
+    // `file://` mesh would get no collider: the meshes are loaded again from the files the
+    // kinematic model found for them.
+    let paths = MeshPaths::for_file(&arm.urdf, &arm.package_path);
+    let mut meshes = false;
+    for link in &mut urdf.links {
+        for c in &mut link.collision {
+            if let urdf_rs::Geometry::Mesh { filename, .. } = &mut c.geometry {
+                let found = paths
+                    .resolve(filename)
+                    .map_err(|m| urdf_error(format!("link `{}`: {m}", link.name)))?;
+                *filename = found.display().to_string();
+                meshes = true;
+            }
+        }
+    }
+    if !meshes {
+        return Ok((loaded, urdf));
+    }
+    // Every file name is now absolute, which `Path::join` keeps as it is.
+    let loaded = UrdfRobot::from_robot(&urdf, options, Path::new("/"));
+    Ok((loaded, urdf))
 }
 
 /// Every joint's target at the start: the arm's posture, the context's joints at the
@@ -593,10 +616,11 @@ fn start_targets(arm: &Arm, layout: &SceneLayout, arm_start: &[f64]) -> Result<V
     Ok(arm.full_posture(&turned, arm_start))
 }
 
-/// Every joint but the arm's driven ones is held at its posture for the whole run (legs, waist,
-/// left arm, gripper, and a context's joints at its values): they become fixed joints with the
-/// posture angle baked into the joint frame. The multibody then has 4 degrees of freedom instead
-/// of 25, which makes its mass matrix 40x cheaper to update; [`World::fix_still_links`] then
+/// Every joint but the arm's driven ones is held at its posture for the whole run (the HOAP-2's
+/// legs, waist and left arm, a gripper's fingers, and a context's joints at its values): they
+/// become fixed joints with the posture value baked into the joint frame. The multibody then
+/// has the arm's degrees of freedom alone (the HOAP-2: 4 instead of 25, a mass matrix 40x
+/// cheaper to update); [`World::fix_still_links`] then
 /// takes the links those joints carry out of it.
 fn hold_undriven_joints(
     urdf_robot: &mut UrdfRobot,

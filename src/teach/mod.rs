@@ -1,7 +1,7 @@
 //! The scripted kinesthetic teacher (paper sections II and IV-A): it moves the simulated right
 //! arm through a task's script (its phases, [`crate::task`]) with human-like variation, and the
 //! simulated sensors
-//! record what a real HOAP-2 would: joint encoders at 1000 Hz (209 pulses per degree),
+//! record what the paper's HOAP-2 did: joint encoders at 1000 Hz (the scenario's pulses per degree),
 //! downsampled to the 15 Hz of the vision system, which tracks the hand relative to the goal
 //! marker with about 10 mm accuracy.
 

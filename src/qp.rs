@@ -367,25 +367,29 @@ mod tests {
     use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 
     /// The exact minimum over the box by enumerating every face: each component free, at its
-    /// lower or at its upper bound (3^4 faces); the minimiser of each face whose free
+    /// lower or at its upper bound (3^N faces); the minimiser of each face whose free
     /// components lie inside the box is feasible, and the best of them is the minimum.
-    fn enumerated_minimum(a: &Matrix4<f64>, b: &Vector4<f64>, bounds: &[[f64; 2]; 4]) -> f64 {
-        let objective = |q: &Vector4<f64>| (q.transpose() * a * q)[0] / 2.0 - b.dot(q);
+    fn enumerated_minimum<const N: usize>(
+        a: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+        bounds: &[[f64; 2]; N],
+    ) -> f64 {
+        let objective = |q: &SVector<f64, N>| (q.transpose() * a * q)[0] / 2.0 - b.dot(q);
         let mut best = f64::INFINITY;
-        for code in 0..81 {
-            let side: [usize; 4] = std::array::from_fn(|i| (code / 3usize.pow(i as u32)) % 3);
-            let mut q = Vector4::from_fn(|i, _| match side[i] {
+        for code in 0..3usize.pow(N as u32) {
+            let side: [usize; N] = std::array::from_fn(|i| (code / 3usize.pow(i as u32)) % 3);
+            let mut q = SVector::<f64, N>::from_fn(|i, _| match side[i] {
                 1 => bounds[i][0],
                 2 => bounds[i][1],
                 _ => 0.0,
             });
-            let free: Vec<usize> = (0..4).filter(|&i| side[i] == 0).collect();
+            let free: Vec<usize> = (0..N).filter(|&i| side[i] == 0).collect();
             if !free.is_empty() {
                 let n = free.len();
                 let aff = DMatrix::from_fn(n, n, |r, c| a[(free[r], free[c])]);
                 let rhs = DVector::from_fn(n, |r, _| {
                     b[free[r]]
-                        - (0..4)
+                        - (0..N)
                             .filter(|&s| side[s] != 0)
                             .map(|s| a[(free[r], s)] * q[s])
                             .sum::<f64>()
@@ -395,44 +399,136 @@ mod tests {
                     q[i] = sol[r];
                 }
             }
-            if (0..4).all(|i| q[i] >= bounds[i][0] - 1e-12 && q[i] <= bounds[i][1] + 1e-12) {
+            if (0..N).all(|i| q[i] >= bounds[i][0] - 1e-12 && q[i] <= bounds[i][1] + 1e-12) {
                 best = best.min(objective(&q));
             }
         }
         best
     }
 
+    /// A random strictly convex problem of size N: A = M M^T + ridge I, b, and a box around 0.
+    fn random_problem<const N: usize>(
+        m: &[f64],
+        ridge: f64,
+        bv: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>, [[f64; 2]; N]) {
+        let m = SMatrix::<f64, N, N>::from_iterator(m.iter().copied());
+        let a = m * m.transpose() + SMatrix::<f64, N, N>::identity() * ridge;
+        let b = SVector::<f64, N>::from_iterator(bv.iter().copied());
+        (a, b, std::array::from_fn(|i| [-lo[i], hi[i]]))
+    }
+
+    /// `box_qp` inside its box, holding only components at a bound, and at the enumerated
+    /// minimum.
+    fn check_box_qp<const N: usize>(
+        a: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+        bounds: &[[f64; 2]; N],
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let (q, held) = box_qp(a, b, bounds);
+        for i in 0..N {
+            proptest::prop_assert!(q[i] >= bounds[i][0] - 1e-12 && q[i] <= bounds[i][1] + 1e-12);
+            if held[i] {
+                proptest::prop_assert!(q[i] == bounds[i][0] || q[i] == bounds[i][1]);
+            }
+        }
+        let found = (q.transpose() * a * q)[0] / 2.0 - b.dot(&q);
+        let best = enumerated_minimum(a, b, bounds);
+        proptest::prop_assert!(
+            found <= best + 1e-10 * (1.0 + best.abs()),
+            "{found} > {best}"
+        );
+        Ok(())
+    }
+
+    /// From a feasible start (0 when every offset <= 0, else found by projection) the active
+    /// set answers; clarabel, asked directly, must find the same minimum value, and both must
+    /// be feasible. When clarabel finds the problem infeasible, no start is found.
+    fn check_half_spaces<const N: usize>(
+        a: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+        bounds: &[[f64; 2]; N],
+        hs: &[HalfSpace<N>],
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let f = |q: &SVector<f64, N>| (q.transpose() * a * q)[0] / 2.0 - b.dot(q);
+        let start = feasible_start(bounds, hs);
+        let ipm = match interior_point(a, b, bounds, hs) {
+            Ok(q) => q,
+            Err(QpError::Infeasible) => {
+                proptest::prop_assert!(start.is_none());
+                return Ok(());
+            }
+            Err(e) => return Err(proptest::test_runner::TestCaseError::fail(e.to_string())),
+        };
+        if let Some(x0) = start {
+            for h in hs {
+                proptest::prop_assert!(h.normal.dot(&x0) >= h.offset);
+            }
+        }
+        let exact = start.and_then(|x0| general_active_set(a, b, bounds, hs, x0));
+        for q in exact.iter().chain([&ipm]) {
+            for i in 0..N {
+                proptest::prop_assert!(q[i] >= bounds[i][0] - 1e-7 && q[i] <= bounds[i][1] + 1e-7);
+            }
+            for h in hs {
+                proptest::prop_assert!(h.normal.dot(q) >= h.offset - 1e-7);
+            }
+        }
+        // Degenerate working sets are allowed to decline (the caller then uses clarabel).
+        if let Some(q) = exact {
+            proptest::prop_assert!(
+                (f(&q) - f(&ipm)).abs() <= 1e-6 * (1.0 + f(&ipm).abs()),
+                "active set {} vs clarabel {}",
+                f(&q),
+                f(&ipm)
+            );
+        }
+        Ok(())
+    }
+
+    fn half_spaces<const N: usize>(normals: &[f64], offsets: &[f64]) -> Vec<HalfSpace<N>> {
+        (0..offsets.len())
+            .map(|k| HalfSpace {
+                normal: SVector::<f64, N>::from_fn(|i, _| normals[N * k + i]),
+                offset: offsets[k],
+            })
+            .collect()
+    }
+
+    // The HOAP-2's arm size and the Panda's.
     proptest::proptest! {
         #![proptest_config(proptest::test_runner::Config::with_cases(500))]
         #[test]
-        fn box_qp_is_the_exact_minimum_over_the_box(
+        fn box_qp_is_the_exact_minimum_over_the_box_of_4(
             m in proptest::collection::vec(-1.0f64..1.0, 16),
             ridge in 0.01f64..1.0,
             bv in proptest::collection::vec(-2.0f64..2.0, 4),
             lo in proptest::collection::vec(0.0f64..0.5, 4),
             hi in proptest::collection::vec(0.0f64..0.5, 4),
         ) {
-            let m = Matrix4::from_iterator(m.iter().copied());
-            let a = m * m.transpose() + Matrix4::identity() * ridge;
-            let b = Vector4::from_iterator(bv.iter().copied());
-            let bounds: [[f64; 2]; 4] = std::array::from_fn(|i| [-lo[i], hi[i]]);
-            let (q, held) = box_qp(&a, &b, &bounds);
-            for i in 0..4 {
-                proptest::prop_assert!(q[i] >= bounds[i][0] - 1e-12 && q[i] <= bounds[i][1] + 1e-12);
-                if held[i] {
-                    proptest::prop_assert!(q[i] == bounds[i][0] || q[i] == bounds[i][1]);
-                }
-            }
-            let found = (q.transpose() * a * q)[0] / 2.0 - b.dot(&q);
-            let best = enumerated_minimum(&a, &b, &bounds);
-            proptest::prop_assert!(found <= best + 1e-10 * (1.0 + best.abs()), "{found} > {best}");
+            let (a, b, bounds) = random_problem::<4>(&m, ridge, &bv, &lo, &hi);
+            check_box_qp(&a, &b, &bounds)?;
+        }
+
+        #[test]
+        fn box_qp_is_the_exact_minimum_over_the_box_of_7(
+            m in proptest::collection::vec(-1.0f64..1.0, 49),
+            ridge in 0.01f64..1.0,
+            bv in proptest::collection::vec(-2.0f64..2.0, 7),
+            lo in proptest::collection::vec(0.0f64..0.5, 7),
+            hi in proptest::collection::vec(0.0f64..0.5, 7),
+        ) {
+            let (a, b, bounds) = random_problem::<7>(&m, ridge, &bv, &lo, &hi);
+            check_box_qp(&a, &b, &bounds)?;
         }
     }
 
     proptest::proptest! {
         #![proptest_config(proptest::test_runner::Config::with_cases(300))]
         #[test]
-        fn the_active_set_and_clarabel_agree_on_half_spaces(
+        fn the_active_set_and_clarabel_agree_on_half_spaces_of_4(
             m in proptest::collection::vec(-1.0f64..1.0, 16),
             ridge in 0.01f64..1.0,
             bv in proptest::collection::vec(-2.0f64..2.0, 4),
@@ -441,51 +537,22 @@ mod tests {
             normals in proptest::collection::vec(-1.0f64..1.0, 12),
             offsets in proptest::collection::vec(-0.3f64..0.15, 3),
         ) {
-            // From a feasible start (0 when every offset <= 0, else found by projection) the
-            // active set answers; clarabel, asked directly, must find the same minimum value,
-            // and both must be feasible. When clarabel finds the problem infeasible, no start
-            // is found.
-            let m = Matrix4::from_iterator(m.iter().copied());
-            let a = m * m.transpose() + Matrix4::identity() * ridge;
-            let b = Vector4::from_iterator(bv.iter().copied());
-            let bounds: [[f64; 2]; 4] = std::array::from_fn(|i| [-lo[i], hi[i]]);
-            let hs: Vec<HalfSpace<4>> = (0..3)
-                .map(|k| HalfSpace {
-                    normal: Vector4::from_fn(|i, _| normals[4 * k + i]),
-                    offset: offsets[k],
-                })
-                .collect();
-            let f = |q: &Vector4<f64>| (q.transpose() * a * q)[0] / 2.0 - b.dot(q);
-            let start = feasible_start(&bounds, &hs);
-            let ipm = match interior_point(&a, &b, &bounds, &hs) {
-                Ok(q) => q,
-                Err(QpError::Infeasible) => {
-                    proptest::prop_assert!(start.is_none());
-                    return Ok(());
-                }
-                Err(e) => return Err(proptest::test_runner::TestCaseError::fail(e.to_string())),
-            };
-            if let Some(x0) = start {
-                for h in &hs {
-                    proptest::prop_assert!(h.normal.dot(&x0) >= h.offset);
-                }
-            }
-            let exact = start.and_then(|x0| general_active_set(&a, &b, &bounds, &hs, x0));
-            for q in exact.iter().chain([&ipm]) {
-                for i in 0..4 {
-                    proptest::prop_assert!(q[i] >= bounds[i][0] - 1e-7 && q[i] <= bounds[i][1] + 1e-7);
-                }
-                for h in &hs {
-                    proptest::prop_assert!(h.normal.dot(q) >= h.offset - 1e-7);
-                }
-            }
-            // Degenerate working sets are allowed to decline (the caller then uses clarabel).
-            if let Some(q) = exact {
-                proptest::prop_assert!(
-                    (f(&q) - f(&ipm)).abs() <= 1e-6 * (1.0 + f(&ipm).abs()),
-                    "active set {} vs clarabel {}", f(&q), f(&ipm)
-                );
-            }
+            let (a, b, bounds) = random_problem::<4>(&m, ridge, &bv, &lo, &hi);
+            check_half_spaces(&a, &b, &bounds, &half_spaces::<4>(&normals, &offsets))?;
+        }
+
+        #[test]
+        fn the_active_set_and_clarabel_agree_on_half_spaces_of_7(
+            m in proptest::collection::vec(-1.0f64..1.0, 49),
+            ridge in 0.01f64..1.0,
+            bv in proptest::collection::vec(-2.0f64..2.0, 7),
+            lo in proptest::collection::vec(0.0f64..0.5, 7),
+            hi in proptest::collection::vec(0.0f64..0.5, 7),
+            normals in proptest::collection::vec(-1.0f64..1.0, 28),
+            offsets in proptest::collection::vec(-0.3f64..0.15, 4),
+        ) {
+            let (a, b, bounds) = random_problem::<7>(&m, ridge, &bv, &lo, &hi);
+            check_half_spaces(&a, &b, &bounds, &half_spaces::<7>(&normals, &offsets))?;
         }
     }
 

@@ -777,43 +777,56 @@ mod tests {
     #[allow(unused_imports)]
     use nalgebra::{DMatrix, DVector, Matrix3x4, Matrix4, Vector4};
 
-    fn random_spd4(seed: u64) -> Matrix4<f64> {
+    /// A deterministic number stream in [-0.5, 0.5) (a 64-bit LCG).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
         let mut s = seed;
-        let mut r = || {
+        move || {
             s = s
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
+    fn random_spd<const N: usize>(seed: u64) -> SMatrix<f64, N, N> {
+        let mut r = uniform(seed);
+        let m = SMatrix::<f64, N, N>::from_fn(|_, _| r());
+        m * m.transpose() + SMatrix::<f64, N, N>::identity() * 0.1
+    }
+
+    /// Eq. 5 is the closed-form minimum of eq. 4, the stationary point: perturbing it in any
+    /// joint raises the cost.
+    fn check_lagrange_step<const N: usize>(seed: u64) {
+        let wt = random_spd::<N>(seed);
+        let wx = Matrix3::new(2.0, 0.3, 0.0, 0.3, 1.0, 0.1, 0.0, 0.1, 3.0);
+        let mut r = uniform(seed + 1);
+        let j = SMatrix::<f64, 3, N>::from_fn(|_, _| 0.4 * r());
+        let c1 = SVector::<f64, N>::from_fn(|_, _| 0.2 * r());
+        let c2 = Vector3::new(0.01, 0.02, -0.03);
+        let bounds = [[-10.0, 10.0]; N];
+        let (q, fixed) = lagrange_step(&j, &wt, &wx, &c1, &c2, &bounds);
+        assert_eq!(fixed, [false; N]);
+        let h = |q: &SVector<f64, N>| {
+            ((q - c1).transpose() * wt * (q - c1))[0]
+                + ((j * q - c2).transpose() * wx * (j * q - c2))[0]
         };
-        let m = Matrix4::from_fn(|_, _| r());
-        m * m.transpose() + Matrix4::identity() * 0.1
+        let want = (wt + j.transpose() * wx * j).try_inverse().unwrap()
+            * (wt * c1 + j.transpose() * wx * c2);
+        assert!((q - want).norm() < 1e-12, "N = {N}: {q} vs {want}");
+        for i in 0..N {
+            let mut e = SVector::<f64, N>::zeros();
+            e[i] = 1e-4;
+            assert!(h(&(q + e)) > h(&q) && h(&(q - e)) > h(&q));
+        }
     }
 
     #[test]
     fn lagrange_step_minimises_the_quadratic() {
-        // Eq. 5 is the stationary point of eq. 4: perturbing it in any direction raises the cost.
-        let wt = random_spd4(1);
-        let wx = Matrix3::new(2.0, 0.3, 0.0, 0.3, 1.0, 0.1, 0.0, 0.1, 3.0);
-        let j = nalgebra::Matrix3x4::new(
-            0.1, -0.2, 0.05, 0.0, 0.03, 0.1, -0.1, 0.2, -0.07, 0.0, 0.12, 0.04,
-        );
-        let c1 = Vector4::new(0.1, -0.05, 0.02, 0.0);
-        let c2 = Vector3::new(0.01, 0.02, -0.03);
-        let bounds = [[-10.0, 10.0]; 4];
-        let (q, fixed) = lagrange_step(&j, &wt, &wx, &c1, &c2, &bounds);
-        assert_eq!(fixed, [false; 4]);
-        let h = |q: &Vector4<f64>| {
-            ((q - c1).transpose() * wt * (q - c1))[0]
-                + ((j * q - c2).transpose() * wx * (j * q - c2))[0]
-        };
-        // Closed form of eq. 5.
-        let want = (wt + j.transpose() * wx * j).try_inverse().unwrap()
-            * (wt * c1 + j.transpose() * wx * c2);
-        assert!((q - want).norm() < 1e-12);
-        for i in 0..4 {
-            let mut e = Vector4::zeros();
-            e[i] = 1e-4;
-            assert!(h(&(q + e)) > h(&q) && h(&(q - e)) > h(&q));
+        // The HOAP-2's arm size, the Panda's, and the largest a chain may have.
+        for seed in 1..20 {
+            check_lagrange_step::<4>(seed);
+            check_lagrange_step::<7>(seed);
+            check_lagrange_step::<{ crate::robot::MAX_DOFS }>(seed);
         }
     }
 
@@ -904,7 +917,7 @@ mod tests {
         let chain = &arm.chain;
         let goal = Vector3::new(0.17, -0.10, 0.30);
         let prev = Vector4::new(0.9, -0.4, 0.1, -1.2);
-        let wt = random_spd4(3) * 2.0;
+        let wt = random_spd::<4>(3) * 2.0;
         let wx = Matrix3::from_diagonal(&Vector3::new(4000.0, 2500.0, 6000.0));
         for max_step in [0.35f64, 0.05] {
             let problem = StepProblem {
@@ -968,7 +981,7 @@ mod tests {
         Desired {
             times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
             theta: vec![dynamic(&q0); n],
-            w_theta: vec![dynamic_matrix(&(random_spd4(3) * 50.0)); n],
+            w_theta: vec![dynamic_matrix(&(random_spd::<4>(3) * 50.0)); n],
             x: vec![hand + offset; n],
             w_x: vec![Matrix3::identity() / 0.005f64.powi(2); n],
             duration_s: Some(3.0),

@@ -99,6 +99,7 @@ def learn(
     min_std: Union[None, float, Sequence[float]] = None,
     tol: float = _DEFAULTS["tol"],
     recognition: str = "fitted",
+    quiet: bool = False,
 ) -> Model:
     """Learns a task model from demonstrations, as ``imitate learn`` does.
 
@@ -118,6 +119,7 @@ def learn(
         per signal), e.g. the sensors' accuracy; None for no floor.
     tol: EM and Baum-Welch stop when the mean log-likelihood gain per sample falls below it.
     recognition: what recognition scores with: "fitted" or "predictive" (Student-t).
+    quiet: no progress bar on stderr (shown only when stderr is a terminal).
 
     The GIL is released while fitting. Bad input raises ValueError with the CLI's message.
     """
@@ -145,6 +147,7 @@ def learn(
         min_std=floor,
         tol=tol,
         recognition=recognition,
+        quiet=quiet,
     )
 
 
@@ -181,15 +184,18 @@ def run(
     seed: Optional[int] = None,
     out: Optional[PathLike] = None,
     cells: Optional[int] = None,
+    quiet: bool = False,
 ) -> Results:
     """Runs a scenario as ``imitate run`` does (its results folder written: ``out``, default
     results/<name>) and returns the results read back (:func:`load_results`), with
-    ``passed`` telling whether every check held. The GIL is released while it runs."""
+    ``passed`` telling whether every check held. The GIL is released while it runs; each
+    stage's progress bar goes to stderr unless ``quiet``."""
     folder, passed = _imitate.run(
         os.fspath(path),
         seed=seed,
         out=None if out is None else os.fspath(out),
         cells=cells,
+        quiet=quiet,
     )
     results = load_results(folder)
     results.passed = passed
@@ -213,6 +219,7 @@ def sweep(
     seeds: Union[str, range, int],
     cells: Optional[int] = None,
     out: Optional[PathLike] = None,
+    quiet: bool = False,
 ) -> SweepResults:
     """Runs a scenario once per seed, as ``imitate sweep`` does (``seeds``: "A..B" with both
     ends included, a range, or one seed), writes its sweep folder (``out``, default
@@ -223,6 +230,7 @@ def sweep(
         _seed_text(seeds),
         cells=cells,
         out=None if out is None else os.fspath(out),
+        quiet=quiet,
     )
     results = load_sweep(folder)
     results.passed = passed

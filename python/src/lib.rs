@@ -9,6 +9,7 @@
 use imitate::data::{self, Dataset, Sequence};
 use imitate::learn::{CovarianceRule, Emissions, Encoding, LearnParams, TaskModel, fit_task};
 use imitate::pipeline::{RunOptions, run as run_pipeline};
+use imitate::progress::{Bars, Progress};
 use imitate::scenario::Scenario;
 use imitate::sweep::{SeedRange, run_seeds, summarise, write_sweep};
 use numpy::ndarray::{Array1, Array2, Array3, ArrayView1, ArrayView2};
@@ -409,13 +410,29 @@ impl Model {
         Ok((r.log_likelihood, r.per_sample, r.accepted))
     }
 
-    /// GMR at `times`: the mean (T x D) and Sigma(t) (T x D x D) of the signals.
+    /// GMR at `times`, or at `steps` times evenly spaced over the model's time range (both
+    /// ends included; `imitate regress --steps`): the mean (T x D) and Sigma(t) (T x D x D).
+    #[pyo3(signature = (times=None, steps=None))]
     fn regress<'py>(
         &self,
         py: Python<'py>,
-        times: PyReadonlyArray1<f64>,
+        times: Option<PyReadonlyArray1<f64>>,
+        steps: Option<usize>,
     ) -> PyResult<MeanAndCovariance<'py>> {
-        let times: Vec<f64> = times.as_array().to_vec();
+        let times: Vec<f64> = match (times, steps) {
+            (Some(t), None) => t.as_array().to_vec(),
+            (None, Some(n)) if n >= 1 => self.model.even_times(n),
+            (None, Some(n)) => {
+                return Err(PyValueError::new_err(format!(
+                    "steps = {n}: expected at least 1"
+                )));
+            }
+            _ => {
+                return Err(PyValueError::new_err(
+                    "regress needs times or steps (one of them)",
+                ));
+            }
+        };
         if let Some(t) = times.iter().find(|t| !t.is_finite()) {
             return Err(PyValueError::new_err(format!(
                 "times: {t} is not a finite number"
@@ -448,7 +465,7 @@ fn rename(py: Python<'_>, e: PyErr, from: &str, to: &str) -> PyErr {
 #[pyfunction]
 #[pyo3(signature = (demos, time=None, columns=None, states=None, max_states=15, restarts=5,
     kmeans_restarts=3, seed=0, encoding="hmm", covariance="linear", normalize_time=false,
-    min_std=None, tol=None, recognition="fitted"))]
+    min_std=None, tol=None, recognition="fitted", quiet=false))]
 #[allow(clippy::too_many_arguments)]
 fn learn(
     py: Python<'_>,
@@ -466,6 +483,7 @@ fn learn(
     min_std: Option<Vec<f64>>,
     tol: Option<f64>,
     recognition: &str,
+    quiet: bool,
 ) -> PyResult<Model> {
     let params = learn_params(
         states,
@@ -481,7 +499,18 @@ fn learn(
     )?;
     let data = dataset(demos, time, columns, normalize_time)?;
     let learned = py
-        .detach(|| fit_task(&data, &params, &()))
+        .detach(|| {
+            let bar = Bars::begun(
+                "learn",
+                Some(params.work_units(data.sequences.len())),
+                quiet,
+            );
+            let learned = fit_task(&data, &params, &bar);
+            if let Ok(l) = &learned {
+                bar.end(&format!("{} states", l.model.states));
+            }
+            learned
+        })
         .map_err(|e| value_error(&e))?;
     Ok(Model {
         model: learned.model,
@@ -552,13 +581,14 @@ fn scenario(path: &Path, cells: Option<usize>) -> PyResult<Scenario> {
 
 /// `imitate run`: every stage of a scenario, its results folder written; (folder, passed).
 #[pyfunction]
-#[pyo3(signature = (path, seed=None, out=None, cells=None))]
+#[pyo3(signature = (path, seed=None, out=None, cells=None, quiet=false))]
 fn run(
     py: Python<'_>,
     path: PathBuf,
     seed: Option<u64>,
     out: Option<PathBuf>,
     cells: Option<usize>,
+    quiet: bool,
 ) -> PyResult<(PathBuf, bool)> {
     let mut scenario = scenario(&path, cells)?;
     if let Some(seed) = seed {
@@ -570,7 +600,7 @@ fn run(
         costmap_cells: cells,
     };
     let report = py
-        .detach(|| run_pipeline(&scenario, &options, &()))
+        .detach(|| run_pipeline(&scenario, &options, &Bars::new(quiet)))
         .map_err(|e| PyRuntimeError::new_err(one_line(&e)))?;
     Ok((out, report.passed()))
 }
@@ -578,13 +608,14 @@ fn run(
 /// `imitate sweep`: the scenario once per seed `first..=last`, its sweep folder written;
 /// (folder, every required rate met).
 #[pyfunction]
-#[pyo3(signature = (path, seeds, cells=None, out=None))]
+#[pyo3(signature = (path, seeds, cells=None, out=None, quiet=false))]
 fn sweep(
     py: Python<'_>,
     path: PathBuf,
     seeds: &str,
     cells: Option<usize>,
     out: Option<PathBuf>,
+    quiet: bool,
 ) -> PyResult<(PathBuf, bool)> {
     let scenario = scenario(&path, cells)?;
     let seeds: SeedRange = seeds.parse().map_err(|e: imitate::sweep::SeedRangeError| {
@@ -594,7 +625,9 @@ fn sweep(
         out.unwrap_or_else(|| PathBuf::from("results").join(format!("{}-sweep", scenario.name)));
     let all_cells = cells.unwrap_or(scenario.costmap.cells);
     let report = py.detach(|| {
-        let rows = run_seeds(&scenario, seeds, cells, &|_| {});
+        let bar = Bars::begun("sweep", Some(seeds.len() as u64), quiet);
+        let rows = run_seeds(&scenario, seeds, cells, &|_| bar.advance());
+        bar.end(&format!("{} runs", rows.len()));
         summarise(&scenario, seeds, all_cells, rows)
     });
     write_sweep(&out, &report).map_err(|e| {

@@ -87,6 +87,9 @@ def test_recognition_and_regression_equal_the_clis(cli, demos, tmp_path):
     assert p.returncode == 0, p.stderr
     table = np.loadtxt(p.stdout.splitlines(), delimiter=",", skiprows=1)
     mean, cov = model.regress(table[:, 0])
+    by_steps = model.regress(steps=25)
+    np.testing.assert_array_equal(by_steps[0], mean)
+    np.testing.assert_array_equal(by_steps[1], cov)
     assert mean.shape == (25, 3) and cov.shape == (25, 3, 3)
     np.testing.assert_array_equal(mean, table[:, 1:4])
     upper = [cov[:, a, b] for a in range(3) for b in range(a, 3)]
@@ -194,8 +197,12 @@ def test_recognize_checks_the_signal_count(demos):
     m = imitate.learn(arrays, columns=columns, max_states=4)
     with pytest.raises(ValueError, match="demonstration: 2 signal"):
         imitate.recognize(m, arrays[0][:, :3])
-    with pytest.raises(ValueError, match="times: nan is not a finite number|times: NaN"):
+    with pytest.raises(ValueError, match="times: NaN is not a finite number"):
         m.regress(np.array([0.0, np.nan]))
+    with pytest.raises(ValueError, match="steps = 0: expected at least 1"):
+        m.regress(steps=0)
+    with pytest.raises(ValueError, match="regress needs times or steps"):
+        m.regress()
 
 
 def test_the_gil_is_released_while_fitting():

@@ -188,16 +188,7 @@ pub fn regress(a: RegressArgs) -> anyhow::Result<ExitCode> {
     let times = match (a.steps, &a.times) {
         (Some(n), _) => {
             anyhow::ensure!(n >= 1, "--steps must be at least 1");
-            let [t0, t1] = model.time_range;
-            (0..n)
-                .map(|i| {
-                    if n == 1 {
-                        t0
-                    } else {
-                        t0 + (t1 - t0) * i as f64 / (n - 1) as f64
-                    }
-                })
-                .collect()
+            model.even_times(n)
         }
         (None, Some(path)) => data::read_times(path)?,
         (None, None) => unreachable!("clap requires --steps or --times"),

@@ -3,7 +3,7 @@
 mod check;
 mod demos;
 mod learn;
-mod progress;
+
 mod robot;
 mod run;
 mod stages;
@@ -13,7 +13,7 @@ mod sweep_plan;
 use clap::Subcommand;
 use std::process::ExitCode;
 
-pub use progress::Bars;
+pub use imitate::progress::Bars;
 
 /// The stages, one command each.
 #[derive(Debug, Subcommand)]

@@ -470,6 +470,21 @@ impl TaskModel {
         })
     }
 
+    /// `steps` times evenly spaced over the model's time range, both ends included (its start
+    /// alone for one step): what `imitate regress --steps` regresses at.
+    pub fn even_times(&self, steps: usize) -> Vec<f64> {
+        let [t0, t1] = self.time_range;
+        (0..steps)
+            .map(|i| {
+                if steps == 1 {
+                    t0
+                } else {
+                    t0 + (t1 - t0) * i as f64 / (steps - 1) as f64
+                }
+            })
+            .collect()
+    }
+
     /// GMR at each time: desired signals and Sigma(t).
     pub fn regress(&self, times: &[f64]) -> Vec<Regression> {
         times

@@ -61,26 +61,24 @@ class Recognition(NamedTuple):
     """Whether ``per_sample`` reaches the model's threshold: the demonstration is of the task."""
 
 
-def _array2(a, what: str) -> np.ndarray:
+def _array(a, what: str, ndim: int) -> np.ndarray:
+    """``a`` as a contiguous float64 array of ``ndim`` dimensions, or a ValueError naming it."""
     try:
         arr = np.ascontiguousarray(a, dtype=np.float64)
     except (TypeError, ValueError) as e:
         raise ValueError(f"{what}: not an array of numbers ({e})") from None
-    if arr.ndim != 2:
-        raise ValueError(
-            f"{what}: expected a (samples x columns) array, got shape {arr.shape}"
-        )
+    if arr.ndim != ndim:
+        shape = "a (samples x columns) array" if ndim == 2 else "a 1-D array"
+        raise ValueError(f"{what}: expected {shape}, got shape {arr.shape}")
     return arr
+
+
+def _array2(a, what: str) -> np.ndarray:
+    return _array(a, what, 2)
 
 
 def _array1(a, what: str) -> np.ndarray:
-    try:
-        arr = np.ascontiguousarray(a, dtype=np.float64)
-    except (TypeError, ValueError) as e:
-        raise ValueError(f"{what}: not an array of numbers ({e})") from None
-    if arr.ndim != 1:
-        raise ValueError(f"{what}: expected a 1-D array, got shape {arr.shape}")
-    return arr
+    return _array(a, what, 1)
 
 
 def learn(

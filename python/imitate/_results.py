@@ -94,6 +94,15 @@ def _numbered(folder: Path, prefix: str) -> List[Path]:
     return [p for _, p in sorted(found)]
 
 
+def _summary(folder: Path, what: str) -> dict:
+    """A finished folder's summary.json, or a ValueError saying the folder is not one."""
+    path = folder / "summary.json"
+    if not path.is_file():
+        raise ValueError(f"{folder}: no summary.json: not a finished {what}'s folder")
+    with open(path) as f:
+        return json.load(f)
+
+
 class Results:
     """A run's results folder (``imitate run``, :func:`imitate.run`).
 
@@ -109,11 +118,7 @@ class Results:
         from . import load_model
 
         self.folder = Path(folder)
-        summary_path = self.folder / "summary.json"
-        if not summary_path.is_file():
-            raise ValueError(f"{self.folder}: no summary.json: not a finished run's folder")
-        with open(summary_path) as f:
-            self.summary = json.load(f)
+        self.summary = _summary(self.folder, "run")
         demos = self.folder / "demos"
         self.demos = {m: [Table.read(p) for p in _numbered(demos, m)] for m in ("theta", "x")}
         self.held_out = {m: [Table.read(p) for p in _numbered(demos / "heldout", m)]
@@ -154,11 +159,7 @@ class SweepResults:
 
     def __init__(self, folder):
         self.folder = Path(folder)
-        summary_path = self.folder / "summary.json"
-        if not summary_path.is_file():
-            raise ValueError(f"{self.folder}: no summary.json: not a finished sweep's folder")
-        with open(summary_path) as f:
-            self.summary = json.load(f)
+        self.summary = _summary(self.folder, "sweep")
         self.runs = Table.read(self.folder / "runs.csv")
         self.checks = Table.read(self.folder / "checks.csv")
         self.passed = bool(self.summary.get("passed", False))

@@ -237,6 +237,20 @@ fn vec3(mats: &[Vec<Vec<f64>>]) -> Array3<f64> {
     Array3::from_shape_fn((mats.len(), n, n), |(k, r, c)| mats[k][r][c])
 }
 
+/// A Gaussian mixture as a dict of arrays: `priors` (K), `means` (K x D), `covariances`.
+fn mixture<'py>(
+    py: Python<'py>,
+    priors: &[f64],
+    means: &[Vec<f64>],
+    covariances: &[Vec<Vec<f64>>],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("priors", Array1::from(priors.to_vec()).into_pyarray(py))?;
+    d.set_item("means", vec2(means).into_pyarray(py))?;
+    d.set_item("covariances", vec3(covariances).into_pyarray(py))?;
+    Ok(d)
+}
+
 #[pymethods]
 impl Model {
     /// Reads a model from the JSON `imitate learn` writes.
@@ -332,11 +346,7 @@ impl Model {
     #[getter]
     fn gmm<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let g = &self.model.gmm;
-        let d = PyDict::new(py);
-        d.set_item("priors", Array1::from(g.priors.clone()).into_pyarray(py))?;
-        d.set_item("means", vec2(&g.means).into_pyarray(py))?;
-        d.set_item("covariances", vec3(&g.covariances).into_pyarray(py))?;
-        Ok(d)
+        mixture(py, &g.priors, &g.means, &g.covariances)
     }
 
     /// The HMM over the states: initial (K) and transition (K x K) probabilities.
@@ -353,11 +363,7 @@ impl Model {
     #[getter]
     fn gmr<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let g = &self.model.gmr;
-        let d = PyDict::new(py);
-        d.set_item("priors", Array1::from(g.priors.clone()).into_pyarray(py))?;
-        d.set_item("means", vec2(&g.means).into_pyarray(py))?;
-        d.set_item("covariances", vec3(&g.covariances).into_pyarray(py))?;
-        Ok(d)
+        mixture(py, &g.priors, &g.means, &g.covariances)
     }
 
     /// Recognition's threshold (nats per sample) and the calibration scores it came from.

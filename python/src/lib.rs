@@ -311,21 +311,15 @@ impl Model {
         let col = |f: fn(&imitate::learn::Candidate) -> f64| -> Bound<'py, PyArray1<f64>> {
             s.iter().map(f).collect::<Array1<f64>>().into_pyarray(py)
         };
-        d.set_item(
-            "states",
+        let count = |f: fn(&imitate::learn::Candidate) -> usize| -> Bound<'py, PyArray1<i64>> {
             s.iter()
-                .map(|c| c.states as i64)
+                .map(|c| f(c) as i64)
                 .collect::<Array1<i64>>()
-                .into_pyarray(py),
-        )?;
+                .into_pyarray(py)
+        };
+        d.set_item("states", count(|c| c.states))?;
         d.set_item("log_likelihood", col(|c| c.log_likelihood))?;
-        d.set_item(
-            "parameters",
-            s.iter()
-                .map(|c| c.parameters as i64)
-                .collect::<Array1<i64>>()
-                .into_pyarray(py),
-        )?;
+        d.set_item("parameters", count(|c| c.parameters))?;
         d.set_item("bic", col(|c| c.bic))?;
         Ok(d)
     }

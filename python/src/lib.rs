@@ -225,6 +225,8 @@ fn learn_params(
 struct Model {
     model: TaskModel,
     skipped: Vec<usize>,
+    /// How long the library's fit took (s), for a model learnt in this process.
+    fit_seconds: Option<f64>,
 }
 
 fn vec2(rows: &[Vec<f64>]) -> Array2<f64> {
@@ -260,6 +262,7 @@ impl Model {
         Ok(Self {
             model,
             skipped: Vec::new(),
+            fit_seconds: None,
         })
     }
 
@@ -322,6 +325,13 @@ impl Model {
         d.set_item("parameters", count(|c| c.parameters))?;
         d.set_item("bic", col(|c| c.bic))?;
         Ok(d)
+    }
+
+    /// How long `fit_task` took (s, measured in Rust around the library's call), or None for a
+    /// model read from JSON: `learn`'s wall time minus this is the Python call's overhead.
+    #[getter]
+    fn fit_seconds(&self) -> Option<f64> {
+        self.fit_seconds
     }
 
     /// K values the sweep skipped: their parameter count reaches the sample count.
@@ -498,23 +508,25 @@ fn learn(
         recognition,
     )?;
     let data = dataset(demos, time, columns, normalize_time)?;
-    let learned = py
-        .detach(|| {
-            let bar = Bars::begun(
-                "learn",
-                Some(params.work_units(data.sequences.len())),
-                quiet,
-            );
-            let learned = fit_task(&data, &params, &bar);
-            if let Ok(l) = &learned {
-                bar.end(&format!("{} states", l.model.states));
-            }
-            learned
-        })
-        .map_err(|e| value_error(&e))?;
+    let (learned, seconds) = py.detach(|| {
+        let bar = Bars::begun(
+            "learn",
+            Some(params.work_units(data.sequences.len())),
+            quiet,
+        );
+        let t0 = std::time::Instant::now();
+        let learned = fit_task(&data, &params, &bar);
+        let seconds = t0.elapsed().as_secs_f64();
+        if let Ok(l) = &learned {
+            bar.end(&format!("{} states", l.model.states));
+        }
+        (learned, seconds)
+    });
+    let learned = learned.map_err(|e| value_error(&e))?;
     Ok(Model {
         model: learned.model,
         skipped: learned.skipped,
+        fit_seconds: Some(seconds),
     })
 }
 
@@ -563,6 +575,7 @@ fn load_model(path: PathBuf) -> PyResult<Model> {
     Ok(Model {
         model,
         skipped: Vec::new(),
+        fit_seconds: None,
     })
 }
 

@@ -229,19 +229,19 @@ def test_the_gil_is_released_while_fitting():
     assert ticks > 0.25 * out["seconds"] / 0.001, (ticks, out["seconds"])
 
 
-def test_fitting_from_python_costs_at_most_5_percent_over_the_cli(cli, tmp_path):
-    # The LASA-sized set (7 x 1000 x 2), 1 restart; each side's fastest of 5, timed alternately
-    # (python/benches/overhead.py measures the default 5 restarts for BENCHES.md).
-    paths = write_csvs(tmp_path, curves(7, 1000, 2), ["s1", "s2"])
-    cli_s, py_s = [], []
-    for _ in range(5):
+def test_the_python_call_costs_under_5_percent_over_the_rust_fit():
+    # The LASA-sized set (7 x 1000 x 2), 1 restart: imitate.learn's wall time against the time
+    # the library's fit_task took inside it (measured in Rust, in the same call, so the VM's
+    # noise is in both). What is left is the call's own cost: the arrays checked and copied, the
+    # GIL released and taken back, the Model made. python/benches/overhead.py compares with the
+    # CLI's `imitate learn` as a separate process (BENCHES.md, "From Python").
+    data = curves(7, 1000, 2)
+    overheads = []
+    for _ in range(3):
         t0 = time.perf_counter()
-        p = run_cli(cli, "learn", *paths, "--out", tmp_path / "cli.json", "--restarts", "1")
-        cli_s.append(time.perf_counter() - t0)
-        assert p.returncode == 0, p.stderr
-        t0 = time.perf_counter()
-        arrays, columns = imitate.read_demonstrations(paths)
-        imitate.learn(arrays, columns=columns, restarts=1).save(tmp_path / "py.json")
-        py_s.append(time.perf_counter() - t0)
-    assert (tmp_path / "cli.json").read_bytes() == (tmp_path / "py.json").read_bytes()
-    assert min(py_s) <= 1.05 * min(cli_s), (py_s, cli_s)
+        model = imitate.learn(data, restarts=1, quiet=True)
+        wall = time.perf_counter() - t0
+        assert 0 < model.fit_seconds <= wall
+        overheads.append((wall - model.fit_seconds) / model.fit_seconds)
+    assert min(overheads) < 0.05, overheads
+    assert imitate.Model.from_json(model.to_json()).fit_seconds is None

@@ -456,10 +456,16 @@ impl Model {
     }
 
     fn __repr__(&self) -> String {
+        let columns: Vec<String> = self
+            .model
+            .signals()
+            .iter()
+            .map(|c| format!("'{c}'"))
+            .collect();
         format!(
-            "Model(states={}, columns={:?}, encoding={:?})",
+            "Model(states={}, columns=[{}], encoding='{}')",
             self.model.states,
-            self.model.signals(),
+            columns.join(", "),
             self.encoding()
         )
     }

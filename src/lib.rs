@@ -8,6 +8,7 @@ pub mod pipeline;
 pub mod progress;
 pub mod qp;
 pub mod record;
+pub mod report;
 pub mod reproduce;
 pub mod robot;
 pub mod scenario;

@@ -61,23 +61,8 @@ fn main() -> ExitCode {
     match cli::run(cli.command, cli.quiet) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("imitate: {}", one_line(&e));
+            eprintln!("imitate: {}", imitate::report::error_line(e.as_ref()));
             ExitCode::from(2)
         }
     }
-}
-
-/// The error and its causes on one line, each cause once: many of the library's errors already
-/// say their source in their own message (`cannot write results: <why>`), and a cause whose
-/// text the line already holds is not repeated.
-fn one_line(e: &anyhow::Error) -> String {
-    let mut line = e.to_string();
-    for cause in e.chain().skip(1) {
-        let cause = cause.to_string();
-        if !line.contains(&cause) {
-            line.push_str(": ");
-            line.push_str(&cause);
-        }
-    }
-    line
 }

@@ -25,22 +25,12 @@ type MeanAndCovariance<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f6
 /// Demonstration arrays and their signal names.
 type ArraysAndNames<'py> = (Vec<Bound<'py, PyArray2<f64>>>, Vec<String>);
 
-/// An error and its causes on one line, each cause once (as the CLI prints them).
-fn one_line(e: &dyn std::error::Error) -> String {
-    let mut line = e.to_string();
-    let mut source = e.source();
-    while let Some(cause) = source {
-        let cause_text = cause.to_string();
-        if !line.contains(&cause_text) {
-            line.push_str(": ");
-            line.push_str(&cause_text);
-        }
-        source = cause.source();
-    }
-    imitate::scenario::one_line(&line)
+/// An error and its causes on one line, as the CLI prints them.
+fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
+    imitate::scenario::one_line(&imitate::report::error_line(e))
 }
 
-fn value_error(e: &dyn std::error::Error) -> PyErr {
+fn value_error(e: &(dyn std::error::Error + 'static)) -> PyErr {
     PyValueError::new_err(one_line(e))
 }
 
@@ -177,46 +167,6 @@ fn dataset(
     }
     let columns = signal_names(columns, sequences[0].dim)?;
     Ok(Dataset { columns, sequences })
-}
-
-/// `LearnParams` from the keyword arguments, checked; an error names the keyword.
-#[allow(clippy::too_many_arguments)]
-fn learn_params(
-    states: Option<usize>,
-    max_states: usize,
-    restarts: usize,
-    kmeans_restarts: usize,
-    seed: u64,
-    encoding: &str,
-    covariance: &str,
-    min_std: Option<Vec<f64>>,
-    tol: f64,
-    recognition: &str,
-) -> PyResult<imitate::learn::CheckedParams> {
-    let parse_err = |name: &str, e: String| PyValueError::new_err(format!("{name}: {e}"));
-    let params = LearnParams {
-        max_states,
-        states,
-        restarts,
-        kmeans_restarts,
-        seed,
-        encoding: encoding
-            .parse::<Encoding>()
-            .map_err(|e| parse_err("encoding", e.to_string()))?,
-        covariance: covariance
-            .parse::<CovarianceRule>()
-            .map_err(|e| parse_err("covariance", e.to_string()))?,
-        min_std: min_std.unwrap_or_default(),
-        tolerance: tol,
-        recognition: recognition
-            .parse::<Emissions>()
-            .map_err(|e| parse_err("recognition", e.to_string()))?,
-        ..LearnParams::default()
-    };
-    params.check().map_err(|e| {
-        let name = if e.name == "tolerance" { "tol" } else { e.name };
-        PyValueError::new_err(format!("{name} = {}: expected {}", e.value, e.expected))
-    })
 }
 
 /// A learnt task model: GMM, HMM, GMR and the recognition threshold of one modality, as
@@ -501,18 +451,31 @@ fn learn(
     recognition: &str,
     quiet: bool,
 ) -> PyResult<Model> {
-    let params = learn_params(
-        states,
+    // An error names the keyword.
+    let parse_err = |name: &str, e: String| PyValueError::new_err(format!("{name}: {e}"));
+    let params = LearnParams {
         max_states,
+        states,
         restarts,
         kmeans_restarts,
         seed,
-        encoding,
-        covariance,
-        min_std,
-        tol.unwrap_or(LearnParams::default().tolerance),
-        recognition,
-    )?;
+        encoding: encoding
+            .parse::<Encoding>()
+            .map_err(|e| parse_err("encoding", e.to_string()))?,
+        covariance: covariance
+            .parse::<CovarianceRule>()
+            .map_err(|e| parse_err("covariance", e.to_string()))?,
+        min_std: min_std.unwrap_or_default(),
+        tolerance: tol.unwrap_or(LearnParams::default().tolerance),
+        recognition: recognition
+            .parse::<Emissions>()
+            .map_err(|e| parse_err("recognition", e.to_string()))?,
+        ..LearnParams::default()
+    };
+    let params = params.check().map_err(|e| {
+        let name = if e.name == "tolerance" { "tol" } else { e.name };
+        PyValueError::new_err(format!("{name} = {}: expected {}", e.value, e.expected))
+    })?;
     let data = dataset(demos, time, columns, normalize_time)?;
     let (learned, seconds) = py.detach(|| {
         let bar = Bars::begun(

@@ -112,12 +112,21 @@ fn recognition_accepts_held_out_and_rejects_another_process() {
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines[0], "file,log_likelihood,per_sample,accepted");
+    assert_eq!(
+        lines[0],
+        "file,log_likelihood,per_sample,third_1,third_2,third_3,accepted"
+    );
     assert_eq!(lines.len(), 5);
     for (line, expected) in lines[1..].iter().zip(["true", "true", "false", "false"]) {
         let f: Vec<&str> = line.split(',').collect();
-        assert_eq!(f[3], expected, "{text}");
+        assert_eq!(f[6], expected, "{text}");
         let (ll, per): (f64, f64) = (f[1].parse().unwrap(), f[2].parse().unwrap());
+        let thirds: Vec<f64> = f[3..6].iter().map(|v| v.parse().unwrap()).collect();
+        if per.is_finite() {
+            // The thirds are the score's parts: they add up to it.
+            let sum: f64 = thirds.iter().sum();
+            assert!((sum - per).abs() < 1e-9 * per.abs().max(1.0), "{line}");
+        }
         // An impossible sequence under the learned transitions scores -inf.
         assert!(
             per == ll / 100.0 || (per - ll / 100.0).abs() < 1e-9 * ll.abs().max(1.0),
@@ -363,7 +372,7 @@ fn predictive_recognition_is_stored_and_scores_with_heavier_tails() {
             .skip(1)
             .map(|l| {
                 let f: Vec<&str> = l.split(',').collect();
-                (f[2].parse().unwrap(), f[3].to_string())
+                (f[2].parse().unwrap(), f[6].to_string())
             })
             .collect()
     };

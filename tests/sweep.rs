@@ -35,10 +35,9 @@ fn known_below(name: &str) -> &'static [&'static str] {
         // the rigidly held red cube 16-20 mm off (its offset turns with the hand) or knock the
         // blue cube (docs/findings.md, "The tower task").
         "tower" => &["costmap.avoid_physics_rate"],
-        // 19 of these 20 (seed 12): the hand path of the Panda tower's demonstration, which
-        // also ends lowering the held object onto the goal, is accepted as chess
+        // Every rate met on these 20 seeds since recognition judges each third of a score
         // (docs/findings.md, "The Franka Panda").
-        "panda_chess" => &["recognition.other_task_accepted"],
+        "panda_chess" => &[],
         _ => &[
             // 0.96 over the 200 seeds, 18 of these 20.
             "states.x_spread_ratio",

@@ -16,7 +16,7 @@ docs/python.md lists the whole API.
 
 from __future__ import annotations
 
-from typing import Iterable, NamedTuple, Optional, Sequence, Union
+from typing import Iterable, NamedTuple, Optional, Sequence, Tuple, Union
 import os
 
 import numpy as np
@@ -57,8 +57,12 @@ class Recognition(NamedTuple):
     """log p(signals | HMM), nats."""
     per_sample: float
     """The log-likelihood divided by the number of samples, what the threshold judges."""
+    thirds: Tuple[float, float, float]
+    """``per_sample`` split by the thirds of the demonstration's time span (they add up to it),
+    what the model's ``thresholds_by_third`` judge."""
     accepted: bool
-    """Whether ``per_sample`` reaches the model's threshold: the demonstration is of the task."""
+    """Whether ``per_sample`` reaches the model's threshold and each third its own: the
+    demonstration is of the task."""
 
 
 def _array(a, what: str, ndim: int) -> np.ndarray:

@@ -19,6 +19,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::{Path, PathBuf};
 
+/// What `Model.recognize` returns: (log-likelihood, per sample, its thirds, accepted).
+type Scored = (f64, f64, (f64, f64, f64), bool);
+
 /// GMR's mean (T x D) and covariance (T x D x D) arrays.
 type MeanAndCovariance<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f64>>);
 
@@ -326,6 +329,15 @@ impl Model {
         self.model.recognition.threshold_per_sample
     }
 
+    /// The threshold of each third of a score (absent for a model without them).
+    #[getter]
+    fn thresholds_by_third(&self) -> Option<(f64, f64, f64)> {
+        self.model
+            .recognition
+            .thresholds_by_third
+            .map(|[a, b, c]| (a, b, c))
+    }
+
     /// The calibration scores (nats per sample) behind the threshold.
     #[getter]
     fn calibration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -338,8 +350,8 @@ impl Model {
         self.model.recognition.rule.clone()
     }
 
-    /// Scores one demonstration by the forward algorithm: (log-likelihood, per sample,
-    /// accepted). `demo` as in `learn`: time in its first column unless `time` is given.
+    /// Scores one demonstration by the forward algorithm: (log-likelihood, per sample, its
+    /// three thirds, accepted). `demo` as in `learn`: time in its first column unless `time` is given.
     #[pyo3(signature = (demo, time=None, normalize_time=false))]
     fn recognize(
         &self,
@@ -347,7 +359,7 @@ impl Model {
         demo: PyReadonlyArray2<f64>,
         time: Option<PyReadonlyArray1<f64>>,
         normalize_time: bool,
-    ) -> PyResult<(f64, f64, bool)> {
+    ) -> PyResult<Scored> {
         let seq = sequence(0, demo.as_array(), time.as_ref().map(|t| t.as_array()))
             .map_err(|e| rename(py, e, "demonstration 0", "demonstration"))?;
         let d = self.model.signals().len();
@@ -367,7 +379,8 @@ impl Model {
         let r = py
             .detach(|| self.model.recognize("demonstration", &columns, &seq))
             .map_err(|e| value_error(&e))?;
-        Ok((r.log_likelihood, r.per_sample, r.accepted))
+        let [a, b, c] = r.thirds;
+        Ok((r.log_likelihood, r.per_sample, (a, b, c), r.accepted))
     }
 
     /// GMR at `times`, or at `steps` times evenly spaced over the model's time range (both

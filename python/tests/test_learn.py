@@ -82,7 +82,12 @@ def test_recognition_and_regression_equal_the_clis(cli, demos, tmp_path):
         r = imitate.recognize(model, a[0])
         assert r.log_likelihood == float(row["log_likelihood"])
         assert r.per_sample == float(row["per_sample"])
+        assert r.thirds == tuple(float(row[f"third_{j}"]) for j in (1, 2, 3))
         assert r.accepted == (row["accepted"] == "true")
+        assert r.accepted == (
+            r.per_sample >= model.threshold
+            and all(v >= t for v, t in zip(r.thirds, model.thresholds_by_third))
+        )
     p = run_cli(cli, "regress", "--model", out, "--steps", "25")
     assert p.returncode == 0, p.stderr
     table = np.loadtxt(p.stdout.splitlines(), delimiter=",", skiprows=1)

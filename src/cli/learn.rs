@@ -131,7 +131,7 @@ pub fn load_model(path: &Path) -> anyhow::Result<TaskModel> {
 
 pub fn recognize(a: RecognizeArgs) -> anyhow::Result<ExitCode> {
     let model = load_model(&a.model)?;
-    let mut out = String::from("file,log_likelihood,per_sample,accepted\n");
+    let mut out = String::from("file,log_likelihood,per_sample,third_1,third_2,third_3,accepted\n");
     for path in &a.demos {
         let (header, seq) = data::read_sequence(path)?;
         let seq = if a.normalize_time {
@@ -143,10 +143,13 @@ pub fn recognize(a: RecognizeArgs) -> anyhow::Result<ExitCode> {
         let r = model.recognize(&file, &header, &seq)?;
         writeln!(
             out,
-            "{},{},{},{}",
+            "{},{},{},{},{},{},{}",
             csv_field(&file),
             r.log_likelihood,
             r.per_sample,
+            r.thirds[0],
+            r.thirds[1],
+            r.thirds[2],
             r.accepted
         )
         .expect("string write");

@@ -1,5 +1,5 @@
 use super::hmm::emission_table;
-use super::model::{GmrJson, HmmJson, PredictiveJson, Scoring, sequence_log_likelihood};
+use super::model::{GmrJson, HmmJson, PredictiveJson, Scoring, sequence_scores};
 use super::{
     BaumWelchParams, Candidate, CheckedGmmParams, CheckedParams, Emissions, Encoding, GmmParams,
     GmrComponent, Hmm, LearnError, LearnParams, MODEL_FORMAT, MixtureJson, ModelRecord, Points,
@@ -334,6 +334,18 @@ pub fn threshold_from(scores: &[f64]) -> f64 {
     (min - (3.0 * s).max(1.0)).max(f64::MIN)
 }
 
+/// [`threshold_from`] each third of the calibration scores (rows with a non-finite part left
+/// out), `None` without scores.
+pub fn thresholds_by_third(thirds: &[[f64; 3]]) -> Option<[f64; 3]> {
+    let finite: Vec<&[f64; 3]> = thirds
+        .iter()
+        .filter(|t| t.iter().all(|v| v.is_finite()))
+        .collect();
+    (!finite.is_empty()).then(|| {
+        [0, 1, 2].map(|j| threshold_from(&finite.iter().map(|t| t[j]).collect::<Vec<_>>()))
+    })
+}
+
 /// The median (the mean of the middle two for an even count), `None` for no values.
 fn median(values: &[f64]) -> Option<f64> {
     let mut v = values.to_vec();
@@ -360,6 +372,12 @@ fn time_order(gmr: &[GmrComponent]) -> Vec<usize> {
 /// samples); the threshold is [`threshold_from`] those scores, so a new demonstration as
 /// typical as the least typical training one is accepted with margin. With fewer sequences the
 /// in-sample scores are used the same way.
+///
+/// Each score is also split by the thirds of its sequence's time span, and each third gets its
+/// own threshold by the same rule ([`thresholds_by_third`]): the paper's loose approach and
+/// tight grasp (Fig. 2) vary the scores unequally, and a margin set by the whole score's spread,
+/// which the loose phase dominates, would let a sequence that fits the loose phase well make up
+/// for one that leaves the tight phases (docs/findings.md, "Recognition by thirds").
 fn calibrate(
     data: &Dataset,
     params: &LearnParams,
@@ -370,11 +388,11 @@ fn calibrate(
     progress: &dyn Progress,
 ) -> Recognition {
     let s = data.sequences.len();
-    let (scores, how): (Vec<f64>, &str) = if s >= 3 {
+    let (scored, how): (Vec<(f64, Option<[f64; 3]>)>, &str) = if s >= 3 {
         // Each fold's EM starts from the full model's mixture: the fold's data are all but one
         // of the sequences the full model was fitted on, so its optimum is near, and a few
         // iterations reach it where k-means restarts would search the whole space again.
-        let scores = (0..s)
+        let scored = (0..s)
             .into_par_iter()
             .map(|i| {
                 let rest = data.without(i);
@@ -383,30 +401,37 @@ fn calibrate(
                 let enc = encode(&rest, &fold.gmm, params, gmm_params.regularization);
                 let seq = &data.sequences[i];
                 let scoring = Scoring::new(params.recognition, s - 1);
-                let score = sequence_log_likelihood(&enc.emissions, &enc.hmm, seq, scoring)
-                    / seq.len() as f64;
+                let (ll, thirds) = sequence_scores(&enc.emissions, &enc.hmm, seq, scoring);
                 progress.advance();
-                score
+                (ll / seq.len() as f64, thirds)
             })
             .collect();
         (
-            scores,
+            scored,
             "leave-one-out: each training demonstration scored by a model of the same K fitted on the others (EM from the full model's mixture)",
         )
     } else {
-        let scores = data
+        let scoring = Scoring::new(params.recognition, s);
+        let scored = data
             .sequences
             .iter()
             .map(|seq| {
-                let scoring = Scoring::new(params.recognition, s);
-                sequence_log_likelihood(gmm, hmm, seq, scoring) / seq.len() as f64
+                let (ll, thirds) = sequence_scores(gmm, hmm, seq, scoring);
+                (ll / seq.len() as f64, thirds)
             })
             .collect();
         (
-            scores,
+            scored,
             "in-sample (fewer than 3 demonstrations): each training demonstration scored by the model",
         )
     };
+    let scores: Vec<f64> = scored.iter().map(|(v, _)| *v).collect();
+    let possible: Vec<[f64; 3]> = scored.iter().filter_map(|(_, t)| *t).collect();
+    // JSON has no infinities: an impossible sequence's thirds are stored as the most negative f64.
+    let thirds: Vec<[f64; 3]> = scored
+        .iter()
+        .map(|(_, t)| t.unwrap_or([f64::MIN; 3]))
+        .collect();
     let finite: Vec<f64> = scores.iter().copied().filter(|v| v.is_finite()).collect();
     // JSON has no infinities: an impossible score is stored as the most negative f64.
     let scores: Vec<f64> = scores.iter().map(|v| v.max(f64::MIN)).collect();
@@ -421,10 +446,12 @@ fn calibrate(
     Recognition {
         threshold_per_sample: threshold,
         rule: format!(
-            "{how}; threshold = min - max(3 s, 1) nats per sample, s = 1.4826 median |score - median|{scored}"
+            "{how}; threshold = min - max(3 s, 1) nats per sample, s = 1.4826 median |score - median|; each third of the score (its terms over that third of the time span, per sample of the whole sequence) at least the same rule of the calibration scores' thirds{scored}"
         ),
         calibration: scores,
         predictive,
+        thresholds_by_third: thresholds_by_third(&possible),
+        calibration_thirds: thirds,
     }
 }
 
@@ -460,5 +487,26 @@ mod tests {
         let margin = 3.0 * 1.4826 * 0.5;
         assert!((with(7.0) - (7.0 - margin)).abs() < 1e-12);
         assert!((with(3.0) - (3.0 - margin)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn each_third_gets_the_rule_of_its_own_column() {
+        let thirds = [
+            [1.0, 2.0, 3.0],
+            [1.5, 2.1, 3.0],
+            [0.5, 2.2, 3.1],
+            [f64::NEG_INFINITY, 0.0, 0.0],
+            [1.2, 2.3, 2.9],
+        ];
+        let finite = [&thirds[..3], &thirds[4..]].concat();
+        let got = thresholds_by_third(&thirds).unwrap();
+        for (j, g) in got.iter().enumerate() {
+            let column: Vec<f64> = finite.iter().map(|t| t[j]).collect();
+            assert_eq!(*g, threshold_from(&column));
+        }
+        // The first column (the impossible row left out): median 1.1, median deviation 0.25,
+        // margin 3 s = 3 * 1.4826 * 0.25 = 1.11 nats below its minimum 0.5.
+        assert!((got[0] - (0.5 - 3.0 * 1.4826 * 0.25)).abs() < 1e-12);
+        assert_eq!(thresholds_by_third(&[]), None);
     }
 }

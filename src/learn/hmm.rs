@@ -110,6 +110,21 @@ impl Hmm {
     /// forward variables renormalised by `c_t`, so `ln p = sum_t (ln c_t + m_t)` never
     /// underflows, however long or unlikely the sequence. `-inf` if the sequence is impossible.
     pub fn log_likelihood(&self, log_b: &[f64]) -> f64 {
+        self.forward_steps(log_b, |_, _| {})
+    }
+
+    /// [`log_likelihood`](Self::log_likelihood) (the same number) and the forward algorithm's
+    /// per-sample terms `ln p(x_t | x_1..x_{t-1}) = ln c_t + m_t` it is the sum of, one per row
+    /// of `log_b`; for an impossible sequence `-inf` and the terms before the impossible row.
+    pub fn log_likelihood_and_steps(&self, log_b: &[f64]) -> (f64, Vec<f64>) {
+        let mut steps = Vec::with_capacity(log_b.len() / self.states().max(1));
+        let total = self.forward_steps(log_b, |_, v| steps.push(v));
+        (total, steps)
+    }
+
+    /// The scaled forward pass: calls `step(t, ln c_t + m_t)` at each row and returns the
+    /// running sum, `-inf` (with no call for that row) once a row is impossible.
+    fn forward_steps(&self, log_b: &[f64], mut step: impl FnMut(usize, f64)) -> f64 {
         let k = self.states();
         let mut alpha = vec![0.0; k];
         let mut next = vec![0.0; k];
@@ -130,7 +145,9 @@ impl Hmm {
             }
             next.iter_mut().for_each(|v| *v /= c);
             std::mem::swap(&mut alpha, &mut next);
-            total += c.ln() + m;
+            let term = c.ln() + m;
+            step(t, term);
+            total += term;
         }
         total
     }
@@ -384,6 +401,30 @@ mod tests {
         // Russell & Norvig's umbrella world: P(u1..u5) with u3 = no umbrella.
         let (hmm, log_b) = umbrella();
         assert!((hmm.log_likelihood(&log_b) - (-3.372_502_044_3)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn forward_steps_are_the_predictive_terms_and_sum_to_the_log_likelihood() {
+        let (hmm, log_b) = umbrella();
+        let (ll, steps) = hmm.log_likelihood_and_steps(&log_b);
+        assert_eq!(ll, hmm.log_likelihood(&log_b));
+        assert_eq!(steps.len(), 5);
+        // Day 1: p(u1) = 0.5 * 0.9 + 0.5 * 0.2 = 0.55 (Russell & Norvig's umbrella world).
+        assert!((steps[0] - 0.55f64.ln()).abs() < 1e-12);
+        // Day 2: the filtered rain belief after u1 is 0.45 / 0.55 = 0.818; predicted
+        // 0.7 * 0.818 + 0.3 * 0.182 = 0.627, so p(u2 | u1) = 0.627 * 0.9 + 0.373 * 0.2.
+        let rain = 0.45 / 0.55;
+        let pred = 0.7 * rain + 0.3 * (1.0 - rain);
+        assert!((steps[1] - f64::ln(pred * 0.9 + (1.0 - pred) * 0.2)).abs() < 1e-12);
+        let total: f64 = steps.iter().sum();
+        assert!((total - hmm.log_likelihood(&log_b)).abs() < 1e-12);
+        // An impossible third day: -inf, and the two days' terms before it.
+        let mut impossible = log_b.clone();
+        impossible[4] = f64::NEG_INFINITY;
+        impossible[5] = f64::NEG_INFINITY;
+        let (ll, before) = hmm.log_likelihood_and_steps(&impossible);
+        assert_eq!(ll, f64::NEG_INFINITY);
+        assert_eq!(before, steps[..2]);
     }
 
     #[test]

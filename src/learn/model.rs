@@ -68,6 +68,15 @@ pub struct Recognition {
     /// ([`Emissions::Predictive`]); absent: with the fitted Gaussians.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub predictive: Option<PredictiveJson>,
+    /// Each calibration score split by the thirds of its sequence's time span
+    /// (`calibration[i]` is the sum of `calibration_thirds[i]`); empty where not computed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub calibration_thirds: Vec<[f64; 3]>,
+    /// Accept only when each third of a sequence's score (its terms over the samples in that
+    /// third of its time span, per sample of the whole sequence) is at least this; absent:
+    /// the whole-sequence threshold alone decides.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thresholds_by_third: Option<[f64; 3]>,
 }
 
 /// The `recognition.predictive` record: how many demonstrations the states were estimated from.
@@ -118,7 +127,11 @@ pub struct Recognized {
     pub log_likelihood: f64,
     /// `log_likelihood / rows`.
     pub per_sample: f64,
-    /// `per_sample >= threshold_per_sample`.
+    /// `per_sample` split by the thirds of the sequence's time span (they add up to it); all
+    /// `-inf` for an impossible sequence.
+    pub thirds: [f64; 3],
+    /// `per_sample >= threshold_per_sample`, and each third at least its threshold where the
+    /// model has [`Recognition::thresholds_by_third`].
     pub accepted: bool,
 }
 
@@ -373,6 +386,16 @@ impl ModelRecord {
         }
         if self
             .recognition
+            .thresholds_by_third
+            .is_some_and(|t| t.iter().any(|v| v.is_nan()))
+        {
+            return Err(bad(
+                "recognition.thresholds_by_third",
+                "must be three numbers",
+            ));
+        }
+        if self
+            .recognition
             .predictive
             .is_some_and(|p| p.demonstrations == 0)
         {
@@ -460,13 +483,19 @@ impl TaskModel {
                 expected: self.columns.clone(),
             });
         }
-        let ll =
-            sequence_log_likelihood(&self.emissions, &self.hmm, seq, self.recognition.scoring());
+        let (ll, thirds) =
+            sequence_scores(&self.emissions, &self.hmm, seq, self.recognition.scoring());
         let per_sample = ll / seq.len() as f64;
+        let thirds = thirds.unwrap_or([f64::NEG_INFINITY; 3]);
+        let by_third = self
+            .recognition
+            .thresholds_by_third
+            .is_none_or(|t| thirds.iter().zip(t).all(|(v, t)| *v >= t));
         Ok(Recognized {
             log_likelihood: ll,
             per_sample,
-            accepted: per_sample >= self.recognition.threshold_per_sample,
+            thirds,
+            accepted: per_sample >= self.recognition.threshold_per_sample && by_third,
         })
     }
 
@@ -514,28 +543,51 @@ impl TaskModel {
     }
 }
 
-/// `ln p(X | HMM)` of a sequence with the GMM's states as emissions.
-pub(crate) fn sequence_log_likelihood(
+/// `ln p(X | HMM)` of a sequence with the GMM's states as emissions, and the per-sample score
+/// split by the thirds of its time span: entry j of the second is the sum of the forward
+/// algorithm's terms `ln p(x_t | x_1..x_{t-1})` over the samples whose time lies in the j-th
+/// third of [t_first, t_last], divided by the sequence's length, so the three add up to the
+/// first divided by the length. `None` for the thirds of an impossible sequence.
+pub(crate) fn sequence_scores(
     gmm: &Gmm,
     hmm: &Hmm,
     seq: &Sequence,
     scoring: Scoring,
-) -> f64 {
+) -> (f64, Option<[f64; 3]>) {
+    let (ll, steps) = hmm.log_likelihood_and_steps(&emission_table(gmm, seq, scoring));
+    if !ll.is_finite() {
+        return (ll, None);
+    }
+    let (t0, t1) = (seq.times[0], seq.times[seq.times.len() - 1]);
+    let mut thirds = [0.0; 3];
+    for (t, v) in seq.times.iter().zip(&steps) {
+        let j = if t1 > t0 {
+            ((3.0 * (t - t0) / (t1 - t0)) as usize).min(2)
+        } else {
+            0
+        };
+        thirds[j] += v;
+    }
+    (ll, Some(thirds.map(|v| v / seq.len() as f64)))
+}
+
+/// The log-emission table of a sequence under `scoring`.
+fn emission_table(gmm: &Gmm, seq: &Sequence, scoring: Scoring) -> Vec<f64> {
     let pts = Points::new(seq.values.clone(), seq.dim);
-    let table = match scoring {
+    match scoring {
         Scoring::Fitted => super::hmm::emission_table(gmm, &pts),
         Scoring::Predictive { demonstrations } => {
             super::predictive_emission_table(gmm, &pts, demonstrations)
         }
-    };
-    hmm.log_likelihood(&table)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::data::{Dataset, Sequence};
-    use crate::learn::{Encoding, LearnParams, fit_task};
+    use crate::learn::{Encoding, Gaussian, LearnParams, fit_task};
+    use nalgebra::{DMatrix, DVector};
 
     /// Five demonstrations of one signal on [0, 1]: the mean path `t` plus an offset per
     /// demonstration of `loose` before t = 1/2 and of `tight` after.
@@ -624,5 +676,81 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("recognition.predictive.demonstrations"), "{e}");
+    }
+
+    #[test]
+    fn score_thirds_are_the_closed_form_terms_of_a_one_state_model() {
+        // With one state every forward term is ln N(x_t; 0, 1): nine samples at t = 0..8 fall
+        // in the thirds {0, 1, 2}, {3, 4, 5}, {6, 7, 8} of [0, 8].
+        let gmm = Gmm::new(
+            vec![1.0],
+            vec![Gaussian::new(DVector::from_element(1, 0.0), DMatrix::identity(1, 1)).unwrap()],
+        );
+        let hmm = Hmm::new(vec![1.0], vec![vec![1.0]]);
+        let values: Vec<f64> = (0..9).map(|i| 0.3 * i as f64 - 1.0).collect();
+        let times: Vec<f64> = (0..9).map(f64::from).collect();
+        let seq = Sequence::new("s", times, values.clone(), 1);
+        let ln_n = |x: f64| -0.5 * (2.0 * std::f64::consts::PI).ln() - 0.5 * x * x;
+        let third =
+            |r: std::ops::Range<usize>| values[r].iter().map(|x| ln_n(*x)).sum::<f64>() / 9.0;
+        let (ll, thirds) = sequence_scores(&gmm, &hmm, &seq, Scoring::Fitted);
+        let thirds = thirds.unwrap();
+        for (got, want) in thirds.iter().zip([third(0..3), third(3..6), third(6..9)]) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        let whole: f64 = values.iter().map(|x| ln_n(*x)).sum();
+        assert!((ll - whole).abs() < 1e-12);
+        assert!((thirds.iter().sum::<f64>() - whole / 9.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_sequence_that_leaves_the_tight_phase_is_rejected_by_its_thirds() {
+        // Five demonstrations hold one level before the middle, 0.5 apart per unit of offset,
+        // and another after, 0.005 apart: the leave-one-out scores spread widely with the loose
+        // level, and so the whole score's margin. The probe holds the loose level's mean, then
+        // runs 0.05 off the tight one, where every demonstration stayed within 0.01: its whole
+        // score passes, its last third does not.
+        let level = |o: f64, t: f64| if t < 0.5 { 0.5 * o } else { 1.0 + 0.005 * o };
+        let times: Vec<f64> = (0..60).map(|n| n as f64 / 59.0).collect();
+        let sequences = [-2.0, -1.0, 0.0, 1.0, 2.0]
+            .iter()
+            .map(|o| {
+                let values = times.iter().map(|t| level(*o, *t)).collect();
+                Sequence::new(format!("d{o}"), times.clone(), values, 1)
+            })
+            .collect();
+        let data = Dataset {
+            columns: vec!["x1".into()],
+            sequences,
+        };
+        let params = LearnParams {
+            states: Some(2),
+            recognition: Emissions::Predictive,
+            ..LearnParams::default()
+        }
+        .check()
+        .unwrap();
+        let m = fit_task(&data, &params, &()).unwrap().model;
+        let by_third = m
+            .recognition
+            .thresholds_by_third
+            .expect("thresholds by third");
+        let values = times
+            .iter()
+            .map(|t| if *t < 0.5 { 0.0 } else { 1.05 })
+            .collect();
+        let probe = Sequence::new("probe", times.clone(), values, 1);
+        let columns = vec!["t".to_string(), "x1".to_string()];
+        let r = m.recognize("probe", &columns, &probe).unwrap();
+        assert!(r.per_sample >= m.recognition.threshold_per_sample, "{r:?}");
+        assert!(r.thirds[2] < by_third[2], "{r:?} {by_third:?}");
+        assert!(!r.accepted);
+        // 0.01 off, the demonstrations' own range, it is accepted.
+        let near = times
+            .iter()
+            .map(|t| if *t < 0.5 { 0.0 } else { 1.01 })
+            .collect();
+        let near = Sequence::new("near", times, near, 1);
+        assert!(m.recognize("near", &columns, &near).unwrap().accepted);
     }
 }

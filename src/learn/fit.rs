@@ -365,6 +365,9 @@ fn time_order(gmr: &[GmrComponent]) -> Vec<usize> {
     order
 }
 
+/// A calibration score (per sample) and its thirds (`None` for an impossible sequence).
+type Scored = (f64, Option<[f64; 3]>);
+
 /// The recognition threshold, by leave-one-out when there are at least 3 sequences.
 ///
 /// Each training sequence is scored (per-sample forward log-likelihood) by a model with the same
@@ -388,7 +391,7 @@ fn calibrate(
     progress: &dyn Progress,
 ) -> Recognition {
     let s = data.sequences.len();
-    let (scored, how): (Vec<(f64, Option<[f64; 3]>)>, &str) = if s >= 3 {
+    let (scored, how): (Vec<Scored>, &str) = if s >= 3 {
         // Each fold's EM starts from the full model's mixture: the fold's data are all but one
         // of the sequences the full model was fitted on, so its optimum is near, and a few
         // iterations reach it where k-means restarts would search the whole space again.

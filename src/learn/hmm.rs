@@ -110,7 +110,7 @@ impl Hmm {
     /// forward variables renormalised by `c_t`, so `ln p = sum_t (ln c_t + m_t)` never
     /// underflows, however long or unlikely the sequence. `-inf` if the sequence is impossible.
     pub fn log_likelihood(&self, log_b: &[f64]) -> f64 {
-        self.forward_steps(log_b, |_, _| {})
+        self.forward_steps(log_b, |_| {})
     }
 
     /// [`log_likelihood`](Self::log_likelihood) (the same number) and the forward algorithm's
@@ -118,13 +118,13 @@ impl Hmm {
     /// of `log_b`; for an impossible sequence `-inf` and the terms before the impossible row.
     pub fn log_likelihood_and_steps(&self, log_b: &[f64]) -> (f64, Vec<f64>) {
         let mut steps = Vec::with_capacity(log_b.len() / self.states().max(1));
-        let total = self.forward_steps(log_b, |_, v| steps.push(v));
+        let total = self.forward_steps(log_b, |v| steps.push(v));
         (total, steps)
     }
 
-    /// The scaled forward pass: calls `step(t, ln c_t + m_t)` at each row and returns the
-    /// running sum, `-inf` (with no call for that row) once a row is impossible.
-    fn forward_steps(&self, log_b: &[f64], mut step: impl FnMut(usize, f64)) -> f64 {
+    /// The scaled forward pass: calls `step(ln c_t + m_t)` at each row and returns the running
+    /// sum, `-inf` (with no call for that row) once a row is impossible.
+    fn forward_steps(&self, log_b: &[f64], mut step: impl FnMut(f64)) -> f64 {
         let k = self.states();
         let mut alpha = vec![0.0; k];
         let mut next = vec![0.0; k];
@@ -146,7 +146,7 @@ impl Hmm {
             next.iter_mut().for_each(|v| *v /= c);
             std::mem::swap(&mut alpha, &mut next);
             let term = c.ln() + m;
-            step(t, term);
+            step(term);
             total += term;
         }
         total

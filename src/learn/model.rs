@@ -645,9 +645,8 @@ mod tests {
         assert!((0.5..2.0).contains(&flat), "{flat}");
     }
 
-    #[test]
-    fn a_predictive_model_round_trips_and_scores_its_own_training_data_as_calibrated() {
-        let data = two_phases(0.05, 0.005);
+    /// Two states (the signals' encoding), scored by each state's posterior predictive.
+    fn predictive_with_two_states(data: &Dataset) -> TaskModel {
         let params = LearnParams {
             states: Some(2),
             recognition: Emissions::Predictive,
@@ -655,7 +654,13 @@ mod tests {
         }
         .check()
         .unwrap();
-        let m = fit_task(&data, &params, &()).unwrap().model;
+        fit_task(data, &params, &()).unwrap().model
+    }
+
+    #[test]
+    fn a_predictive_model_round_trips_and_scores_its_own_training_data_as_calibrated() {
+        let data = two_phases(0.05, 0.005);
+        let m = predictive_with_two_states(&data);
         assert_eq!(
             m.recognition.scoring(),
             Scoring::Predictive { demonstrations: 5 }
@@ -723,14 +728,7 @@ mod tests {
             columns: vec!["x1".into()],
             sequences,
         };
-        let params = LearnParams {
-            states: Some(2),
-            recognition: Emissions::Predictive,
-            ..LearnParams::default()
-        }
-        .check()
-        .unwrap();
-        let m = fit_task(&data, &params, &()).unwrap().model;
+        let m = predictive_with_two_states(&data);
         let by_third = m
             .recognition
             .thresholds_by_third

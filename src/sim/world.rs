@@ -456,7 +456,7 @@ impl World {
             .vector
     }
 
-    /// The waist (root) pose.
+    /// The robot's root link's pose in the world (the scenario's `[robot]` base pose).
     pub fn base(&self) -> Isometry3<f64> {
         self.base
     }

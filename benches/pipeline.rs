@@ -120,6 +120,7 @@ fn map(c: &mut Criterion) {
                 b.iter(|| {
                     black_box(reach(
                         arm,
+                        &arm.chain,
                         &checker,
                         &ctx.layout,
                         &at,

@@ -41,15 +41,17 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
         .unwrap_or_else(|| PathBuf::from("results").join(&scenario.name));
     let theta: TaskModel = super::learn::load_model(&dir.join("model_theta.json"))?;
     let x: TaskModel = super::learn::load_model(&dir.join("model_x.json"))?;
-    let (duration_s, grasp_at) = demo_timing(&dir.join("demos").join("summary.json"))?;
+    let timing = demo_timing(&dir.join("demos").join("summary.json"))?;
     let teacher = Teacher::new(&scenario)?;
     let joints = teacher.arm().joint_names();
-    let desired = Desired::from_models(&theta, &x, joints, scenario.reproduction.steps)?
-        .with_duration(duration_s);
-    let desired = match grasp_at {
-        Some(at) => desired.with_grasp_at(at),
-        None => desired,
-    };
+    let mut desired = Desired::from_models(&theta, &x, joints, scenario.reproduction.steps)?
+        .with_duration(timing.duration_s);
+    if let Some(at) = timing.grasp_at {
+        desired = desired.with_grasp_at(at);
+    }
+    if let Some(o) = timing.grasp_offset_m {
+        desired = desired.with_held_offset(o);
+    }
     let desired = desired.with_optima(teacher.arm(), teacher.layout().goal_marker(teacher.arm()));
     Ok(Loaded {
         scenario,
@@ -58,11 +60,23 @@ fn load(a: &StageArgs) -> anyhow::Result<Loaded> {
     })
 }
 
-/// The demonstrations' mean duration (s) and mean time of the grasp (a fraction of each
-/// one's duration) from a run's `demos/summary.json`: the time a reproduction takes on the
-/// robot, which bounds its steps by the joints' speed limits, and when the hand stops reaching
-/// for the object and starts carrying it (`None` when the file gives no `grasp_s`).
-fn demo_timing(path: &std::path::Path) -> anyhow::Result<(f64, Option<f64>)> {
+/// What a reproduction takes from the demonstrations' `demos/summary.json` (the run's pipeline
+/// takes the same means from the demonstrations themselves).
+#[derive(Debug, PartialEq)]
+struct DemoTiming {
+    /// The mean duration (s): the time a reproduction takes on the robot, which bounds its
+    /// steps by the joints' speed limits.
+    duration_s: f64,
+    /// The mean time of the grasp, a fraction of each one's duration: when the hand stops
+    /// reaching for the object and starts carrying it (`None` when the file gives no `grasp_s`).
+    grasp_at: Option<f64>,
+    /// Where the object's centre sat in the hand link's frame at the grasp, the mean (m; `None`
+    /// when the file gives no `grasp_offset_m`).
+    grasp_offset_m: Option<nalgebra::Vector3<f64>>,
+}
+
+/// Reads [`DemoTiming`] from `path`, naming the file and the demonstration of a bad entry.
+fn demo_timing(path: &std::path::Path) -> anyhow::Result<DemoTiming> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         anyhow::anyhow!(
             "{}: cannot read the demonstrations' summary ({e}); run `imitate run SCENARIO.toml` first",
@@ -77,6 +91,7 @@ fn demo_timing(path: &std::path::Path) -> anyhow::Result<(f64, Option<f64>)> {
         .filter(|a| !a.is_empty())
         .ok_or_else(|| bad("expected a non-empty array of demonstrations"))?;
     let (mut duration, mut grasp, mut grasps) = (0.0, 0.0, 0);
+    let (mut offset, mut offsets) = (nalgebra::Vector3::zeros(), 0);
     for (i, d) in demos.iter().enumerate() {
         let length = d["duration_s"]
             .as_f64()
@@ -101,13 +116,32 @@ fn demo_timing(path: &std::path::Path) -> anyhow::Result<(f64, Option<f64>)> {
                 / length;
             grasps += 1;
         }
+        if !d["grasp_offset_m"].is_null() {
+            let o: [f64; 3] = serde_json::from_value(d["grasp_offset_m"].clone())
+                .ok()
+                .filter(|o: &[f64; 3]| o.iter().all(|v| v.is_finite()))
+                .ok_or_else(|| {
+                    bad(&format!(
+                        "demonstration {}: expected `grasp_offset_m` as three numbers (m)",
+                        i + 1
+                    ))
+                })?;
+            offset += nalgebra::Vector3::from(o);
+            offsets += 1;
+        }
     }
     let n = demos.len();
-    match grasps {
-        0 => Ok((duration / n as f64, None)),
-        g if g == n => Ok((duration / n as f64, Some(grasp / n as f64))),
-        _ => Err(bad("`grasp_s` given for some demonstrations only")),
-    }
+    let all_or_none = |count: usize, what: &str| match count {
+        0 => Ok(false),
+        c if c == n => Ok(true),
+        _ => Err(bad(&format!("`{what}` given for some demonstrations only"))),
+    };
+    Ok(DemoTiming {
+        duration_s: duration / n as f64,
+        grasp_at: all_or_none(grasps, "grasp_s")?.then(|| grasp / n as f64),
+        grasp_offset_m: all_or_none(offsets, "grasp_offset_m")?
+            .then(|| offset.map(|v| v / n as f64)),
+    })
 }
 
 /// `imitate reproduce`: the three methods at every named context; reproductions CSV to stdout.
@@ -199,7 +233,7 @@ pub fn view(a: ViewArgs) -> anyhow::Result<ExitCode> {
 mod tests {
     use super::demo_timing;
 
-    fn timing(name: &str, json: &str) -> anyhow::Result<(f64, Option<f64>)> {
+    fn timing(name: &str, json: &str) -> anyhow::Result<super::DemoTiming> {
         let path = std::env::temp_dir().join(format!(
             "imitate-demo-timing-{name}-{}.json",
             std::process::id()
@@ -212,16 +246,49 @@ mod tests {
 
     #[test]
     fn the_grasp_is_the_mean_fraction_of_each_duration() {
-        let (d, g) = timing(
+        let t = timing(
             "both",
             r#"[{"duration_s": 4.0, "grasp_s": 1.0}, {"duration_s": 2.0, "grasp_s": 1.0}]"#,
         )
         .unwrap();
-        assert_eq!(d, 3.0);
+        assert_eq!(t.duration_s, 3.0);
         // (1/4 + 1/2) / 2, not 2 / 6.
-        assert_eq!(g, Some(0.375));
-        let (_, none) = timing("none", r#"[{"duration_s": 4.0}]"#).unwrap();
-        assert_eq!(none, None);
+        assert_eq!(t.grasp_at, Some(0.375));
+        assert_eq!(t.grasp_offset_m, None);
+        let none = timing("none", r#"[{"duration_s": 4.0}]"#).unwrap();
+        assert_eq!(none.grasp_at, None);
+    }
+
+    #[test]
+    fn the_grip_is_the_mean_offset() {
+        let t = timing(
+            "grip",
+            r#"[{"duration_s": 1.0, "grasp_offset_m": [0.01, 0.0, -0.02]},
+                {"duration_s": 1.0, "grasp_offset_m": [0.03, 0.002, 0.0]}]"#,
+        )
+        .unwrap();
+        assert_eq!(
+            t.grasp_offset_m,
+            Some(nalgebra::Vector3::new(0.02, 0.001, -0.01))
+        );
+        let bad = timing(
+            "badgrip",
+            r#"[{"duration_s": 1.0, "grasp_offset_m": [0.01, 0.0, -0.02]},
+                {"duration_s": 1.0, "grasp_offset_m": [0.03, "x", 0.0]}]"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            bad.contains("demonstration 2") && bad.contains("grasp_offset_m"),
+            "{bad}"
+        );
+        let some = timing(
+            "somegrip",
+            r#"[{"duration_s": 1.0, "grasp_offset_m": [0.01, 0.0, -0.02]}, {"duration_s": 1.0}]"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(some.contains("some demonstrations only"), "{some}");
     }
 
     #[test]

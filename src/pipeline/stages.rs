@@ -168,7 +168,11 @@ impl<'a> Bench<'a> {
             scenario.reproduction.steps,
         )?
         .with_duration(demos.mean_duration_s())
-        .with_grasp_at(grasp.at)
+        .with_grasp_at(grasp.at);
+        let desired = match grasp.offset_m {
+            Some(o) => desired.with_held_offset(o.into()),
+            None => desired,
+        }
         .with_optima(arm, layout.goal_marker(arm));
         Ok(Self {
             arm,

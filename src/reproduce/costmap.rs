@@ -22,7 +22,9 @@ pub struct CostMapCell {
     /// Joint-steps at a limit.
     pub saturations: usize,
     /// The reachability reference ([`reach`]): some collision-free posture inside the joint
-    /// limits puts the hand point at the task's end, x_d(T) placed at the cell's goal.
+    /// limits puts the point the collision-aware method steers at the task's end, placed at the
+    /// cell's goal: the hand point at x_d(T), or where the task carries an object its centre
+    /// where [`super::HeldPoint`] wants it.
     pub reachable: bool,
     /// How far the reference's posture misses that point (m): at most 5 mm when reachable,
     /// else the closest collision-free miss found ([`super::Reach::error`]).
@@ -184,6 +186,15 @@ pub fn costmap(
         tolerance_m: solved_m / 2.0,
         ..ReachParams::default()
     };
+    // The reference asks for the point the collision-aware method steers at the end: the
+    // held object's centre where the task carries one, else the hand point.
+    let optima = desired.optima_at(arm, &layout.goal_marker(arm));
+    let held = super::HeldPoint::new(arm, desired, &optima);
+    let end = desired.len() - 1;
+    let (chain, end_x) = match held.as_ref().and_then(|h| h.at(end)) {
+        Some((chain, x)) => (chain, *x),
+        None => (&arm.chain, desired.x[end]),
+    };
     let [r1, r2] = map_ranges(&arm.robot, layout);
     let (first, second) = (linspace(r1[0], r1[1], n), linspace(r2[0], r2[1], n));
     let coords: Vec<[f64; 2]> = first
@@ -203,10 +214,10 @@ pub fn costmap(
             };
             let r = reproduce(arm, desired, &ctx, Method::Metric, &checker, &paper);
             let avoid = reproduce(arm, desired, &ctx, Method::Avoid, &checker, solver);
-            let end = desired.len() - 1;
-            let target = ctx.goal + desired.x[end];
+            let target = ctx.goal + end_x;
             let reference = reach(
                 arm,
+                chain,
                 &checker,
                 &ctx.layout,
                 &target,

@@ -45,6 +45,11 @@ pub struct Desired {
     /// When the gripper closes, on the times' scale (the demonstrations' mean), if known:
     /// before it the hand reaches for the object, after it carries the object to the goal.
     pub grasp_at: Option<f64>,
+    /// Where the gripper holds the object's centre in the hand link's frame after the grasp
+    /// (m), if known: the demonstrations' mean, as the physics replay holds it. With it and
+    /// `grasp_at`, the collision-aware method steers the held object after the grasp
+    /// ([`super::HeldPoint`]).
+    pub held_offset_m: Option<Vector3<f64>>,
     /// theta*(t) in the demonstrated context, once computed ([`Self::with_optima`]): made from
     /// the fields above, so it is stale if they change afterwards.
     pub optima: Option<Optima>,
@@ -119,6 +124,7 @@ impl Desired {
             times,
             duration_s: None,
             grasp_at: None,
+            held_offset_m: None,
             optima: None,
         })
     }
@@ -149,6 +155,13 @@ impl Desired {
     /// The same trajectories with the grasp at `at` (normalised time, as `times`).
     pub fn with_grasp_at(mut self, at: f64) -> Self {
         self.grasp_at = Some(at);
+        self
+    }
+
+    /// The same trajectories with the object held at `offset_m` in the hand link's frame after
+    /// the grasp.
+    pub fn with_held_offset(mut self, offset_m: Vector3<f64>) -> Self {
+        self.held_offset_m = Some(offset_m);
         self
     }
 

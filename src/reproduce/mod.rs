@@ -5,6 +5,7 @@
 mod collision;
 mod costmap;
 mod desired;
+mod held;
 mod reach;
 mod replay;
 mod solver;
@@ -14,6 +15,7 @@ mod transfer;
 pub use collision::{Clearance, Collision, CollisionChecker};
 pub use costmap::{CostMap, CostMapCell, MethodOutcome, cell_context, costmap, map_ranges};
 pub use desired::{Desired, Optima, ReproduceError};
+pub use held::HeldPoint;
 pub use reach::{Reach, ReachParams, reach};
 pub use replay::{GraspPlan, PhysicsOutcome, Reproduced, replay, replay_distinct};
 pub use solver::{

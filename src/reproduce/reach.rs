@@ -1,10 +1,11 @@
-//! The reachability reference of a context, independent of the learned model: whether some
-//! collision-free posture inside the joint limits puts the hand point where the task needs it
-//! at the end, and how far the best such posture misses.
+//! The reachability reference of a context, independent of the learned weights: whether some
+//! collision-free posture inside the joint limits puts the point a reproduction steers (the
+//! hand point, or the held object's centre) where the task needs it at the end, and how far the
+//! best such posture misses.
 
 use super::CollisionChecker;
 use super::{dynamic, fixed};
-use crate::robot::{Arm, IkParams, dls_step_at};
+use crate::robot::{Arm, Chain, IkParams, dls_step_at};
 use crate::scene::SceneLayout;
 use nalgebra::{DVector, SVector, Vector3};
 
@@ -66,7 +67,8 @@ fn halton<const N: usize>(i: usize) -> [f64; N] {
     std::array::from_fn(|k| radical(i + 1, PRIMES[k]))
 }
 
-/// Multi-start damped least-squares IK ([`dls_step`], the joint limits as a box) towards
+/// Multi-start damped least-squares IK ([`dls_step`], the joint limits as a box) of `chain`'s
+/// tip (the arm's chain, or one whose tip holds an object, [`super::HeldPoint`]) towards
 /// `target` (world frame, m), each final posture tested with the collision checker against the
 /// layout's scene and the robot's body. The starts are `guesses` (clamped into the limits),
 /// then `p.starts` Halton points over the joint box; each pulls its null space towards itself,
@@ -74,6 +76,7 @@ fn halton<const N: usize>(i: usize) -> [f64; N] {
 /// collision-free posture within `p.tolerance_m`.
 pub fn reach(
     arm: &Arm,
+    chain: &Chain,
     checker: &CollisionChecker,
     layout: &SceneLayout,
     target: &Vector3<f64>,
@@ -81,20 +84,20 @@ pub fn reach(
     p: &ReachParams,
 ) -> Reach {
     crate::with_dofs!(arm.dofs(), N => {
-        reach_fixed::<N>(arm, checker, layout, target, guesses, p)
+        reach_fixed::<N>(arm, chain, checker, layout, target, guesses, p)
     })
 }
 
 /// [`reach`] for a chain of N joints.
 fn reach_fixed<const N: usize>(
     arm: &Arm,
+    chain: &Chain,
     checker: &CollisionChecker,
     layout: &SceneLayout,
     target: &Vector3<f64>,
     guesses: &[DVector<f64>],
     p: &ReachParams,
 ) -> Reach {
-    let chain = &arm.chain;
     let target_base = arm.to_base(target);
     let ik = IkParams::default();
     let limits = chain.limits();
@@ -207,7 +210,15 @@ mod tests {
         assert!(checker.check(0, &poses).is_empty());
         let at = arm.to_world(&chain.position(q.as_slice()));
         // From far-off starts only (no guess), the search finds a posture that puts the hand there.
-        let r = reach(&arm, &checker, &layout, &at, &[], &ReachParams::default());
+        let r = reach(
+            &arm,
+            chain,
+            &checker,
+            &layout,
+            &at,
+            &[],
+            &ReachParams::default(),
+        );
         assert!(r.reachable && r.error <= 0.005, "{r:?}");
         let hand = arm.to_world(&chain.position(r.posture.as_slice()));
         assert!((hand - at).norm() <= 0.005);
@@ -218,8 +229,32 @@ mod tests {
             [arm.robot.link_index("rarm_upper_arm").unwrap()]
         .translation
         .vector;
+        // With an object held 15 mm from the hand point, the search puts the object's centre
+        // (the held chain's tip) there, not the hand point.
+        let held = chain.with_tip_offset(&Vector3::new(0.006, 0.005, -0.013));
+        let at_held = arm.to_world(&held.position(q.as_slice()));
+        let r = reach(
+            &arm,
+            &held,
+            &checker,
+            &layout,
+            &at_held,
+            &[],
+            &ReachParams::default(),
+        );
+        assert!(r.reachable, "{r:?}");
+        let object = arm.to_world(&held.position(r.posture.as_slice()));
+        assert!((object - at_held).norm() <= 0.005);
         let far = shoulder + Vector3::new(0.5, 0.0, 0.0);
-        let r = reach(&arm, &checker, &layout, &far, &[], &ReachParams::default());
+        let r = reach(
+            &arm,
+            chain,
+            &checker,
+            &layout,
+            &far,
+            &[],
+            &ReachParams::default(),
+        );
         assert!(!r.reachable && r.error >= 0.5 - 0.25, "{r:?}");
     }
 }

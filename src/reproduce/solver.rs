@@ -20,7 +20,8 @@ pub enum Method {
     /// The paper's metric under the body's clearance too: each step solves eq. 5 inside the
     /// joint and speed limits and one linear inequality per arm-link / obstacle pair closer
     /// than the margin (the velocity damper of Faverjon & Tournassoud, 1987, as in Kanehiro
-    /// et al., 2008), so the arm slides along an obstacle instead of into it.
+    /// et al., 2008), so the arm slides along an obstacle instead of into it. After the grasp
+    /// its x is the held object's centre ([`super::HeldPoint`]), not the hand point.
     Avoid,
 }
 
@@ -120,7 +121,9 @@ pub struct Reproduction {
     /// when the solver's `joint_weights` are transferred (for every method): the cost the
     /// collision-aware method then minimises.
     pub mean_cost_transferred: Option<f64>,
-    /// |x'(T) - x_d(T)|: how far the hand ends from where the task wants it relative to the goal (m).
+    /// |x'(T) - x_d(T)|: how far the point the method steers ends from where the task wants it
+    /// relative to the goal (m): the hand point's, or for [`Method::Avoid`] after a grasp the held
+    /// object's centre's ([`super::HeldPoint`]).
     pub final_error: f64,
     /// Joint-steps at a position limit (a joint clamped at one step counts once).
     pub saturations: usize,
@@ -274,6 +277,9 @@ type Hand<const N: usize> = (Vector3<f64>, SMatrix<f64, 3, N>);
 /// (eq. 2, x relative to the goal) over theta in the box `lo..hi` (absolute joint angles).
 struct StepProblem<'a, const N: usize> {
     arm: &'a Arm,
+    /// The chain whose tip is the point x: the arm's (the hand point), or after the grasp,
+    /// for [`Method::Avoid`], the held object's ([`super::HeldPoint`]).
+    chain: &'a crate::robot::Chain,
     goal: &'a Vector3<f64>,
     theta_d: SVector<f64, N>,
     x_d: Vector3<f64>,
@@ -298,6 +304,7 @@ impl<'a, const N: usize> StepProblem<'a, N> {
         let limits = arm.chain.limits();
         Self {
             arm,
+            chain: &arm.chain,
             goal,
             theta_d: fixed(&desired.theta[k]),
             x_d: desired.x[k],
@@ -315,16 +322,17 @@ impl<'a, const N: usize> StepProblem<'a, N> {
             .all(|h| h.normal.dot(theta) >= h.offset - 1e-7)
     }
 
-    /// The hand relative to the goal at `theta`, and the position Jacobian there.
+    /// The point x (the chain's tip) relative to the goal at `theta`, and the position
+    /// Jacobian there.
     fn hand(&self, theta: &SVector<f64, N>) -> Hand<N> {
-        let (p, j) = self.arm.chain.position_jacobian_fixed(theta.as_slice());
+        let (p, j) = self.chain.position_jacobian_fixed(theta.as_slice());
         (self.arm.to_world(&p) - self.goal, j)
     }
 
     /// H at `theta` (the tests' measure of a solution).
     #[cfg(test)]
     fn cost(&self, theta: &SVector<f64, N>) -> f64 {
-        let x = self.arm.hand_world(theta.as_slice()) - self.goal;
+        let x = self.arm.to_world(&self.chain.position(theta.as_slice())) - self.goal;
         self.cost_with(theta, &x)
     }
 
@@ -529,10 +537,17 @@ fn reproduce_fixed<const N: usize>(
         (Method::Avoid, Some(w)) => w,
         _ => &desired.w_theta,
     };
+    let held = (method == Method::Avoid)
+        .then(|| {
+            let optima = desired.optima_at(arm, &(ctx.goal - ctx.shift));
+            super::HeldPoint::new(arm, desired, &optima)
+        })
+        .flatten();
     let steps = Steps {
         arm,
         desired,
         w_theta,
+        held: held.as_ref(),
         ctx,
         method,
         solver,
@@ -562,6 +577,14 @@ fn reproduce_fixed<const N: usize>(
         };
         (0..n).map(h).sum::<f64>() / n as f64
     });
+    // The final error of the point the method steered: the held object's, after a grasp.
+    let last = n - 1;
+    let final_error = match held.as_ref().and_then(|h| h.at(last)) {
+        Some((chain, x_d)) => {
+            (arm.to_world(&chain.position(theta[last].as_slice())) - ctx.goal - x_d).norm()
+        }
+        None => (x[last] - desired.x[last]).norm(),
+    };
     let (collisions, collision_steps) = check_collisions(checker, &poser, &theta);
     Reproduction {
         context: ctx.name.clone(),
@@ -570,7 +593,7 @@ fn reproduce_fixed<const N: usize>(
         times: desired.times.clone(),
         mean_cost: cost.iter().sum::<f64>() / n as f64,
         mean_cost_transferred,
-        final_error: (x[n - 1] - desired.x[n - 1]).norm(),
+        final_error,
         cost,
         desired_hand_world: desired.x.iter().map(|x| x + ctx.goal).collect(),
         desired_joints_hand_world: desired
@@ -625,6 +648,9 @@ struct Steps<'a, const N: usize> {
     desired: &'a Desired,
     /// The W_theta(t) the method minimises with (the desired one, or transferred to the context).
     w_theta: &'a [DMatrix<f64>],
+    /// The point [`Method::Avoid`] steers after the grasp (`None` for the other methods, or
+    /// without a grasp).
+    held: Option<&'a super::HeldPoint>,
     ctx: &'a Context,
     method: Method,
     solver: &'a SolverParams,
@@ -654,11 +680,16 @@ impl<const N: usize> Steps<'_, N> {
             Method::Hand => (SMatrix::<f64, N, N>::identity() * 1e-6, Matrix3::identity()),
             _ => (fixed_matrix(&self.w_theta[k]), desired.w_x[k]),
         };
+        let (chain, x_d) = match self.held.and_then(|h| h.at(k)) {
+            Some((chain, x_d)) => (chain, *x_d),
+            None => (&self.arm.chain, desired.x[k]),
+        };
         let problem = StepProblem {
             arm: self.arm,
+            chain,
             goal: &self.ctx.goal,
             theta_d,
-            x_d: desired.x[k],
+            x_d,
             wt,
             wx,
             box_: std::array::from_fn(|i| [prev[i] + bounds[i][0], prev[i] + bounds[i][1]]),
@@ -922,6 +953,7 @@ mod tests {
         for max_step in [0.35f64, 0.05] {
             let problem = StepProblem {
                 arm: &arm,
+                chain: &arm.chain,
                 goal: &goal,
                 theta_d: Vector4::new(0.7, -0.3, 0.0, -1.0),
                 x_d: Vector3::new(-0.02, 0.03, 0.04),
@@ -986,6 +1018,7 @@ mod tests {
             w_x: vec![Matrix3::identity() / 0.005f64.powi(2); n],
             duration_s: Some(3.0),
             grasp_at: None,
+            held_offset_m: None,
             optima: None,
         }
     }
@@ -1065,6 +1098,7 @@ mod tests {
             )],
             duration_s: None,
             grasp_at: None,
+            held_offset_m: None,
             optima: None,
         };
         let goal = layout.goal_marker(&arm);
@@ -1133,6 +1167,7 @@ mod tests {
             w_x: vec![Matrix3::identity() * 1e4; n],
             duration_s: Some(3.0),
             grasp_at: None,
+            held_offset_m: None,
             optima: None,
         };
         let params = SolverParams::default();
@@ -1161,5 +1196,68 @@ mod tests {
         }
         // Where nothing is near, the two are the same reproduction.
         assert_eq!(avoid.theta[..5], metric.theta[..5]);
+    }
+
+    #[test]
+    fn after_the_grasp_avoid_steers_the_held_object_where_the_metric_steers_the_hand() {
+        // Desired trajectories that agree (theta_d's hand on x_d, so theta* = theta_d), the goal
+        // moved 20 mm and the grasp half-way, the object held 15 mm from the hand point: the
+        // paper's metric brings the hand point to the moved x_d(T) and ignores the grip; the
+        // collision-aware method brings the object's centre, as the hand link's pose holds it,
+        // to x_d(T) plus the offset theta_d's hand gave it, whatever the moved hand's turn.
+        let (arm, layout) = crate::reproduce::chess_scene();
+        let chain = &arm.chain;
+        let q0 = Vector4::new(0.9, -0.3, -0.2, -1.0);
+        let goal = layout.goal_marker(&arm);
+        let hand = arm.to_world(&chain.position(q0.as_slice())) - goal;
+        let n = 40;
+        let grip = Vector3::new(0.036, 0.007, -0.010);
+        let desired = Desired {
+            times: (0..n).map(|k| k as f64 / (n - 1) as f64).collect(),
+            theta: vec![dynamic(&q0); n],
+            w_theta: vec![DMatrix::identity(4, 4) * 1e-2; n],
+            x: vec![hand; n],
+            w_x: vec![Matrix3::identity() * 1e4; n],
+            duration_s: None,
+            grasp_at: Some(0.5),
+            held_offset_m: Some(grip),
+            optima: None,
+        }
+        .with_optima(&arm, goal);
+        let moved = Context::new("moved", layout.with_goal([0.181, -0.06]), &layout, &arm);
+        let checker = CollisionChecker::new(&arm, &moved.layout);
+        let params = SolverParams::default();
+        let metric = reproduce(&arm, &desired, &moved, Method::Metric, &checker, &params);
+        let avoid = reproduce(&arm, &desired, &moved, Method::Avoid, &checker, &params);
+        // Where the physics world's gripper holds the object: the hand link's pose times the grip.
+        let object = |q: &DVector<f64>| {
+            let link = moved.layout.link_poses(&arm, q.as_slice())[arm.hand_link];
+            (link * nalgebra::Point3::from(grip)).coords
+        };
+        let link0 = layout.link_poses(&arm, q0.as_slice())[arm.hand_link];
+        let held_from_hand = (link0 * nalgebra::Point3::from(grip)).coords - (hand + goal);
+        let want = moved.goal + hand + held_from_hand;
+        let last = n - 1;
+        let avoid_miss = (object(&avoid.theta[last]) - want).norm();
+        let metric_miss = (object(&metric.theta[last]) - want).norm();
+        assert!(avoid_miss < 5e-4, "{avoid_miss}");
+        assert!((avoid.final_error - avoid_miss).abs() < 1e-9);
+        assert!(
+            metric_miss > avoid_miss + 1e-3,
+            "{metric_miss} vs {avoid_miss}"
+        );
+        // The metric's hand point ends on x_d(T) and its final error is the hand's.
+        assert!(metric.final_error < 5e-4, "{}", metric.final_error);
+        // The paper's metric does not read the grip; the collision-aware method reads it from
+        // the grasp on (t = 20/39, the first time at or after 0.5), not before.
+        let no_grip = Desired {
+            held_offset_m: None,
+            ..desired.clone()
+        };
+        let bare = reproduce(&arm, &no_grip, &moved, Method::Metric, &checker, &params);
+        assert_eq!(bare.theta, metric.theta);
+        let bare = reproduce(&arm, &no_grip, &moved, Method::Avoid, &checker, &params);
+        assert_eq!(bare.theta[..20], avoid.theta[..20]);
+        assert_ne!(bare.theta[20], avoid.theta[20]);
     }
 }

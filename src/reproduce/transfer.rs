@@ -517,6 +517,7 @@ mod tests {
             w_x: vec![w_x; n],
             duration_s: None,
             grasp_at: None,
+            held_offset_m: None,
             optima: None,
         };
         let q = chain.position(theta[0].as_slice());
@@ -589,6 +590,7 @@ mod tests {
             w_x: vec![nalgebra::Matrix3::identity(); 2],
             duration_s: None,
             grasp_at: None,
+            held_offset_m: None,
             optima: None,
         };
         assert_eq!(
@@ -628,6 +630,7 @@ mod tests {
             w_x: vec![Matrix3::identity() / 0.005f64.powi(2); n],
             duration_s: None,
             grasp_at: Some(0.5),
+            held_offset_m: None,
             optima: None,
         };
         let shift = Vector3::new(0.0, 0.03, 0.0);
@@ -645,6 +648,7 @@ mod tests {
             x: desired.x[first..].to_vec(),
             w_x: desired.w_x[first..].to_vec(),
             grasp_at: None,
+            held_offset_m: None,
             ..desired.clone()
         };
         assert_eq!(
@@ -657,6 +661,7 @@ mod tests {
         let along = shift + Vector3::repeat(1e-12);
         let without = Desired {
             grasp_at: None,
+            held_offset_m: None,
             ..desired.clone()
         };
         assert_eq!(

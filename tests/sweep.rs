@@ -31,9 +31,9 @@ fn known_below(name: &str) -> &'static [&'static str] {
         // Every rate met on these 20 seeds since the joint-angle weights are transferred to the
         // moved goals (docs/findings.md, "Reaching a moved goal").
         "chess" => &[],
-        // 0.940 over the 200 seeds, 18 of these 20: a few of the 3 x 3 map's edge cells put
-        // the rigidly held red cube 16-20 mm off (its offset turns with the hand) or knock the
-        // blue cube (docs/findings.md, "The tower task").
+        // 0.955 over the 200 seeds (0.95 required), 18 of these 20 (seeds 7 and 10): one of
+        // the 3 x 3 map's cells presses the held red cube into the blue one, where GMR's last
+        // state ends x_d(T) a few millimetres low (docs/findings.md, "The held object's point").
         "tower" => &["costmap.avoid_physics_rate"],
         // Every rate met on these 20 seeds since recognition judges each third of a score
         // (docs/findings.md, "The Franka Panda").

@@ -369,7 +369,8 @@ pub struct Checks {
     pub demo_final_error_m: Option<f64>,
     /// Largest allowed mean H of the metric reproduction at the demonstrated context.
     pub mean_cost_demonstrated: Option<f64>,
-    /// Largest allowed |x'(T) - x_d(T)| of the metric reproduction at the named contexts (m).
+    /// Largest allowed |x'(T) - x_d(T)| of the judged reproduction (`[reproduction] method`) at
+    /// the named contexts (m).
     pub final_error_m: Option<f64>,
     /// Largest allowed final error over the cost map (m).
     pub map_worst_final_error_m: Option<f64>,

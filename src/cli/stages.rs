@@ -244,6 +244,11 @@ mod tests {
         got
     }
 
+    /// The one-line error `timing` gives for a bad file.
+    fn timing_error(name: &str, json: &str) -> String {
+        timing(name, json).unwrap_err().to_string()
+    }
+
     #[test]
     fn the_grasp_is_the_mean_fraction_of_each_duration() {
         let t = timing(
@@ -271,44 +276,36 @@ mod tests {
             t.grasp_offset_m,
             Some(nalgebra::Vector3::new(0.02, 0.001, -0.01))
         );
-        let bad = timing(
+        let bad = timing_error(
             "badgrip",
             r#"[{"duration_s": 1.0, "grasp_offset_m": [0.01, 0.0, -0.02]},
                 {"duration_s": 1.0, "grasp_offset_m": [0.03, "x", 0.0]}]"#,
-        )
-        .unwrap_err()
-        .to_string();
+        );
         assert!(
             bad.contains("demonstration 2") && bad.contains("grasp_offset_m"),
             "{bad}"
         );
-        let some = timing(
+        let some = timing_error(
             "somegrip",
             r#"[{"duration_s": 1.0, "grasp_offset_m": [0.01, 0.0, -0.02]}, {"duration_s": 1.0}]"#,
-        )
-        .unwrap_err()
-        .to_string();
+        );
         assert!(some.contains("some demonstrations only"), "{some}");
     }
 
     #[test]
     fn a_bad_grasp_time_names_its_demonstration() {
-        let late = timing(
+        let late = timing_error(
             "late",
             r#"[{"duration_s": 4.0, "grasp_s": 1.0}, {"duration_s": 2.0, "grasp_s": 3.0}]"#,
-        )
-        .unwrap_err()
-        .to_string();
+        );
         assert!(
             late.contains("demonstration 2") && late.contains("grasp_s"),
             "{late}"
         );
-        let some = timing(
+        let some = timing_error(
             "some",
             r#"[{"duration_s": 4.0, "grasp_s": 1.0}, {"duration_s": 2.0}]"#,
-        )
-        .unwrap_err()
-        .to_string();
+        );
         assert!(some.contains("some demonstrations only"), "{some}");
     }
 }

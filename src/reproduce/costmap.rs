@@ -191,10 +191,7 @@ pub fn costmap(
     let optima = desired.optima_at(arm, &layout.goal_marker(arm));
     let held = super::HeldPoint::new(arm, desired, &optima);
     let end = desired.len() - 1;
-    let (chain, end_x) = match held.as_ref().and_then(|h| h.at(end)) {
-        Some((chain, x)) => (chain, *x),
-        None => (&arm.chain, desired.x[end]),
-    };
+    let (chain, end_x) = super::HeldPoint::steered(held.as_ref(), arm, desired, end);
     let [r1, r2] = map_ranges(&arm.robot, layout);
     let (first, second) = (linspace(r1[0], r1[1], n), linspace(r2[0], r2[1], n));
     let coords: Vec<[f64; 2]> = first

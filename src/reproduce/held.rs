@@ -61,6 +61,21 @@ impl HeldPoint {
             .and_then(|i| self.x_d.get(i))
             .map(|x| (&self.chain, x))
     }
+
+    /// The chain whose tip a reproduction steers at time step `k` of `desired`, and where that
+    /// tip should be relative to the goal: the held object's centre once `held` has its grasp,
+    /// else the hand point at x_d(t).
+    pub fn steered<'a>(
+        held: Option<&'a Self>,
+        arm: &'a Arm,
+        desired: &Desired,
+        k: usize,
+    ) -> (&'a Chain, Vector3<f64>) {
+        match held.and_then(|h| h.at(k)) {
+            Some((chain, x_d)) => (chain, *x_d),
+            None => (&arm.chain, desired.x[k]),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -579,12 +579,9 @@ fn reproduce_fixed<const N: usize>(
     });
     // The final error of the point the method steered: the held object's, after a grasp.
     let last = n - 1;
-    let final_error = match held.as_ref().and_then(|h| h.at(last)) {
-        Some((chain, x_d)) => {
-            (arm.to_world(&chain.position(theta[last].as_slice())) - ctx.goal - x_d).norm()
-        }
-        None => (x[last] - desired.x[last]).norm(),
-    };
+    let (chain, x_d) = super::HeldPoint::steered(held.as_ref(), arm, desired, last);
+    let final_error =
+        (arm.to_world(&chain.position(theta[last].as_slice())) - ctx.goal - x_d).norm();
     let (collisions, collision_steps) = check_collisions(checker, &poser, &theta);
     Reproduction {
         context: ctx.name.clone(),
@@ -680,10 +677,7 @@ impl<const N: usize> Steps<'_, N> {
             Method::Hand => (SMatrix::<f64, N, N>::identity() * 1e-6, Matrix3::identity()),
             _ => (fixed_matrix(&self.w_theta[k]), desired.w_x[k]),
         };
-        let (chain, x_d) = match self.held.and_then(|h| h.at(k)) {
-            Some((chain, x_d)) => (chain, *x_d),
-            None => (&self.arm.chain, desired.x[k]),
-        };
+        let (chain, x_d) = super::HeldPoint::steered(self.held, self.arm, desired, k);
         let problem = StepProblem {
             arm: self.arm,
             chain,

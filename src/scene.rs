@@ -262,3 +262,177 @@ pub fn scene_shapes(layout: &SceneLayout) -> Vec<(String, Isometry3<f64>, crate:
     }
     out
 }
+
+/// Something wrong with where a layout puts its objects, found before anything runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LayoutFault {
+    /// Two solids occupy the same space.
+    Overlap {
+        /// The first object's index in the task.
+        a: usize,
+        /// The second's.
+        b: usize,
+        /// How far they overlap in the horizontal plane (m), the lesser of their overlaps
+        /// along the two axes (boxes) or of their radii's sum beyond their distance.
+        depth_m: f64,
+    },
+    /// An object's centre is not over the support it stands on: it would fall.
+    OffSupport {
+        /// The object's index.
+        object: usize,
+        /// Its support's index.
+        support: usize,
+        /// How far its centre lies beyond the support's edge (m).
+        beyond_m: f64,
+    },
+}
+
+/// An object's footprint seen from above: an axis-aligned rectangle (half sizes) or a disc.
+#[derive(Debug, Clone, Copy)]
+enum Footprint {
+    Rect(f64, f64),
+    Disc(f64),
+}
+
+impl Footprint {
+    fn of(o: &crate::task::ObjectDef) -> Option<Self> {
+        match o.shape? {
+            ShapeKind::Box => o.size.map(|s| Self::Rect(s[0] / 2.0, s[1] / 2.0)),
+            ShapeKind::Cylinder | ShapeKind::Sphere => o.radius.map(Self::Disc),
+        }
+    }
+
+    /// How far two footprints centred `d` apart overlap (m; <= 0 when they do not).
+    fn overlap(self, other: Self, d: [f64; 2]) -> f64 {
+        let [dx, dy] = [d[0].abs(), d[1].abs()];
+        match (self, other) {
+            (Self::Rect(ax, ay), Self::Rect(bx, by)) => (ax + bx - dx).min(ay + by - dy),
+            (Self::Disc(a), Self::Disc(b)) => a + b - dx.hypot(dy),
+            (Self::Rect(hx, hy), Self::Disc(r)) | (Self::Disc(r), Self::Rect(hx, hy)) => {
+                // The disc's centre's distance from the rectangle (0 inside it).
+                let gap = (dx - hx).max(0.0).hypot((dy - hy).max(0.0));
+                if gap > 0.0 {
+                    r - gap
+                } else {
+                    r + (hx - dx).min(hy - dy)
+                }
+            }
+        }
+    }
+
+    /// How far the point `d` from the centre lies beyond the footprint's edge (m; <= 0 inside).
+    fn beyond(self, d: [f64; 2]) -> f64 {
+        match self {
+            Self::Rect(hx, hy) => (d[0].abs() - hx).max(d[1].abs() - hy),
+            Self::Disc(r) => d[0].hypot(d[1]) - r,
+        }
+    }
+}
+
+/// Solids that overlap by more than this (m) are a fault; less is contact, or rounding.
+const OVERLAP_TOLERANCE_M: f64 = 1e-4;
+
+impl SceneLayout {
+    /// What is wrong with where this layout puts its objects: pairs of solids that overlap
+    /// (their heights and footprints both, by more than 0.1 mm), and objects whose centre is not
+    /// over the support they stand on, in the task's object order.
+    pub fn faults(&self) -> Vec<LayoutFault> {
+        let def = &self.task.def;
+        let task = &self.task;
+        let mut out = Vec::new();
+        for (i, o) in def.objects.iter().enumerate() {
+            let Some(support) = o.on.as_ref().and_then(|s| def.object_index(s)) else {
+                continue;
+            };
+            let Some(f) = Footprint::of(&def.objects[support]) else {
+                continue;
+            };
+            let d = [
+                self.xy[i][0] - self.xy[support][0],
+                self.xy[i][1] - self.xy[support][1],
+            ];
+            let beyond_m = f.beyond(d);
+            if beyond_m >= 0.0 {
+                out.push(LayoutFault::OffSupport {
+                    object: i,
+                    support,
+                    beyond_m,
+                });
+            }
+        }
+        let solids: Vec<(usize, Footprint)> = def
+            .objects
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.is_solid())
+            .filter_map(|(i, o)| Footprint::of(o).map(|f| (i, f)))
+            .collect();
+        for (k, &(a, fa)) in solids.iter().enumerate() {
+            for &(b, fb) in &solids[k + 1..] {
+                let (za, zb) = (
+                    task.top_z[a] - def.objects[a].height_m(),
+                    task.top_z[b] - def.objects[b].height_m(),
+                );
+                let vertical = task.top_z[a].min(task.top_z[b]) - za.max(zb);
+                if vertical <= OVERLAP_TOLERANCE_M {
+                    continue;
+                }
+                let d = [self.xy[b][0] - self.xy[a][0], self.xy[b][1] - self.xy[a][1]];
+                let depth_m = fa.overlap(fb, d);
+                if depth_m > OVERLAP_TOLERANCE_M {
+                    out.push(LayoutFault::Overlap { a, b, depth_m });
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod fault_tests {
+    use super::*;
+
+    fn chess() -> Arc<Task> {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/tasks/chess.toml");
+        Arc::new(Task::new(crate::task::TaskDef::from_file(&p).unwrap()))
+    }
+
+    #[test]
+    fn the_shipped_chess_layout_has_no_fault() {
+        assert_eq!(SceneLayout::demonstrated(chess()).faults(), vec![]);
+    }
+
+    #[test]
+    fn a_piece_on_another_and_a_piece_off_the_board_are_faults() {
+        let task = chess();
+        let i = |n: &str| task.def.object_index(n).unwrap();
+        let mut l = SceneLayout::demonstrated(task.clone());
+        l.xy[i("knight")] = l.xy[i("queen")];
+        let f = l.faults();
+        assert!(
+            matches!(f[..], [LayoutFault::Overlap { a, b, depth_m }]
+                if a == i("queen") && b == i("knight") && (depth_m - 0.016).abs() < 1e-12),
+            "{f:?}"
+        );
+        let mut l = SceneLayout::demonstrated(task.clone());
+        let board = l.xy[i("board")];
+        l.xy[i("queen")] = [board[0] - 0.1 - 0.002, board[1]];
+        let f = l.faults();
+        assert!(
+            matches!(f[..], [LayoutFault::OffSupport { object, support, beyond_m }]
+                if object == i("queen") && support == i("board") && (beyond_m - 0.002).abs() < 1e-9),
+            "{f:?}"
+        );
+    }
+
+    #[test]
+    fn footprints_overlap_as_their_geometry_says() {
+        let (r, d) = (Footprint::Rect(0.01, 0.02), Footprint::Disc(0.005));
+        assert!((r.overlap(d, [0.013, 0.0]) - 0.002).abs() < 1e-12);
+        // Beyond the corner: by the distance to the corner.
+        let gap = (0.003f64).hypot(0.003);
+        assert!((r.overlap(d, [0.013, 0.023]) - (0.005 - gap)).abs() < 1e-12);
+        assert!((d.overlap(d, [0.0, 0.004]) - 0.006).abs() < 1e-12);
+        assert!(r.beyond([0.0, 0.0]) < 0.0 && (r.beyond([0.0, 0.025]) - 0.005).abs() < 1e-12);
+    }
+}

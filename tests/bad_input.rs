@@ -593,3 +593,138 @@ fn an_arm_description_file_names_its_own_line() {
     let (s, _) = write_robot_scenario(&dir, "robot = \"missing.toml\"");
     fails(&dir, &s, &["s.toml", "line 4", "`robot`", "missing.toml"]);
 }
+
+/// The chess task's text with `from` replaced by `to` (which must be there).
+fn chess_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(Path::new(TASKS).join("chess.toml")).unwrap();
+    assert!(text.contains(from), "{from}");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn a_piece_standing_where_another_stands_names_both() {
+    let dir = scratch("layout-overlap");
+    // The knight put on the queen's square.
+    let task = chess_with("at = [0.025, 0.025]", "at = [-0.05, 0.0]");
+    let s = write_scenario(&dir, &task, "");
+    let knight = task.lines().position(|l| l == "at = [-0.05, 0.0]").unwrap() + 1;
+    fails(
+        &dir,
+        &s,
+        &[
+            "task.toml",
+            &format!("line {knight}"),
+            "objects[3].at",
+            "`knight` overlaps",
+            "`queen`",
+            "mm",
+        ],
+    );
+}
+
+#[test]
+fn a_piece_off_its_board_names_it_and_how_far() {
+    let dir = scratch("layout-off-board");
+    // The queen 7.5 mm beyond the board's near edge, well within the arm's reach.
+    let task = chess_with("at = [-0.05, 0.0]", "at = [-0.095, 0.0]");
+    let line = line_of(&task, "-0.095");
+    let s = write_scenario(&dir, &task, "");
+    fails(
+        &dir,
+        &s,
+        &[
+            "task.toml",
+            &format!("line {line}"),
+            "objects[2].at",
+            "`queen`",
+            "7.5 mm beyond",
+            "`board`",
+        ],
+    );
+}
+
+#[test]
+fn a_named_context_out_of_reach_names_it_and_how_far_it_misses() {
+    let dir = scratch("layout-far-context");
+    let task = chess_with("", "");
+    // The goal square 0.29 m from the shoulder of an arm that reaches about 0.2 m, still on
+    // the board (the queen, knight and bishop with it).
+    let s = write_scenario(
+        &dir,
+        &task,
+        "[[contexts]]\nname = \"far\"\ngoal = [0.255, -0.10]\n",
+    );
+    fails(
+        &dir,
+        &s,
+        &[
+            "s.toml",
+            "line 7",
+            "contexts[0].goal",
+            "`far`",
+            "misses",
+            "mm",
+        ],
+    );
+}
+
+#[test]
+fn a_held_joint_outside_its_limits_names_the_joint_the_value_and_the_limits() {
+    let dir = scratch("robot-held-limits");
+    let robot = robot_table_with("larm_joint_4 = -25.0", "larm_joint_4 = 720.0");
+    let (s, text) = write_robot_scenario(&dir, &robot);
+    let line = line_of(&text, "larm_joint_4 = 720.0");
+    fails(
+        &dir,
+        &s,
+        &[
+            "s.toml",
+            &format!("line {line}"),
+            "robot.posture.larm_joint_4",
+            "720",
+            "limits",
+        ],
+    );
+}
+
+#[test]
+fn a_misspelt_key_in_a_robot_table_names_the_key_and_the_table() {
+    let dir = scratch("robot-misspelt");
+    let robot = robot_table_with("tip_link = ", "tip_lnik = ");
+    let (s, text) = write_robot_scenario(&dir, &robot);
+    let line = line_of(&text, "tip_lnik");
+    let out = imitate(["check", &s.display().to_string()]);
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    for n in [
+        "s.toml",
+        &format!("line {line}"),
+        "tip_lnik",
+        "robot",
+        "tip_link",
+    ] {
+        assert!(e.contains(n), "`{n}` not in: {e}");
+    }
+    assert!(!e.contains("untagged"), "{e}");
+}
+
+#[test]
+fn no_message_shows_rusts_debug_output_or_a_wrong_article() {
+    // Every message the hostile layouts above give, gathered: none prints `Some(`, `None`,
+    // a quoted struct or "a obstacle".
+    let dir = scratch("layout-words");
+    let cases = [
+        chess_with("at = [0.025, 0.025]", "at = [-0.05, 0.0]"),
+        chess_with("at = [-0.05, 0.0]", "at = [-0.095, 0.0]"),
+        tower_with("at = [-0.06, -0.06]", "at = [-0.06, -0.26]"),
+    ];
+    for task in cases {
+        let s = write_scenario(&dir, &task, "");
+        let out = imitate(["check", &s.display().to_string()]);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{e}");
+        for bad in ["Some(", "None", " a obstacle", " a object", "{ "] {
+            assert!(!e.contains(bad), "`{bad}` in: {e}");
+        }
+    }
+}

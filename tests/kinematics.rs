@@ -221,11 +221,11 @@ fn chains_refuse_what_they_cannot_control() {
         r#"name="turn" type="continuous""#,
     );
     let r = Robot::from_urdf_str(&continuous, "c.urdf").unwrap();
-    let e = Chain::between(&r, "base", "tip", |_| None)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("`turn` is continuous"), "{e}");
-    // Held, a continuous joint is fine.
+    // Controlled, a continuous joint is bounded to a full turn either way; held, it is fine.
+    let turning = Chain::between(&r, "base", "tip", |_| None).unwrap();
+    let i = turning.names().iter().position(|n| n == "turn").unwrap();
+    let turn = std::f64::consts::TAU;
+    assert_eq!(turning.limits()[i], [-turn, turn]);
     Chain::between(&r, "base", "tip", |n| (n == "turn").then_some(0.0)).unwrap();
     let stuck = SLIDE_URDF.replace(r#"lower="-0.05" upper="0.1""#, r#"lower="0" upper="0""#);
     let r = Robot::from_urdf_str(&stuck, "s.urdf").unwrap();
@@ -362,9 +362,13 @@ fn stl_collision_meshes_touch_the_scene_in_physics() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let at = root.join("scenarios/panda_chess.toml");
     let text = std::fs::read_to_string(&at).unwrap();
+    let read = imitate::scenario::Scenario::from_str_at(&text, &at).unwrap();
     for urdf in ["panda_collision.urdf", "panda.urdf"] {
-        let text = text.replace("urdf/panda_collision.urdf", &format!("urdf/{urdf}"));
-        let scenario = imitate::scenario::Scenario::from_str_at(&text, &at).unwrap();
+        let mut scenario = read.clone();
+        let imitate::scenario::RobotRef::Inline(spec) = &mut scenario.robot else {
+            panic!("a read scenario holds its robot's description");
+        };
+        spec.urdf = spec.urdf.with_file_name(urdf);
         let arm = scenario.arm().unwrap();
         let layout = imitate::scene::SceneLayout::demonstrated(scenario.task());
         let hand = arm.robot.link_index("panda_hand").unwrap();
@@ -379,5 +383,78 @@ fn stl_collision_meshes_touch_the_scene_in_physics() {
                 .any(|c| c.link == "panda_hand" && c.other == "table"),
             "{urdf}: the hand under the table top touches nothing: {contacts:?}"
         );
+    }
+}
+
+#[test]
+fn the_reach_is_the_farthest_the_tip_gets_inside_the_limits_not_the_sum_of_offsets() {
+    // Against 200 000 postures drawn uniformly inside the limits (another generator and seed
+    // than the chain's own search): the reach is at least their farthest and within 1 % of it,
+    // and the Panda's is short of the sum of its links' offsets (its elbow cannot stretch the
+    // 82.5 mm offsets straight).
+    for (robot, base, tip) in [
+        (panda(), "panda_link0", "panda_link8"),
+        (hoap2(), "waist", "rarm_hand_point"),
+    ] {
+        let chain = Chain::between(&robot, base, tip, |_| None).unwrap();
+        let (first, reach) = chain.reach_within_limits();
+        let (_, sum) = chain.reach_from_first_joint(&vec![0.0; chain.dofs()]);
+        let mut rng = ChaCha8Rng::seed_from_u64(2026);
+        let sampled = (0..200_000)
+            .map(|_| {
+                let q: Vec<f64> = chain
+                    .limits()
+                    .iter()
+                    .map(|[lo, hi]| rng.random_range(*lo..*hi))
+                    .collect();
+                (chain.position(&q) - first).norm()
+            })
+            .fold(0.0f64, f64::max);
+        assert!(
+            reach >= sampled - 1e-9,
+            "{tip}: {reach} < sampled {sampled}"
+        );
+        assert!(
+            reach <= 1.01 * sampled,
+            "{tip}: {reach} vs sampled {sampled}"
+        );
+        assert!(reach <= sum + 1e-9, "{tip}: {reach} > sum of offsets {sum}");
+        if base == "panda_link0" {
+            assert!(reach < sum - 0.01, "the Panda's {reach} vs sum {sum}");
+        }
+    }
+}
+
+#[test]
+fn the_physics_arm_stands_where_the_kinematic_arm_does_on_every_shipped_robot() {
+    // rapier3d-urdf drops an empty root link with the fixed joint below it (the Kinova's
+    // `base`, a quarter turn about z above its arm): the world must still place every link
+    // where the kinematic model does, so the hand the teacher's IK steers is the hand physics
+    // moves. At three postures inside the limits, before any step.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for file in ["chess.toml", "panda_chess.toml", "trials/kinova_chess.toml"] {
+        let scenario =
+            imitate::scenario::Scenario::from_file(&root.join("scenarios").join(file)).unwrap();
+        let arm = scenario.arm().unwrap();
+        let layout = imitate::scene::SceneLayout::demonstrated(scenario.task());
+        for f in [0.3, 0.5, 0.7] {
+            let q: Vec<f64> = arm
+                .chain
+                .limits()
+                .iter()
+                .map(|[lo, hi]| {
+                    let (lo, hi) = (lo.max(-3.0), hi.min(3.0));
+                    lo + f * (hi - lo)
+                })
+                .collect();
+            let world =
+                imitate::sim::World::new(&arm, &layout, &q, imitate::sim::WorldParams::default())
+                    .unwrap();
+            let (physics, kinematic) = (world.hand_point(), arm.hand_world(&q));
+            assert!(
+                (physics - kinematic).norm() < 1e-4,
+                "{file} at {f}: physics hand {physics} vs kinematic {kinematic}"
+            );
+        }
     }
 }

@@ -152,15 +152,26 @@ const TWO_LINKS: &str = r#"<robot name="r">
 "#;
 
 #[test]
-fn a_continuous_joint_on_the_chain_is_refused() {
+fn a_continuous_joint_on_the_chain_turns_a_full_turn_either_way() {
     let dir = scratch("robot-continuous");
     let text = TWO_LINKS
         .replace("TYPE", "continuous")
         .replace("JOINT_LINK", "");
     let p = write(&dir, "c.urdf", &text);
-    fails(
-        &[&p.display().to_string(), "--base", "a", "--tip", "b"],
-        &["`j` is continuous", "limits"],
+    let out = imitate([
+        "robot",
+        &p.display().to_string(),
+        "--base",
+        "a",
+        "--tip",
+        "b",
+    ]);
+    let text = stdout(&out);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let row = text.lines().find(|l| l.contains(" j ")).unwrap();
+    assert!(
+        row.contains("continuous") && row.contains("[-360.0, 360.0] deg"),
+        "{row}"
     );
 }
 

@@ -1,4 +1,4 @@
-//! `imitate sweep` end to end: the three shipped scenarios over a sweep of seeds nobody picked (the
+//! `imitate sweep` end to end: the shipped scenarios over a sweep of seeds nobody picked (the
 //! first 20 of docs/findings.md's 200-seed sweep, with a reduced cost map), the rates CI holds them
 //! to, the sweep folder's files and formats, independence from the thread count, and bad input.
 
@@ -135,6 +135,9 @@ fn tower_over_20_seeds() {
 fn panda_chess_over_20_seeds() {
     sweep_of_20_seeds("panda_chess");
 }
+
+/// The Kinova Jaco 2, a 6-joint arm whose robot file gives only its chain, on the Panda's chess
+/// scenario with only the robot swapped, over the same 20 seeds.
 
 #[test]
 fn a_sweep_does_not_depend_on_the_thread_count() {

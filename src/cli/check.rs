@@ -8,6 +8,7 @@ use imitate::robot::Arm;
 use imitate::scenario::Scenario;
 use imitate::scene::SceneLayout;
 use imitate::task::{Role, ShapeKind, Task, Vary, reach_report};
+use imitate::teach::{Teacher, check_layouts, map_reach};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,6 +33,13 @@ pub fn check(a: CheckArgs) -> anyhow::Result<ExitCode> {
     let other = scenario.other_task();
     let other_layout = SceneLayout::demonstrated(other.clone());
     reach_report(&other, &arm, &other_layout)?;
+    // The script tried by inverse kinematics in every layout the run will use.
+    let teacher = Teacher::new(&scenario)?;
+    check_layouts(&teacher, &scenario)?;
+    let mut other_scenario = scenario.other_task_scenario();
+    other_scenario.contexts.clear();
+    let other_teacher = Teacher::new(&other_scenario)?;
+    check_layouts(&other_teacher, &other_scenario)?;
     let w = &mut out;
     writeln!(w, "{}: ok", a.scenario.display())?;
     writeln!(
@@ -41,6 +49,31 @@ pub fn check(a: CheckArgs) -> anyhow::Result<ExitCode> {
         scenario.robot_path().display(),
         chain.dofs(),
         chain.names().join(", ")
+    )?;
+    let placed = &scenario.placement;
+    if !placed.is_identity() {
+        writeln!(
+            w,
+            "  placed   the task frame's origin at {} m in the world, every length of the task x {}",
+            imitate::report::numbers(&placed.at_m),
+            placed.scale
+        )?;
+    }
+    let postures = teacher.postures();
+    let degrees = |q: &[f64]| {
+        let rounded: Vec<f64> = q.iter().map(|v| (v * 10.0).round() / 10.0).collect();
+        imitate::report::numbers(&rounded)
+    };
+    writeln!(
+        w,
+        "  teacher  ready {} deg, rest {} deg ({})",
+        degrees(&postures.ready_deg),
+        degrees(&postures.rest_deg),
+        if arm.postures.is_some() {
+            "the robot file's"
+        } else {
+            "found by inverse kinematics from the task"
+        }
     )?;
     describe_task(w, &task, &layout, &arm, scenario.context_spread())?;
     writeln!(
@@ -63,22 +96,32 @@ pub fn check(a: CheckArgs) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|c| {
                 let [a, b] = c.coords();
-                format!(", {} ({} = [{a}, {b}])", c.name, ctx.name)
+                format!(", {} ({} = [{a:.4}, {b:.4}])", c.name, ctx.name)
             })
             .collect::<String>()
     )?;
     let [r1, r2] = map_ranges(robot, &layout);
+    let n = scenario.costmap.cells;
+    let map = map_reach(
+        &teacher,
+        [r1, r2],
+        n,
+        scenario.demonstrations.success_error_m,
+    );
     writeln!(
         w,
         "  cost map {n} x {n} over {} [{:.4}, {:.4}] x {} [{:.4}, {:.4}]",
-        ctx.columns[0],
-        r1[0],
-        r1[1],
-        ctx.columns[1],
-        r2[0],
-        r2[1],
-        n = scenario.costmap.cells
+        ctx.columns[0], r1[0], r1[1], ctx.columns[1], r2[0], r2[1],
     )?;
+    if map.out_of_reach > 0 {
+        let warning = format!(
+            "imitate: warning: {} of the cost map's {} cells ({:.0} %) put the task out of the arm's reach inside its joint limits; summary.json gives the map's solved rates over all cells (`solved_rate_all`, these counted as unsolved) and over the reachable ones (`solved_rate_reachable`; `checks.map_solved_rate` judges the collision-aware one)\n",
+            map.out_of_reach,
+            map.cells,
+            100.0 * map.share_out_of_reach()
+        );
+        eprint!("{warning}");
+    }
     writeln!(
         w,
         "  other    {} ({}): recognition must reject its demonstration",

@@ -182,11 +182,11 @@ fn describe_chain(
         )?;
     }
     let zero = vec![0.0; chain.dofs()];
-    let (first, reach) = chain.reach_from_first_joint(&zero);
+    let (first, reach) = chain.reach_within_limits();
     let p = chain.position(&zero);
     writeln!(
         w,
-        "  reach    {reach:.3} m from the first joint (at {} mm in `{base}`)",
+        "  reach    {reach:.3} m from the first joint (at {} mm in `{base}`), the farthest the tip gets inside the joint limits",
         mm(&first)
     )?;
     writeln!(

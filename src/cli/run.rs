@@ -64,15 +64,30 @@ pub fn run(a: RunArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     }
     for c in &s.contexts {
         let mut physics = c.physics.as_ref().map_or(String::new(), |p| {
-            format!(
-                ", physics: {} {:.0} mm off the demonstrated grip, object {:.1} mm from the goal",
+            let mut line = format!(
+                ", physics: {} {:.0} mm off the demonstrated grip (capture range {:.0} mm), object {:.1} mm from the goal",
                 if p.grasped { "grasped" } else { "missed" },
                 p.grasp_miss_m * 1000.0,
+                p.grasp_tolerance_m * 1000.0,
                 p.object_error_m * 1000.0
-            )
+            );
+            if p.obstacles_moved
+                && let Some(o) = &p.most_moved_obstacle
+            {
+                line.push_str(&format!(", `{o}` moved {:.1} mm", p.most_moved_m * 1000.0));
+            }
+            line
         });
         if !c.collided.is_empty() {
             physics.push_str(&format!(", hits {}", c.collided.join(" ")));
+            if let Some(d) = &c.deepest_collision {
+                physics.push_str(&format!(
+                    " (deepest `{}` into `{}` by {:.1} mm)",
+                    d.link,
+                    d.other,
+                    d.depth_m * 1000.0
+                ));
+            }
         }
         println!(
             "  {:<14} {:<6} mean H {:>10.3}  final error {:>6.1} mm  collisions {:>3}  saturations {:>3}{physics}",

@@ -16,6 +16,11 @@ pub struct Check {
     pub threshold: Value,
     /// Whether it holds.
     pub passed: bool,
+    /// Where a failed check failed, when the run knows more than the value (the obstacle that
+    /// moved and by how much, the grasp's miss against its capture range, the deepest
+    /// collision); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
 }
 
 impl Check {
@@ -55,7 +60,18 @@ impl Check {
             }
             other => format!("required {}", show(other)),
         };
-        format!("{} ({bound})", show(&self.value))
+        match &self.detail {
+            Some(d) => format!("{} ({bound}): {d}", show(&self.value)),
+            None => format!("{} ({bound})", show(&self.value)),
+        }
+    }
+
+    /// This check with `detail` said where it failed, if it failed.
+    fn failing_because(mut self, detail: impl FnOnce() -> Option<String>) -> Self {
+        if !self.passed {
+            self.detail = detail();
+        }
+        self
     }
 }
 
@@ -84,6 +100,7 @@ fn at_most(name: &str, value: f64, threshold: f64) -> Check {
         value: json!(value),
         threshold: json!(threshold),
         passed: value <= threshold,
+        detail: None,
     }
 }
 
@@ -93,6 +110,7 @@ fn at_least(name: &str, value: f64, threshold: f64) -> Check {
         value: json!(value),
         threshold: json!({ "at_least": threshold }),
         passed: value >= threshold,
+        detail: None,
     }
 }
 
@@ -103,6 +121,7 @@ fn equals<T: Serialize + PartialEq>(name: &str, value: T, required: T) -> Check 
         passed: value == required,
         value: json!(value),
         threshold: json!(required),
+        detail: None,
     }
 }
 
@@ -134,6 +153,7 @@ fn states(c: &Checks, s: &Summary) -> Vec<Check> {
                 value: json!(k),
                 threshold: json!([lo, hi]),
                 passed: (lo..=hi).contains(&k),
+                detail: None,
             });
         }
     }
@@ -206,7 +226,18 @@ fn contexts(c: &Checks, s: &Summary) -> Vec<Check> {
     }
     if c.no_collision == Some(true) {
         for e in judged(s) {
-            out.push(equals(&format!("{}.collisions", e.name), e.collisions, 0));
+            out.push(
+                equals(&format!("{}.collisions", e.name), e.collisions, 0).failing_because(|| {
+                    e.deepest_collision.as_ref().map(|d| {
+                        format!(
+                            "deepest `{}` into `{}` by {:.1} mm",
+                            d.link,
+                            d.other,
+                            d.depth_m * 1000.0
+                        )
+                    })
+                }),
+            );
         }
     }
     out
@@ -226,20 +257,38 @@ fn context_physics(c: &Checks, s: &Summary) -> Vec<Check> {
         let (Some(t), Some(p)) = (limit, &e.physics) else {
             continue;
         };
-        out.push(at_most(
-            &format!("{}.physics_error_m", e.name),
-            p.object_error_m,
-            t,
-        ));
+        out.push(
+            at_most(&format!("{}.physics_error_m", e.name), p.object_error_m, t)
+                .failing_because(|| Some(grasp_detail(p))),
+        );
         if s.has_obstacles {
-            out.push(equals(
-                &format!("{}.physics_obstacles_moved", e.name),
-                p.obstacles_moved,
-                false,
-            ));
+            out.push(
+                equals(
+                    &format!("{}.physics_obstacles_moved", e.name),
+                    p.obstacles_moved,
+                    false,
+                )
+                .failing_because(|| {
+                    p.most_moved_obstacle
+                        .as_ref()
+                        .map(|o| format!("`{o}` moved {:.1} mm", p.most_moved_m * 1000.0))
+                }),
+            );
         }
     }
     out
+}
+
+/// How the replay's grasp went, against the capture range it is judged by.
+pub fn grasp_detail(p: &crate::reproduce::PhysicsOutcome) -> String {
+    let (miss, range) = (p.grasp_miss_m * 1000.0, p.grasp_tolerance_m * 1000.0);
+    if p.grasped {
+        format!("grasped {miss:.1} mm off the demonstrated grip (capture range {range:.0} mm)")
+    } else {
+        format!(
+            "the gripper never closed: at best {miss:.1} mm off the demonstrated grip, beyond the capture range of {range:.0} mm"
+        )
+    }
 }
 
 /// The cost map: its worst final error, the collision-aware reproduction's collisions, solved
@@ -262,12 +311,11 @@ fn map(c: &Checks, s: &Summary) -> Vec<Check> {
         ));
     }
     if let Some(t) = c.map_solved_rate {
-        let rate = if m.reachable_cells == 0 {
-            1.0
-        } else {
-            m.reachable_cells_solved_avoid as f64 / m.reachable_cells as f64
-        };
-        out.push(at_least("costmap.avoid_solved_rate", rate, t));
+        out.push(at_least(
+            "costmap.avoid_solved_rate",
+            m.solved_rate_reachable_avoid,
+            t,
+        ));
     }
     if let Some(t) = c.map_physics_rate
         && let Some(p) = m.physics.iter().find(|p| p.method == Method::Avoid)
@@ -317,8 +365,11 @@ mod tests {
             grasped: true,
             object_error_m,
             obstacles_moved,
+            most_moved_obstacle: Some("knight".into()),
+            most_moved_m: if obstacles_moved { 0.0042 } else { 0.0 },
             grasp_distance_m: 0.0,
             grasp_miss_m: 0.0,
+            grasp_tolerance_m: 0.02,
             contact_steps: 0,
             duration_s: 3.6,
             frames: Vec::new(),
@@ -341,6 +392,7 @@ mod tests {
             saturations: 0,
             velocity_saturations: 0,
             collided: Vec::new(),
+            deepest_collision: None,
             physics,
         }
     }
@@ -353,6 +405,24 @@ mod tests {
             accepted,
             expected,
         }
+    }
+
+    #[test]
+    fn a_failed_check_says_where_it_failed_and_a_passed_one_says_nothing_more() {
+        let moved = equals("left.physics_obstacles_moved", true, false)
+            .failing_because(|| Some("`knight` moved 4.2 mm".into()));
+        assert_eq!(moved.describe(), "yes (required no): `knight` moved 4.2 mm");
+        let held = equals("left.physics_obstacles_moved", false, false)
+            .failing_because(|| panic!("asked for a passed check"));
+        assert_eq!(held.detail, None);
+        let mut p = physics(0.03, false);
+        p.grasp_miss_m = 0.0123;
+        assert_eq!(
+            grasp_detail(&p),
+            "grasped 12.3 mm off the demonstrated grip (capture range 20 mm)"
+        );
+        p.grasped = false;
+        assert!(grasp_detail(&p).contains("never closed: at best 12.3 mm"));
     }
 
     #[test]
@@ -382,6 +452,7 @@ mod tests {
             value: json!(11),
             threshold: json!([3, 15]),
             passed: true,
+            detail: None,
         };
         assert_eq!(states.describe(), "11 (between 3 and 15)");
         assert_eq!(
@@ -429,6 +500,10 @@ mod tests {
                 reachable_cells_solved: 0,
                 avoid_cells_with_collisions: 2,
                 reachable_cells_solved_avoid: 0,
+                solved_rate_reachable: 1.0,
+                solved_rate_all: 0.0,
+                solved_rate_reachable_avoid: 1.0,
+                solved_rate_all_avoid: 0.0,
                 physics: vec![MapPhysics {
                     method: Method::Avoid,
                     replayed: 4,

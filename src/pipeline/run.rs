@@ -110,6 +110,8 @@ pub fn execute(
 ) -> Result<Report, PipelineError> {
     let mut timings = Timings::default();
     let teacher = Teacher::new(scenario)?;
+    // A layout `imitate check` refuses is refused here too, before anything runs.
+    crate::teach::check_layouts(&teacher, scenario).map_err(TeachError::from)?;
     let demos = timings.time("demos", || stages::teach(&teacher, progress))?;
     let models = timings.time("learn", || stages::learn(scenario, &demos, progress))?;
     let recognition = stages::recognize(&models, &demos, scenario.demonstrations.samples)?;

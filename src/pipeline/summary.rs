@@ -48,8 +48,21 @@ pub struct ContextEntry {
     pub velocity_saturations: usize,
     /// The distinct `link/other` pairs that collided.
     pub collided: Vec<String>,
+    /// The deepest collision of the reproduction (kinematic, over its steps), if any.
+    pub deepest_collision: Option<DeepestCollision>,
     /// Physics replay outcome (metric and collision-aware reproductions).
     pub physics: Option<PhysicsOutcome>,
+}
+
+/// Where a reproduction collides deepest: the arm's link, what it hits and how deep (m).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DeepestCollision {
+    /// The arm's link.
+    pub link: String,
+    /// The scene object or robot link it hits.
+    pub other: String,
+    /// The penetration depth (m).
+    pub depth_m: f64,
 }
 
 /// The cost map's figures.
@@ -67,13 +80,23 @@ pub struct CostMapSummary {
     pub cells_with_collisions: usize,
     /// Cells the reachability reference reaches (a collision-free posture at the task's end).
     pub reachable_cells: usize,
-    /// Reachable cells whose reproduction ends within 10 mm of x_d(T) with no collision
-    /// ([`crate::reproduce::CostMapCell::solved`]).
+    /// Reachable cells whose reproduction ends within `costmap.solved_m` of x_d(T) with no
+    /// collision ([`crate::reproduce::CostMapCell::solved`]).
     pub reachable_cells_solved: usize,
     /// Cells where the collision-aware reproduction collides.
     pub avoid_cells_with_collisions: usize,
     /// Reachable cells the collision-aware reproduction solves (the same test).
     pub reachable_cells_solved_avoid: usize,
+    /// `reachable_cells_solved / reachable_cells` (1 when no cell is reachable): the rate
+    /// `checks.map_solved_rate` judges for the collision-unaware method.
+    pub solved_rate_reachable: f64,
+    /// `reachable_cells_solved / cells`: the share of the whole map solved, the cells out of
+    /// reach counted as unsolved.
+    pub solved_rate_all: f64,
+    /// `reachable_cells_solved_avoid / reachable_cells`.
+    pub solved_rate_reachable_avoid: f64,
+    /// `reachable_cells_solved_avoid / cells`.
+    pub solved_rate_all_avoid: f64,
     /// The physics replays of the subsample's reachable cells, per method (empty without
     /// physics).
     pub physics: Vec<MapPhysics>,
@@ -90,7 +113,8 @@ pub struct MapPhysics {
     pub passed: usize,
     /// `passed / replayed` (1 when none was replayed).
     pub pass_rate: f64,
-    /// The goal distance judged (m): `checks.context_physics_error_m`, else 0.015.
+    /// The goal distance judged (m): `checks.context_physics_error_m`, else 0.015 at the task's
+    /// scale.
     pub threshold_m: f64,
     /// Replays in which an obstacle moved.
     pub obstacles_moved: usize,
@@ -98,7 +122,8 @@ pub struct MapPhysics {
     pub worst_object_error_m: f64,
 }
 
-/// The goal distance a cost-map replay is judged by when the scenario sets none (m).
+/// The goal distance a cost-map replay is judged by when the scenario sets none (m, at a task
+/// scale of 1).
 pub const MAP_PHYSICS_DEFAULT_M: f64 = 0.015;
 
 /// BIC-selected state counts, and how the states read as phases.
@@ -155,7 +180,7 @@ pub fn summarize(
     let threshold_m = scenario
         .checks
         .context_physics_error_m
-        .unwrap_or(MAP_PHYSICS_DEFAULT_M);
+        .unwrap_or(scenario.placement.length(MAP_PHYSICS_DEFAULT_M));
     let seconds = timings.get("costmap").copied().unwrap_or(0.0);
     let costmap = costmap_summary(&a.costmap, &a.costmap_physics, threshold_m, seconds);
     let mut summary = Summary {
@@ -190,6 +215,18 @@ pub fn context_entry(r: &Reproduced) -> ContextEntry {
         .collect();
     collided.sort();
     collided.dedup();
+    let deepest_collision = rep
+        .collisions
+        .iter()
+        .fold(None::<&crate::reproduce::Collision>, |best, c| match best {
+            Some(b) if b.depth_m >= c.depth_m => Some(b),
+            _ => Some(c),
+        })
+        .map(|c| DeepestCollision {
+            link: c.link.clone(),
+            other: c.other.clone(),
+            depth_m: c.depth_m,
+        });
     ContextEntry {
         name: rep.context.clone(),
         method: rep.method,
@@ -200,6 +237,7 @@ pub fn context_entry(r: &Reproduced) -> ContextEntry {
         saturations: rep.saturations,
         velocity_saturations: rep.velocity_saturations,
         collided,
+        deepest_collision,
         physics: physics.clone(),
     }
 }
@@ -216,6 +254,12 @@ pub fn costmap_summary(
         map.cells.iter().filter(|c| f(c)).count()
     };
     let costs = map.cells.iter().map(|c| c.mean_cost);
+    let (reachable, solved, solved_avoid) = (
+        count(&|c| c.reachable),
+        count(&|c| c.solved(map.solved_m)),
+        count(&|c| c.avoid_solved(map.solved_m)),
+    );
+    let rate = |n: usize, of: usize| if of == 0 { 1.0 } else { n as f64 / of as f64 };
     CostMapSummary {
         cells: map.cells.len(),
         seconds,
@@ -225,10 +269,14 @@ pub fn costmap_summary(
             costs.fold(f64::NEG_INFINITY, f64::max),
         ],
         cells_with_collisions: count(&|c| c.collisions > 0),
-        reachable_cells: count(&|c| c.reachable),
-        reachable_cells_solved: count(&|c| c.solved(map.solved_m)),
+        reachable_cells: reachable,
+        reachable_cells_solved: solved,
         avoid_cells_with_collisions: count(&|c| c.avoid.collisions > 0),
-        reachable_cells_solved_avoid: count(&|c| c.avoid_solved(map.solved_m)),
+        reachable_cells_solved_avoid: solved_avoid,
+        solved_rate_reachable: rate(solved, reachable),
+        solved_rate_all: rate(solved, map.cells.len()),
+        solved_rate_reachable_avoid: rate(solved_avoid, reachable),
+        solved_rate_all_avoid: rate(solved_avoid, map.cells.len()),
         physics: map_physics(replayed, threshold_m),
     }
 }

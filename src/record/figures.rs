@@ -392,6 +392,15 @@ fn map_panel(
         .label_style(("sans-serif", 14))
         .draw()?;
     draw_cells(&mut chart, map, method, (s1, s2), (lo, hi))?;
+    // Where the map's axes are the goal's place from above, the obstacles that stay where they
+    // are while the goal moves stand on it too.
+    if map.task.def.context.vary == crate::task::Vary::Goal
+        && let Some(r) = metric.first()
+    {
+        let layout = &r.layout;
+        let still = |i: usize| !layout.task.def.objects[i].follows_goal() && i != layout.task.moved;
+        draw_objects(&mut chart, layout, crate::task::Plane::Xy, still)?;
+    }
     legend(&mut chart, 13, Some(SeriesLabelPosition::UpperLeft))?;
     mark_contexts(&mut chart, metric)
 }
@@ -576,12 +585,16 @@ fn example_paths(right: &Area, task: &Task, metric: &[&Reproduction]) -> DrawRes
     let panels = right.split_evenly((examples.len().max(1), 1));
     for (panel, r) in panels.iter().zip(&examples) {
         let proj = |v: &nalgebra::Vector3<f64>| task.path_plane().project(v);
+        let objects = (0..task.def.objects.len())
+            .filter(|&i| task.is_obstacle(i) || i == task.moved)
+            .flat_map(|i| object_outline(&r.layout, i, task.path_plane()));
         let all: Vec<(f64, f64)> = r
             .hand_world
             .iter()
             .chain(&r.desired_hand_world)
             .chain(&r.desired_joints_hand_world)
             .map(proj)
+            .chain(objects)
             .collect();
         let (ax0, ax1) = all
             .iter()
@@ -631,8 +644,100 @@ fn example_paths(right: &Area, task: &Task, metric: &[&Reproduction]) -> DrawRes
         ))?
         .label("f(theta_d)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(255, 127, 14)));
+        draw_objects(&mut c, &r.layout, task.path_plane(), |_| true)?;
         c.draw_series(std::iter::once(Circle::new(proj(&r.goal), 5, RED.filled())))?;
         legend(&mut c, 11, None)?;
+    }
+    Ok(())
+}
+
+/// The outline of object `i` of `layout` as `plane` sees it: a cylinder or sphere from above a
+/// circle, from the side a rectangle; a box a rectangle; a marker nothing.
+fn object_outline(
+    layout: &crate::scene::SceneLayout,
+    i: usize,
+    plane: crate::task::Plane,
+) -> Vec<(f64, f64)> {
+    use crate::task::{Plane, ShapeKind};
+    let o = &layout.task.def.objects[i];
+    let c = layout.object_center(i);
+    let (cx, cy) = plane.project(&c);
+    let rect = |hw: f64, hh: f64| {
+        vec![
+            (cx - hw, cy - hh),
+            (cx + hw, cy - hh),
+            (cx + hw, cy + hh),
+            (cx - hw, cy + hh),
+        ]
+    };
+    let circle = |r: f64| {
+        (0..32)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 32.0;
+                (cx + r * a.cos(), cy + r * a.sin())
+            })
+            .collect()
+    };
+    let h = o.height_m() / 2.0;
+    match (o.shape, plane) {
+        (Some(ShapeKind::Box), _) => {
+            let s = o.size.unwrap_or([0.0; 3]);
+            match plane {
+                Plane::Xy => rect(s[0] / 2.0, s[1] / 2.0),
+                Plane::Xz => rect(s[0] / 2.0, s[2] / 2.0),
+                Plane::Yz => rect(s[1] / 2.0, s[2] / 2.0),
+            }
+        }
+        (Some(ShapeKind::Cylinder), Plane::Xy) | (Some(ShapeKind::Sphere), _) => {
+            circle(o.radius.unwrap_or(0.0))
+        }
+        (Some(ShapeKind::Cylinder), _) => rect(o.radius.unwrap_or(0.0), h),
+        (None, _) => Vec::new(),
+    }
+}
+
+/// The obstacles of `layout` (filled) and the moved object where it starts (outlined), as
+/// `plane` sees them.
+fn draw_objects(
+    chart: &mut Chart,
+    layout: &crate::scene::SceneLayout,
+    plane: crate::task::Plane,
+    only: impl Fn(usize) -> bool,
+) -> DrawResult {
+    let task = &layout.task;
+    let grey = RGBColor(110, 110, 110);
+    let obstacles: Vec<Vec<(f64, f64)>> = (0..task.def.objects.len())
+        .filter(|&i| task.is_obstacle(i) && only(i))
+        .map(|i| object_outline(layout, i, plane))
+        .filter(|o| !o.is_empty())
+        .collect();
+    if !obstacles.is_empty() {
+        chart
+            .draw_series(
+                obstacles
+                    .into_iter()
+                    .map(|o| Polygon::new(o, grey.mix(0.45).filled())),
+            )?
+            .label("obstacles")
+            .legend(move |(x, y)| {
+                Rectangle::new([(x + 4, y - 5), (x + 16, y + 5)], grey.mix(0.45).filled())
+            });
+    }
+    let moved = task.moved;
+    if only(moved) {
+        let mut outline = object_outline(layout, moved, plane);
+        if let Some(&first) = outline.first() {
+            outline.push(first);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    outline,
+                    grey.stroke_width(2),
+                )))?
+                .label(format!("`{}` at its start", task.def.objects[moved].name))
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x + 4, y - 5), (x + 16, y + 5)], grey.stroke_width(2))
+                });
+        }
     }
     Ok(())
 }

@@ -32,6 +32,8 @@ pub struct Collision {
     pub link: String,
     /// What it hits: a robot link or a scene object (a fixture, an obstacle) by name.
     pub other: String,
+    /// How deep the two overlap (m): the penetration depth of their deepest pair of shapes.
+    pub depth_m: f64,
 }
 
 /// How near one arm link comes to one obstacle, and how each arm joint changes that: the
@@ -277,34 +279,47 @@ impl CollisionChecker {
         let mut out = Vec::new();
         for (i, name, shapes) in &self.arm {
             let placed = place(&poses[*i], shapes);
-            let hits = |p2: &Pose, s2: &SharedShape| {
+            // The deepest overlap of the link's shapes with `s2` at `p2`, if they touch.
+            let depth = |p2: &Pose, s2: &SharedShape| -> Option<f64> {
                 let r2 = s2.compute_local_bounding_sphere().radius;
-                placed.iter().any(|(p1, s1, r1)| {
-                    // Shapes a micrometre or more apart by the cheap bounds cannot touch:
-                    // GJK only for the pairs that may.
-                    may_be_within((p1, s1, *r1), (p2, s2, r2), 1e-6)
-                        && parry3d::query::intersection_test(p1, s1.as_ref(), p2, s2.as_ref())
-                            .is_ok_and(|r| r.intersecting)
-                })
+                placed
+                    .iter()
+                    .filter(|(p1, s1, r1)| {
+                        // Shapes a micrometre or more apart by the cheap bounds cannot touch:
+                        // GJK only for the pairs that may.
+                        may_be_within((p1, s1, *r1), (p2, s2, r2), 1e-6)
+                            && parry3d::query::intersection_test(p1, s1.as_ref(), p2, s2.as_ref())
+                                .is_ok_and(|r| r.intersecting)
+                    })
+                    .map(|(p1, s1, _)| {
+                        parry3d::query::contact(p1, s1.as_ref(), p2, s2.as_ref(), 0.0)
+                            .ok()
+                            .flatten()
+                            .map_or(0.0, |c| (-c.dist).max(0.0))
+                    })
+                    .reduce(f64::max)
             };
             for (other, p2, s2) in &self.scene {
-                if hits(p2, s2) {
+                if let Some(depth_m) = depth(p2, s2) {
                     out.push(Collision {
                         step,
                         link: name.to_string(),
                         other: other.to_string(),
+                        depth_m,
                     });
                 }
             }
             for (j, other, shapes2) in &self.body {
-                if shapes2
+                let deepest = shapes2
                     .iter()
-                    .any(|(o, s2)| hits(&to_pose(&(poses[*j] * o)), s2))
-                {
+                    .filter_map(|(o, s2)| depth(&to_pose(&(poses[*j] * o)), s2))
+                    .reduce(f64::max);
+                if let Some(depth_m) = deepest {
                     out.push(Collision {
                         step,
                         link: name.to_string(),
                         other: other.to_string(),
+                        depth_m,
                     });
                 }
             }

@@ -32,12 +32,20 @@ pub struct PhysicsOutcome {
     pub object_error_m: f64,
     /// Whether an obstacle moved by more than 1 mm.
     pub obstacles_moved: bool,
+    /// The obstacle that moved farthest (by its task name; `None` for a task without
+    /// obstacles) and how far it moved (m).
+    pub most_moved_obstacle: Option<String>,
+    /// How far [`Self::most_moved_obstacle`] moved (m; 0 without obstacles).
+    pub most_moved_m: f64,
     /// Hand-point-to-object-centre distance when the gripper closed (or at the closest approach
     /// in the grasp window if it did not) (m).
     pub grasp_distance_m: f64,
     /// How far the object's centre was from where the demonstrators held it, in the hand frame,
     /// when the gripper closed (or at the closest approach if it did not) (m).
     pub grasp_miss_m: f64,
+    /// The capture range the miss is judged against (m): the gripper closes only within it
+    /// (`[reproduction] grasp_tolerance_m`).
+    pub grasp_tolerance_m: f64,
     /// Physics steps in which an arm link touched anything but the moved object (a fixture, an
     /// obstacle).
     pub contact_steps: u64,
@@ -112,8 +120,8 @@ pub fn replay_distinct(
 
 /// Runs `rep`'s joint trajectory in the rapier world of its context: the arm's motors follow
 /// theta'(t) linearly interpolated at the world's rate over `duration_s`; in the window
-/// [`grasp_at` - 0.15, `grasp_at` + 0.1] of normalised time around the demonstrations' mean grasp
-/// time, the gripper closes when the object is closest to where the demonstrators' grip held it
+/// the task's grasp window (`[replay] grasp_window`, normalised time around the demonstrations'
+/// mean grasp time), the gripper closes when the object is closest to where the demonstrators' grip held it
 /// (in the hand frame), if within the plan's capture range, and centres it there;
 /// the object is released at the end if the task's script releases it.
 pub fn replay(
@@ -124,7 +132,8 @@ pub fn replay(
 ) -> Result<PhysicsOutcome, SimError> {
     let duration_s = grasp.duration_s;
     let q0 = &rep.theta[0];
-    let mut gripper = Gripper::new(grasp);
+    let rule = &ctx.layout.task.def.replay;
+    let mut gripper = Gripper::new(grasp, rule.grasp_window);
     // The world's own check is on the hand-point distance; the plan's capture range is judged
     // by the gripper, against the demonstrated grip.
     let params = WorldParams {
@@ -151,26 +160,28 @@ pub fn replay(
     }
     let last = &rep.theta[rep.theta.len() - 1];
     let still = vec![0.0; last.len()];
-    for _ in 0..SETTLE_STEPS {
+    let settle_steps = (rule.settle_s * world.rate_hz()).round() as usize;
+    for _ in 0..settle_steps {
         world.command_arm(last.as_slice(), &still);
         world.step();
         frames.keep(&world);
     }
     let (grasp_miss_m, grasp_distance_m) = gripper.miss();
+    let moved = watch.most_moved_obstacle(&world, &ctx.layout);
     Ok(PhysicsOutcome {
         grasped: gripper.grasped,
         object_error_m: watch.object_error_m(&world, &ctx.goal),
         obstacles_moved: watch.obstacles_moved(&world),
+        most_moved_m: moved.as_ref().map_or(0.0, |(_, d)| *d),
+        most_moved_obstacle: moved.map(|(n, _)| n),
         grasp_distance_m,
         grasp_miss_m,
+        grasp_tolerance_m: grasp.tolerance_m,
         contact_steps,
         duration_s,
         frames: frames.frames,
     })
 }
-
-/// Physics steps the arm is held at its last posture after a replay, for the scene to settle.
-const SETTLE_STEPS: usize = 100;
 
 /// The arm's command at normalised time `u` of a replay lasting `duration_s`: the posture
 /// linearly interpolated in `theta` (the reproduction's samples, evenly spaced in time) and its
@@ -203,11 +214,13 @@ struct Gripper {
 }
 
 impl Gripper {
-    fn new(grasp: &GraspPlan) -> Self {
+    /// The gripper of plan `grasp`, closing within `window` (normalised time relative to the
+    /// plan's grasp time).
+    fn new(grasp: &GraspPlan, window: [f64; 2]) -> Self {
         Self {
             grip: grasp.offset_m.map(Vector3::from),
             tolerance_m: grasp.tolerance_m,
-            window: [grasp.at - 0.15, grasp.at + 0.1],
+            window: [grasp.at + window[0], grasp.at + window[1]],
             grasped: false,
             prev_miss: f64::INFINITY,
             closest: (f64::INFINITY, f64::NAN),

@@ -42,21 +42,66 @@ pub struct ArmSpec {
     #[serde(default)]
     pub posture: BTreeMap<String, f64>,
     /// The chain's joints the demonstrator's habitual posture varies between demonstrations
-    /// (the arm's redundant ones; `[demonstrations] posture_spread_rad` each).
+    /// (the arm's redundant ones; `[demonstrations] posture_spread_rad` each). Absent: every
+    /// controlled joint; the teacher's IK keeps the hand on its path, so the habit shows only
+    /// in the chain's null space.
     #[serde(default)]
-    pub habit_joints: Vec<String>,
+    pub habit_joints: Option<Vec<String>>,
     /// Links the arm moves that the kinematic collision checks leave out (a shoulder that
-    /// sits inside the torso by construction).
+    /// sits inside the torso by construction). Absent: the first link the arm moves, the one
+    /// its first controlled joint joins to the body.
     #[serde(default)]
-    pub unchecked_links: Vec<String>,
+    pub unchecked_links: Option<Vec<String>>,
     /// The robot's other links the arm is checked against, in the order collisions are
     /// reported (default: every link with collision shapes that the arm does not move, in the
     /// URDF's order).
     #[serde(default)]
     pub body_links: Option<Vec<String>>,
+    /// The demonstrator's ready posture of the arm's joints (deg, one per controlled joint, in
+    /// the chain's order): the start postures spread around it. Absent: found by inverse
+    /// kinematics from the task (the hand above where the task's script begins).
+    #[serde(default)]
+    pub ready_deg: Option<Vec<f64>>,
+    /// The posture the teacher's IK null space keeps the arm near (deg; default `ready_deg`).
+    #[serde(default)]
+    pub rest_deg: Option<Vec<f64>>,
+    /// A hand axis the demonstrator keeps pointing one way while moving the arm: the hand
+    /// point's frame's `axis` along the world's `towards` (a parallel gripper kept pointing
+    /// down: `{ axis = [0, 0, 1], towards = [0, 0, -1] }`), as far as the arm's redundant joints
+    /// allow (the hand point comes first). Absent: on an arm of five joints or more, the axis
+    /// from `hand_link` to the hand point kept pointing down (the hand comes onto an object from
+    /// above); on a shorter arm, which cannot hold it, none: the hand's orientation is left to
+    /// the posture the null space pulls towards.
+    #[serde(default)]
+    pub keep_axis: Option<KeepAxisSpec>,
+    /// Where the hand point is, relative to the centre of the object the gripper holds (m,
+    /// world axes; default [0, 0, 0]: the object's centre at the hand point, as between a
+    /// parallel gripper's fingertips). The same for every task and at every task scale: it is
+    /// the hand's.
+    #[serde(default)]
+    pub grasp_offset_m: [f64; 3],
     /// The arm description file it was read from (empty for a `[robot]` table).
     #[serde(skip)]
     pub source: PathBuf,
+}
+
+/// `keep_axis` of an arm description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeepAxisSpec {
+    /// The axis in the hand point's frame (the chain's tip).
+    pub axis: [f64; 3],
+    /// The direction in the world it is kept along.
+    pub towards: [f64; 3],
+}
+
+/// The demonstrator's postures the robot file gives (deg, one per controlled joint).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TeacherPostures {
+    /// The ready posture the start postures spread around.
+    pub ready_deg: Vec<f64>,
+    /// The posture the null space keeps the arm near.
+    pub rest_deg: Vec<f64>,
 }
 
 /// An [`ArmSpec`] read into the robot it names.
@@ -93,22 +138,28 @@ pub struct Arm {
     pub checked_links: Vec<usize>,
     /// The other links they are compared with, in order.
     pub body_links: Vec<usize>,
+    /// The demonstrator's postures, when the robot file gives them (else found from the task).
+    pub postures: Option<TeacherPostures>,
+    /// The hand axis the demonstrator keeps pointing one way (the robot file's, or its default).
+    pub keep_axis: Option<KeepAxisSpec>,
+    /// The hand point relative to a held object's centre (m, world axes).
+    pub grasp_offset_m: Vector3<f64>,
 }
 
 /// Why an [`ArmSpec`] does not describe an arm of its robot: the field and what is wrong.
 #[derive(Debug, thiserror::Error)]
 #[error("[robot] {field}: {message}")]
 pub struct ArmError {
-    /// The field of `[robot]` at fault.
-    pub field: &'static str,
+    /// The field of `[robot]` at fault (`posture.<joint>` for a held joint).
+    pub field: String,
     /// What is wrong.
     pub message: String,
 }
 
 impl ArmError {
-    fn new(field: &'static str, message: impl Into<String>) -> Self {
+    fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
-            field,
+            field: field.into(),
             message: message.into(),
         }
     }
@@ -155,14 +206,28 @@ impl Arm {
                 .map_err(|e| ArmError::new("posture", e.to_string()))?;
             if !v.is_finite() {
                 return Err(ArmError::new(
-                    "posture",
-                    format!("`{name}` = {v}: not a number"),
+                    format!("posture.{name}"),
+                    format!("{v}: not a number"),
                 ));
             }
             posture[j] = match robot.joints[j].kind {
                 super::JointKind::Prismatic { .. } => *v,
                 _ => rad(*v),
             };
+            if let Some([lo, hi]) = robot.joints[j].limits()
+                && !(posture[j] >= lo && posture[j] <= hi)
+            {
+                let (unit, lo, hi) = match robot.joints[j].kind {
+                    super::JointKind::Prismatic { .. } => ("m", lo, hi),
+                    _ => ("deg", lo.to_degrees(), hi.to_degrees()),
+                };
+                return Err(ArmError::new(
+                    format!("posture.{name}"),
+                    format!(
+                        "{v} {unit}, outside its URDF limits [{lo:.4}, {hi:.4}] {unit}; hold it at a position inside them"
+                    ),
+                ));
+            }
         }
         let held = |name: &str| {
             spec.posture
@@ -194,8 +259,11 @@ impl Arm {
                 ),
             )
         })?;
+        let all_joints = chain.names().to_vec();
         let habit_joints = spec
             .habit_joints
+            .as_ref()
+            .unwrap_or(&all_joints)
             .iter()
             .map(|n| {
                 chain.names().iter().position(|c| c == n).ok_or_else(|| {
@@ -236,11 +304,13 @@ impl Arm {
             .position(|l| *l == hand_link)
             .expect("the hand is a moved link");
         let hand_links = moved_links[hand_at..].to_vec();
-        let unchecked = spec
-            .unchecked_links
-            .iter()
-            .map(|n| link("unchecked_links", n))
-            .collect::<Result<Vec<_>, _>>()?;
+        let unchecked = match &spec.unchecked_links {
+            Some(names) => names
+                .iter()
+                .map(|n| link("unchecked_links", n))
+                .collect::<Result<Vec<_>, _>>()?,
+            None => moved_links.first().copied().into_iter().collect(),
+        };
         let checked_links = moved_links
             .iter()
             .copied()
@@ -261,6 +331,21 @@ impl Arm {
                 format!("`{}` moves with the arm", robot.links[l].name),
             ));
         }
+        let postures = teacher_postures(spec, &chain)?;
+        let keep_axis = keep_axis(spec, &hand_point, chain.dofs())?;
+        let grasp_offset_m = Vector3::from(spec.grasp_offset_m);
+        if !grasp_offset_m
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= 1.0)
+        {
+            return Err(ArmError::new(
+                "grasp_offset_m",
+                format!(
+                    "{}: [x, y, z] within 1 m (m)",
+                    crate::report::numbers(&spec.grasp_offset_m)
+                ),
+            ));
+        }
         Ok(Self {
             robot,
             chain,
@@ -277,6 +362,9 @@ impl Arm {
             hand_links,
             checked_links,
             body_links,
+            postures,
+            keep_axis,
+            grasp_offset_m,
         })
     }
 
@@ -320,6 +408,104 @@ impl Arm {
         self.chain.names()
     }
 }
+
+/// The robot file's `ready_deg` and `rest_deg` (rest defaults to ready), each one angle per
+/// controlled joint of `chain`, finite and inside the joint's limits.
+fn teacher_postures(spec: &ArmSpec, chain: &Chain) -> Result<Option<TeacherPostures>, ArmError> {
+    let Some(ready) = &spec.ready_deg else {
+        if spec.rest_deg.is_some() {
+            return Err(ArmError::new(
+                "rest_deg",
+                "given without `ready_deg`: give both, or neither (both are then found from the task)",
+            ));
+        }
+        return Ok(None);
+    };
+    let rest = spec.rest_deg.as_ref().unwrap_or(ready);
+    for (field, v) in [("ready_deg", ready), ("rest_deg", rest)] {
+        posture_within_limits(field, v, chain)?;
+    }
+    Ok(Some(TeacherPostures {
+        ready_deg: ready.clone(),
+        rest_deg: rest.clone(),
+    }))
+}
+
+/// `v` (deg) has one finite angle per controlled joint of `chain`, each inside its limits.
+fn posture_within_limits(field: &'static str, v: &[f64], chain: &Chain) -> Result<(), ArmError> {
+    let names = chain.names();
+    if v.len() != names.len() {
+        return Err(ArmError::new(
+            field,
+            format!(
+                "{}: {} angles where the arm has {} joints ({}), one angle per joint (deg)",
+                crate::report::numbers(v),
+                v.len(),
+                names.len(),
+                names.join(", ")
+            ),
+        ));
+    }
+    for (k, (&deg, name)) in v.iter().zip(names).enumerate() {
+        let [lo, hi] = chain.limits()[k];
+        if !(deg.is_finite() && deg.to_radians() >= lo && deg.to_radians() <= hi) {
+            return Err(ArmError::new(
+                field,
+                format!(
+                    "`{name}` at {deg} deg: outside its limits [{:.1}, {:.1}] deg; a posture inside the URDF's limits",
+                    lo.to_degrees(),
+                    hi.to_degrees()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The robot file's `keep_axis`: two non-zero finite directions.
+fn keep_axis(
+    spec: &ArmSpec,
+    hand_point: &Isometry3<f64>,
+    dofs: usize,
+) -> Result<Option<KeepAxisSpec>, ArmError> {
+    let Some(k) = &spec.keep_axis else {
+        return Ok(default_keep_axis(hand_point, dofs));
+    };
+    let unit = |v: &[f64; 3]| {
+        v.iter().all(|c| c.is_finite()) && v.iter().map(|c| c * c).sum::<f64>() > 1e-12
+    };
+    if !unit(&k.axis) || !unit(&k.towards) {
+        return Err(ArmError::new(
+            "keep_axis",
+            format!(
+                "{{ axis = {}, towards = {} }}: two non-zero directions",
+                crate::report::numbers(&k.axis),
+                crate::report::numbers(&k.towards)
+            ),
+        ));
+    }
+    Ok(Some(k.clone()))
+}
+
+/// The approach a robot file leaves unsaid: on an arm of at least [`KEEP_AXIS_MIN_DOFS`]
+/// joints (three for the hand's position, two for an axis), the hand's own axis, from
+/// `hand_link` to the hand point (in the hand point's frame), kept pointing down, so that the
+/// hand comes onto an object from above as a gripper does; none on a shorter arm, which
+/// cannot hold it, or when the hand point is the hand link's origin.
+fn default_keep_axis(hand_point: &Isometry3<f64>, dofs: usize) -> Option<KeepAxisSpec> {
+    let along = hand_point.translation.vector;
+    if dofs < KEEP_AXIS_MIN_DOFS || along.norm() < 1e-6 {
+        return None;
+    }
+    let axis = (hand_point.rotation.inverse() * along).normalize();
+    Some(KeepAxisSpec {
+        axis: [axis.x, axis.y, axis.z],
+        towards: [0.0, 0.0, -1.0],
+    })
+}
+
+/// The fewest arm joints that hold the hand's position and one axis of it.
+pub const KEEP_AXIS_MIN_DOFS: usize = 5;
 
 /// The hand point in `hand`'s frame: `tip`'s origin (moved by `offset`) through the fixed
 /// joints from `hand` down to it; `None` when `hand` is not `tip` or such an ancestor of it.

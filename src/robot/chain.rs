@@ -1,6 +1,10 @@
 use super::{JointKind, Robot, RobotError};
 use nalgebra::{Isometry3, Matrix3xX, Point3, SMatrix, SVector, UnitQuaternion, Vector3};
 
+/// The range a chain gives a continuous joint it controls (rad either way from the joint's
+/// zero: a full turn), since the reproduction's constraints need bounds.
+pub const CONTINUOUS_RANGE_RAD: f64 = std::f64::consts::TAU;
+
 /// How a controlled joint moves its child: about or along a unit axis of its own frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Motion {
@@ -111,12 +115,23 @@ impl Chain {
                         rotation: Some((c, *axis, motion)),
                     });
                 }
-                (JointKind::Continuous { .. }, Some(_)) => {
-                    return Err(no_chain(format!(
-                        "joint `{}` is continuous (no limits): the reproduction bounds every \
-                         controlled joint; give it a revolute type with limits, or hold it",
-                        joint.name
-                    )));
+                (
+                    JointKind::Continuous {
+                        axis,
+                        max_velocity: v,
+                    },
+                    Some(c),
+                ) => {
+                    // The reproduction bounds every controlled joint: a continuous one may turn
+                    // a full turn either way from its zero, so that every posture is inside
+                    // its range twice and none is reached only across a bound.
+                    limits[c] = [-CONTINUOUS_RANGE_RAD, CONTINUOUS_RANGE_RAD];
+                    max_velocity[c] = *v;
+                    found[c] = true;
+                    steps.push(Step {
+                        origin: joint.origin,
+                        rotation: Some((c, *axis, Motion::Revolute)),
+                    });
                 }
                 (JointKind::Fixed, Some(_)) => {
                     return Err(no_chain(format!(
@@ -348,6 +363,57 @@ impl Chain {
             }
         }
         (first.unwrap_or(last), reach)
+    }
+
+    /// The chain's true reach: the first controlled joint's position (base frame) and the
+    /// farthest the tip gets from it with every joint inside its limits (m), found by sampling
+    /// 4096 postures uniformly within the limits (a fixed seed: the same answer every time),
+    /// then climbing from the 8 farthest by steps that halve when they stop gaining. Never more
+    /// than [`Self::reach_from_first_joint`]'s sum of the links' lengths.
+    pub fn reach_within_limits(&self) -> (Vector3<f64>, f64) {
+        use rand::{RngExt, SeedableRng};
+        let n = self.dofs();
+        let (first, _) = self.reach_from_first_joint(&vec![0.0; n]);
+        let dist = |q: &[f64]| (self.position(q) - first).norm();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x0072_6561_6368);
+        let mut samples: Vec<(f64, Vec<f64>)> = (0..4096)
+            .map(|_| {
+                let q: Vec<f64> = self
+                    .limits
+                    .iter()
+                    .map(|[lo, hi]| lo + (hi - lo) * rng.random::<f64>())
+                    .collect();
+                (dist(&q), q)
+            })
+            .collect();
+        samples.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut best = 0.0f64;
+        for (d, mut q) in samples.into_iter().take(8) {
+            let mut d = d;
+            let mut step = 0.25;
+            while step > 1e-4 {
+                let mut gained = false;
+                for k in 0..n {
+                    let [lo, hi] = self.limits[k];
+                    for dir in [1.0, -1.0] {
+                        let old = q[k];
+                        q[k] = (old + dir * step * (hi - lo)).clamp(lo, hi);
+                        let e = dist(&q);
+                        if e > d + 1e-12 {
+                            d = e;
+                            gained = true;
+                        } else {
+                            q[k] = old;
+                        }
+                    }
+                }
+                if !gained {
+                    step *= 0.5;
+                }
+            }
+            best = best.max(d);
+        }
+        (first, best)
     }
 
     /// True when every controlled position is within its limits (inclusive, with `tol`).

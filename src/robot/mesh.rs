@@ -99,10 +99,10 @@ pub fn load_convex_hull(path: &Path, scale: [f64; 3]) -> Result<ConvexHull, Stri
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    if !matches!(lower.as_deref(), Some("stl" | "obj")) {
+    if !matches!(lower.as_deref(), Some("stl" | "obj" | "dae")) {
         return Err(format!(
-            "mesh {}: only STL and OBJ collision meshes are read (convert it, or give the link a \
-             box, cylinder or sphere)",
+            "mesh {}: only STL, OBJ and COLLADA (.dae) collision meshes are read (convert it, or \
+             give the link a box, cylinder or sphere)",
             path.display()
         ));
     }
@@ -244,9 +244,12 @@ mod tests {
         std::fs::write(&p, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\n").unwrap();
         let e = load_convex_hull(&p, [1.0; 3]).unwrap_err();
         assert!(e.contains("flat.obj") && e.contains("no volume"), "{e}");
-        let dae = d.join("a.dae");
-        std::fs::write(&dae, "<COLLADA/>").unwrap();
-        let e = load_convex_hull(&dae, [1.0; 3]).unwrap_err();
-        assert!(e.contains("a.dae") && e.contains("STL and OBJ"), "{e}");
+        let ply = d.join("a.ply");
+        std::fs::write(&ply, "ply\nformat ascii 1.0\nend_header\n").unwrap();
+        let e = load_convex_hull(&ply, [1.0; 3]).unwrap_err();
+        assert!(
+            e.contains("a.ply") && e.contains("STL, OBJ and COLLADA"),
+            "{e}"
+        );
     }
 }

@@ -9,8 +9,8 @@ mod ik;
 mod mesh;
 mod model;
 
-pub use arm::{Arm, ArmError, ArmLoadError, ArmSpec};
-pub use chain::Chain;
+pub use arm::{Arm, ArmError, ArmLoadError, ArmSpec, KeepAxisSpec, TeacherPostures};
+pub use chain::{CONTINUOUS_RANGE_RAD, Chain};
 pub use error::RobotError;
 pub use ik::{IkParams, KeepAxis, dls_step, dls_step_at, dls_step_keeping, solve_position};
 pub use mesh::{ConvexHull, MeshPaths, load_convex_hull};

@@ -72,9 +72,9 @@ pub enum JointKind {
         /// Largest speed (m/s), URDF `<limit velocity>`; infinite when the file gives none (0).
         max_velocity: f64,
     },
-    /// Rotation about `axis` without limits (URDF `continuous`). It may be held at a posture
-    /// off the controlled chain; a chain refuses to control it (the reproduction's joint
-    /// constraints need bounds).
+    /// Rotation about `axis` without limits (URDF `continuous`). A chain that controls it
+    /// bounds it to a full turn either way ([`super::CONTINUOUS_RANGE_RAD`]: the
+    /// reproduction's joint constraints need bounds).
     Continuous {
         /// Unit rotation axis.
         axis: Unit<Vector3<f64>>,

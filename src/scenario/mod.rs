@@ -8,6 +8,6 @@ mod validate;
 pub use error::ScenarioError;
 pub(crate) use schema::read_text;
 pub use schema::{
-    Checks, CostMapConfig, Demonstrations, Learning, NamedContext, Reproduction, Scenario, Sensors,
-    TaskRef, one_line,
+    Checks, CostMapConfig, Demonstrations, Learning, NamedContext, Reproduction, RobotRef,
+    Scenario, Sensors, TaskRef, one_line,
 };

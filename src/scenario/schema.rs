@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 /// A task description: a task file's path (relative to the scenario file's folder), or the
 /// description itself (what a scenario holds once read, and how sweep plans keep it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum TaskRef {
     /// `task = "tasks/chess.toml"`.
@@ -56,7 +56,7 @@ impl TaskRef {
 /// The robot: an arm description file's path (relative to the scenario file's folder;
 /// `robots/hoap2_right_arm.toml`), or a `[robot]` table in the scenario itself. Read, a scenario
 /// holds the description, its paths relative to the scenario's folder or absolute.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum RobotRef {
     /// `robot = "../robots/hoap2_right_arm.toml"`.
@@ -119,6 +119,51 @@ impl RobotRef {
     }
 }
 
+/// A path (a string) or a table read as `T`, whose own error (a misspelt key, a wrong type)
+/// is the error: serde's untagged enums only say that no variant matched.
+fn path_or_table<'de, D, T>(d: D, expecting: &'static str) -> Result<Result<PathBuf, T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    struct PathOrTable<T>(&'static str, std::marker::PhantomData<T>);
+    impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for PathOrTable<T> {
+        type Value = Result<PathBuf, T>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str(self.0)
+        }
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+            Ok(Ok(PathBuf::from(v)))
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+            T::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(Err)
+        }
+    }
+    d.deserialize_any(PathOrTable(expecting, std::marker::PhantomData))
+}
+
+impl<'de> Deserialize<'de> for TaskRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(
+            match path_or_table(d, "a task file's path (relative to the scenario's folder)")? {
+                Ok(p) => Self::File(p),
+                Err(def) => Self::Inline(Box::new(def)),
+            },
+        )
+    }
+}
+
+impl<'de> Deserialize<'de> for RobotRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(
+            match path_or_table(d, "an arm description file's path, or a [robot] table")? {
+                Ok(p) => Self::File(p),
+                Err(spec) => Self::Inline(Box::new(spec)),
+            },
+        )
+    }
+}
+
 /// The demonstrations the scripted teacher gives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -157,8 +202,14 @@ pub struct Demonstrations {
     pub max_redos: usize,
     /// The hard-coded gripper's capture range while demonstrating: "close" holds the object if
     /// its centre is within this distance of the hand point (m, default 0.03; the task's
-    /// `[grip] hand_offset_m` must be well inside it).
+    /// robot's `grasp_offset_m` must be well inside it).
     pub grasp_tolerance_m: f64,
+    /// Where this robot's hand holds this task's moved object: the hand point's offset from the
+    /// object's centre (m, world axes), in place of the robot file's `grasp_offset_m` (which
+    /// is how the hand holds an object by default). A scenario is one robot doing one task, so
+    /// how the one's hand takes the other's object is said here, not in the task file. Not
+    /// scaled by `[placement]`: it is the hand's.
+    pub grasp_offset_m: Option<[f64; 3]>,
 }
 
 impl Default for Demonstrations {
@@ -176,6 +227,7 @@ impl Default for Demonstrations {
             success_error_m: 0.01,
             max_redos: 3,
             grasp_tolerance_m: 0.03,
+            grasp_offset_m: None,
         }
     }
 }
@@ -480,6 +532,13 @@ pub struct Scenario {
     /// The robot: its URDF, the arm's chain, where it stands and how the rest of it is posed
     /// ([`crate::robot::ArmSpec`]), in a file of its own or as a `[robot]` table.
     pub robot: RobotRef,
+    /// Where the task (and the other task) stands in the world and at what scale: every point
+    /// of a task file is placed by it, and every length of the task and every length this
+    /// scenario gives (jitters, tolerances, margins, the named contexts' goals, the checks'
+    /// distances) is at the task's scale and multiplied by it; the sensors' are not. A read
+    /// scenario holds its tasks and lengths placed.
+    #[serde(default)]
+    pub placement: crate::task::Placement,
     /// Teacher settings.
     #[serde(default)]
     pub demonstrations: Demonstrations,
@@ -549,7 +608,74 @@ impl Scenario {
         s.task.resolve(path, text, "task")?;
         s.other_task.resolve(path, text, "other_task")?;
         s.validate(text)?;
+        s.place();
         Ok(s)
+    }
+
+    /// Places both tasks and scales this scenario's task lengths by `[placement]` (once, as the
+    /// file is read: a read scenario, as a sweep plan's manifest keeps it, is placed).
+    fn place(&mut self) {
+        let p = self.placement;
+        if p.is_identity() {
+            return;
+        }
+        for t in [&mut self.task, &mut self.other_task] {
+            if let TaskRef::Inline(def) = t {
+                **def = p.place(def);
+            }
+        }
+        let goal_varies = self.task.def().context.vary == crate::task::Vary::Goal;
+        let d = &mut self.demonstrations;
+        if goal_varies {
+            d.context_spread = d.context_spread.map(|v| p.length(v));
+        }
+        for v in [
+            &mut d.approach_jitter_m,
+            &mut d.grasp_jitter_m,
+            &mut d.tremor_m,
+            &mut d.success_error_m,
+            &mut d.grasp_tolerance_m,
+            &mut self.costmap.solved_m,
+            &mut self.reproduction.grasp_tolerance_m,
+            &mut self.reproduction.margin_m,
+            &mut self.reproduction.clearance_m,
+        ] {
+            *v = p.length(*v);
+        }
+        let c = &mut self.checks;
+        for v in [
+            &mut c.demo_final_error_m,
+            &mut c.final_error_m,
+            &mut c.map_worst_final_error_m,
+            &mut c.physics_error_m,
+            &mut c.context_physics_error_m,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            *v = p.length(*v);
+        }
+        if goal_varies {
+            for c in &mut self.contexts {
+                for v in c.set.values_mut() {
+                    *v = p.point2(*v);
+                }
+            }
+        }
+    }
+
+    /// The scenario the other task is demonstrated in (recognition must reject that
+    /// demonstration): this one with the two tasks swapped, the other task's own context spread
+    /// and the robot's own grasp (this scenario's `context_spread` and `grasp_offset_m` are for
+    /// its task), and a seed of its own ([`crate::seed::other_task`]).
+    pub fn other_task_scenario(&self) -> Scenario {
+        let mut other = self.clone();
+        other.task = self.other_task.clone();
+        other.other_task = self.task.clone();
+        other.demonstrations.context_spread = None;
+        other.demonstrations.grasp_offset_m = None;
+        other.seed = crate::seed::other_task(self.seed);
+        other
     }
 
     /// The task, with what the code derives from its description.
@@ -595,18 +721,22 @@ impl Scenario {
         } else {
             (spec.source.clone(), "")
         };
-        Arm::load(spec, self.folder()).map_err(|e| {
+        let mut arm = Arm::load(spec, self.folder()).map_err(|e| {
             let (key, message) = match e {
-                ArmLoadError::Robot(r) => ("urdf", r.to_string()),
+                ArmLoadError::Robot(r) => ("urdf".to_string(), r.to_string()),
                 ArmLoadError::Spec(s) => (s.field, s.message),
             };
             ScenarioError::Robot {
-                line: line_of_robot(&file, prefix, key),
+                line: line_of_robot(&file, prefix, &key),
                 path: file,
                 field: format!("{prefix}{key}"),
                 message,
             }
-        })
+        })?;
+        if let Some(o) = self.demonstrations.grasp_offset_m {
+            arm.grasp_offset_m = nalgebra::Vector3::from(o);
+        }
+        Ok(arm)
     }
 }
 
@@ -618,7 +748,18 @@ fn line_of_robot(file: &Path, prefix: &str, key: &str) -> usize {
     };
     let table = prefix.trim_end_matches('.');
     match key {
-        // The joints' posture is a table of its own.
+        // The joints' posture is a table of its own: a joint's line in it, or its header.
+        k if k.starts_with("posture.") => {
+            let sub = if table.is_empty() {
+                "posture".to_string()
+            } else {
+                format!("{table}.posture")
+            };
+            match super::validate::line_of(&text, &sub, &k["posture.".len()..]) {
+                0 => line_of_robot(file, prefix, "posture"),
+                n => n,
+            }
+        }
         "posture" => {
             let header = if table.is_empty() {
                 "[posture]".to_string()

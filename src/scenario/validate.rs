@@ -47,6 +47,28 @@ pub(super) fn line_of(text: &str, table: &str, key: &str) -> usize {
 }
 
 impl Scenario {
+    /// `[placement]`: a finite origin and a positive, finite scale.
+    fn validate_placement(&self, f: &Fields) -> Result<(), ScenarioError> {
+        let p = &self.placement;
+        if !p.at_m.iter().all(|v| v.is_finite()) {
+            return Err(f.err(
+                "placement",
+                "at_m",
+                crate::report::numbers(&p.at_m),
+                "three finite coordinates (m) of the task frame's origin in the world",
+            ));
+        }
+        if !(p.scale.is_finite() && p.scale > 0.0) {
+            return Err(f.err(
+                "placement",
+                "scale",
+                p.scale.to_string(),
+                "a positive factor every length of the task is multiplied by (1 keeps it as written)",
+            ));
+        }
+        Ok(())
+    }
+
     /// Checks every table's ranges, in file order; the first field out of range is the error.
     pub(super) fn validate(&self, text: &str) -> Result<(), ScenarioError> {
         let f = Fields {
@@ -61,6 +83,7 @@ impl Scenario {
                 "a non-empty folder name without slashes",
             ));
         }
+        self.validate_placement(&f)?;
         self.demonstrations.validate(&f)?;
         if let Some(v) = self.demonstrations.context_spread
             && !(v.is_finite() && (0.0..=1.0).contains(&v))
@@ -200,6 +223,21 @@ impl Demonstrations {
             if !(v >= 0.0 && v <= max) {
                 return Err(err(key, v.to_string(), &format!("between 0 and {max}")));
             }
+        }
+        if let Some(o) = self.grasp_offset_m
+            && !o
+                .iter()
+                .all(|v| v.is_finite() && v.abs() <= self.grasp_tolerance_m)
+        {
+            return Err(err(
+                "grasp_offset_m",
+                crate::report::numbers(&o),
+                &format!(
+                    "three offsets (m) of the hand point from the object's centre, each within \
+                     the gripper's capture range `grasp_tolerance_m` = {}",
+                    self.grasp_tolerance_m
+                ),
+            ));
         }
         if self.max_redos > 20 {
             return Err(err(

@@ -54,6 +54,25 @@ impl SceneWatch {
         }
     }
 
+    /// The obstacle that moved farthest from where it started, by its task name, and how far
+    /// (m); `None` for a task without obstacles.
+    pub fn most_moved_obstacle(
+        &self,
+        world: &World,
+        layout: &SceneLayout,
+    ) -> Option<(String, f64)> {
+        self.obstacles
+            .iter()
+            .map(|(k, p0)| {
+                let d = (world.object_pose(*k).expect("present").translation.vector - p0).norm();
+                (layout.task.def.objects[*k].name.clone(), d)
+            })
+            .fold(None, |best: Option<(String, f64)>, (n, d)| match best {
+                Some((_, b)) if b >= d => best,
+                _ => Some((n, d)),
+            })
+    }
+
     /// Whether an obstacle now stands more than [`OBSTACLE_MOVED_M`] from where it started.
     pub fn obstacles_moved(&self, world: &World) -> bool {
         self.obstacles.iter().any(|(k, p0)| {

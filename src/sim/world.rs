@@ -582,6 +582,7 @@ fn load_urdf(arm: &Arm) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> {
     };
     let (loaded, mut urdf) = UrdfRobot::from_file(&arm.urdf, options.clone(), None)
         .map_err(|e| urdf_error(format!("{e:#}")))?;
+    let anchored = anchor_empty_roots(&mut urdf);
     // rapier3d-urdf joins a mesh's file name to the URDF's directory, so a `package://` or
     // `file://` mesh would get no collider: the meshes are loaded again from the files the
     // kinematic model found for them.
@@ -598,12 +599,38 @@ fn load_urdf(arm: &Arm) -> Result<(UrdfRobot, urdf_rs::Robot), SimError> {
             }
         }
     }
-    if !meshes {
+    if !meshes && !anchored {
         return Ok((loaded, urdf));
     }
     // Every file name is now absolute, which `Path::join` keeps as it is.
     let loaded = UrdfRobot::from_robot(&urdf, options, Path::new("/"));
     Ok((loaded, urdf))
+}
+
+/// rapier3d-urdf (0.36) drops an empty root link (no visual, collision or inertial: the Kinova's
+/// `base`) and anchors its fixed children at the root's pose, losing the fixed joint's origin
+/// (the Kinova's quarter turn about z between `base` and `j2s6s200_link_base`): the physics arm
+/// then stands turned from the kinematic one. Such a root is given a unit mass, which a fixed
+/// body ignores, so that it is kept and its fixed joints place their children. Returns whether
+/// a root was changed (the robot must then be built again from `urdf`).
+fn anchor_empty_roots(urdf: &mut urdf_rs::Robot) -> bool {
+    let identity = |o: &urdf_rs::Pose| o.xyz.0 == [0.0; 3] && o.rpy.0 == [0.0; 3];
+    let mut changed = false;
+    for link in &mut urdf.links {
+        let is_root = !urdf.joints.iter().any(|j| j.child.link == link.name);
+        let empty =
+            link.visual.is_empty() && link.collision.is_empty() && link.inertial.mass.value == 0.0;
+        let displaced = urdf.joints.iter().any(|j| {
+            j.parent.link == link.name
+                && matches!(j.joint_type, urdf_rs::JointType::Fixed)
+                && !identity(&j.origin)
+        });
+        if is_root && empty && displaced {
+            link.inertial.mass.value = 1.0;
+            changed = true;
+        }
+    }
+    changed
 }
 
 /// Every joint's target at the start: the arm's posture, the context's joints at the

@@ -406,6 +406,7 @@ mod tests {
             value,
             threshold,
             passed,
+            detail: None,
         }
     }
 

@@ -3,16 +3,18 @@
 //! docs/tasks.md) and checked before anything runs. The teacher, the scene builder, the
 //! outcome, the cost map and the recording read a [`Task`]; none knows a task by name.
 
+mod placement;
 mod schema;
 mod validate;
 
+pub use placement::Placement;
 pub use schema::{
     ContextDef, DisplayDef, Distance, GoalDef, GripAction, GripDef, Guide, MapDef, ObjectDef,
     OutcomeDef, PhaseDef, PlaceFrame, Plane, PointDef, PointFrame, Role, ShapeKind, TaskDef,
     TeacherDef, Vary,
 };
 pub(crate) use validate::line_in;
-pub use validate::{ReachReport, reach_report};
+pub use validate::{ReachReport, layout_report, reach_report};
 
 use crate::scenario::ScenarioError;
 use std::path::Path;

@@ -32,6 +32,9 @@ pub struct TaskDef {
     /// How the task is drawn in figures and the recording.
     #[serde(default)]
     pub display: DisplayDef,
+    /// How a physics replay grasps and releases the moved object.
+    #[serde(default)]
+    pub replay: ReplayDef,
     /// Where the description was read from (not part of the TOML).
     #[serde(skip)]
     pub source: PathBuf,
@@ -229,36 +232,16 @@ pub struct MapDef {
     pub margin_m: f64,
 }
 
-/// The demonstrator's postures (the arm's joints, degrees) and where their hand starts.
+/// Where the demonstrator's hand starts (the postures are the robot's: its arm file's
+/// `ready_deg` and `rest_deg`, or found from the task).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TeacherDef {
-    /// The nominal posture the start postures spread around.
-    pub ready_deg: Vec<f64>,
-    /// The posture the IK's null space keeps the arm near (unless a phase names its own).
-    pub rest_deg: Vec<f64>,
-    /// A start posture is redrawn until its hand point lies strictly inside this box (world,
-    /// m; a far bound such as 10 m for no limit): lower corner.
+    /// A start posture is redrawn until its hand point lies strictly inside this box (task
+    /// frame, m; a far bound such as 10 m for no limit): lower corner.
     pub start_min_m: [f64; 3],
     /// Upper corner of the start box.
     pub start_max_m: [f64; 3],
-    /// A hand axis the demonstrator keeps pointing one way while moving the arm: the hand
-    /// point's frame's `axis` along the world's `towards` (a parallel gripper kept pointing
-    /// down: `{ axis = [0, 0, 1], towards = [0, 0, -1] }`), as far as the arm's redundant joints
-    /// allow (the hand point comes first). Absent: the hand's orientation is left to the
-    /// posture the null space pulls towards (a 4-joint arm cannot hold it).
-    #[serde(default)]
-    pub keep_axis: Option<KeepAxisDef>,
-}
-
-/// `[teacher] keep_axis`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct KeepAxisDef {
-    /// The axis in the hand point's frame (the chain's tip).
-    pub axis: [f64; 3],
-    /// The direction in the world it is kept along.
-    pub towards: [f64; 3],
 }
 
 /// How the gripper takes the moved object.
@@ -267,9 +250,6 @@ pub struct KeepAxisDef {
 pub struct GripDef {
     /// The object taken (role `moved`).
     pub object: String,
-    /// The hand point relative to the object's centre when holding it (m, world axes): the
-    /// point `grasp`.
-    pub hand_offset_m: [f64; 3],
     /// The grasp point's jitter between demonstrations, in units of `[demonstrations]
     /// grasp_jitter_m` (absent: none drawn).
     #[serde(default)]
@@ -313,7 +293,7 @@ pub enum PointFrame {
     Object,
     /// The goal frame.
     Goal,
-    /// The grasp point (`[grip] hand_offset_m` from the object, with its jitter).
+    /// The grasp point (the robot's `grasp_offset_m` from the object, with its jitter).
     Grasp,
     /// The pre-grasp point (`[grip] approach_offset_m` from the grasp point, with its jitter).
     PreGrasp,
@@ -382,12 +362,9 @@ pub struct PhaseDef {
     /// `close` or `open` at the end.
     #[serde(default)]
     pub at_end: Option<GripAction>,
-    /// The posture (deg) the null space pulls towards in this phase (default the teacher's
-    /// `rest_deg`).
-    #[serde(default)]
-    pub rest_deg: Option<Vec<f64>>,
-    /// Pull towards the posture that reaches this phase's end instead (found with `rest_deg`
-    /// as the preference), when the layout's check found one.
+    /// Pull towards the posture that reaches this phase's end instead of the robot's rest
+    /// posture (found with the rest posture as the preference), when the layout's check found
+    /// one.
     #[serde(default)]
     pub rest_reached: bool,
 }
@@ -415,6 +392,29 @@ pub struct OutcomeDef {
     /// `full` (default) or `horizontal`.
     #[serde(default)]
     pub distance: Distance,
+}
+
+/// How a physics replay of a reproduction grasps and releases the moved object: the replay does
+/// not run the teacher's script, so the gripper closes by a rule of its own (docs/reference.md,
+/// "The replay's grasp rule and release").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReplayDef {
+    /// The grasp window, in normalised time relative to the demonstrations' mean grasp time g:
+    /// the gripper may close from g + `grasp_window[0]` to g + `grasp_window[1]`.
+    pub grasp_window: [f64; 2],
+    /// How long (s) the arm is held still after the trajectory (and the release, if the task
+    /// releases) before the outcome is measured: the time the scene has to settle.
+    pub settle_s: f64,
+}
+
+impl Default for ReplayDef {
+    fn default() -> Self {
+        Self {
+            grasp_window: [-0.15, 0.1],
+            settle_s: 0.1,
+        }
+    }
 }
 
 /// A plane of the world, for drawing paths.

@@ -7,7 +7,6 @@ use super::schema::{
 };
 use crate::robot::Arm;
 use crate::scenario::ScenarioError;
-use nalgebra::Vector3;
 use std::path::Path;
 
 /// The text being checked, to name a field and its line.
@@ -147,7 +146,8 @@ impl TaskDef {
         self.validate_teacher(&f)?;
         self.validate_grip(&f)?;
         self.validate_phases(&f)?;
-        self.validate_display(&f)
+        self.validate_display(&f)?;
+        self.validate_replay(&f)
     }
 
     fn names(&self) -> String {
@@ -172,8 +172,8 @@ impl TaskDef {
             ))),
             Some(i) if !roles.is_empty() && !roles.contains(&self.objects[i].role) => {
                 Err(err(format!(
-                    "`{name}` is a {:?}, where a {} is expected",
-                    self.objects[i].role,
+                    "`{name}` is a {}, where a {} is expected",
+                    crate::report::shown(&self.objects[i].role).trim_matches('"'),
                     roles
                         .iter()
                         .map(|r| format!("{r:?}").to_lowercase())
@@ -200,7 +200,7 @@ impl TaskDef {
                 return Err(f.object(
                     i,
                     "name",
-                    format!("{:?}", o.name),
+                    crate::report::shown(&o.name),
                     "a name without spaces or slashes",
                 ));
             }
@@ -208,13 +208,13 @@ impl TaskDef {
                 return Err(f.object(
                     i,
                     "name",
-                    format!("{:?}", o.name),
+                    crate::report::shown(&o.name),
                     format!("a name of its own (objects[{j}] has it already)"),
                 ));
             }
             self.validate_shape(f, i, o)?;
             if !finite(&o.at) {
-                return Err(f.object(i, "at", format!("{:?}", o.at), "[x, y] in m"));
+                return Err(f.object(i, "at", crate::report::shown(&o.at), "[x, y] in m"));
             }
             if !(o.friction.is_finite() && o.friction >= 0.0) {
                 return Err(f.object(
@@ -300,7 +300,7 @@ impl TaskDef {
                 return Err(f.object(
                     i,
                     "shape",
-                    format!("{:?}", o.shape),
+                    crate::report::shown(&o.shape),
                     "no shape for a marker (a point of a robot link)",
                 ));
             }
@@ -318,7 +318,7 @@ impl TaskDef {
             return Err(f.object(
                 i,
                 "link",
-                format!("{:?}", o.link),
+                crate::report::shown(&o.link),
                 "`link` only for a marker",
             ));
         }
@@ -339,7 +339,7 @@ impl TaskDef {
                     return Err(f.object(
                         i,
                         "size",
-                        format!("{:?}", o.size),
+                        crate::report::shown(&o.size),
                         "a box's full sizes [x, y, z], each positive (m)",
                     ));
                 }
@@ -354,7 +354,11 @@ impl TaskDef {
                         } else {
                             "radius"
                         },
-                        format!("radius {:?}, height {:?}", o.radius, o.height),
+                        format!(
+                            "radius {}, height {}",
+                            crate::report::shown(&o.radius),
+                            crate::report::shown(&o.height)
+                        ),
                         "a cylinder's positive `radius` and `height` (m)",
                     ));
                 }
@@ -365,7 +369,7 @@ impl TaskDef {
                     return Err(f.object(
                         i,
                         "radius",
-                        format!("{:?}", o.radius),
+                        crate::report::shown(&o.radius),
                         "a sphere's positive radius (m)",
                     ));
                 }
@@ -376,7 +380,7 @@ impl TaskDef {
             return Err(f.object(
                 i,
                 "shape",
-                format!("{:?}", o.shape.expect("checked")).to_lowercase(),
+                crate::report::shown(&o.shape.expect("checked")),
                 "only its own sizes: a box `size`, a cylinder `radius` and `height`, a sphere `radius`",
             ));
         }
@@ -402,7 +406,7 @@ impl TaskDef {
             _ => Err(f.table(
                 "goal",
                 if g.marker.is_some() { "marker" } else { "on" },
-                format!("on {:?}, at {:?}, marker {:?}", g.on, g.at, g.marker),
+                format!("on {}, at {}, marker {}", crate::report::shown(&g.on), crate::report::shown(&g.at), crate::report::shown(&g.marker)),
                 "either a point of the scene (`on` a support and `at` = [x, y]) or a robot link's marker (`marker`)",
             )),
         }
@@ -415,7 +419,7 @@ impl TaskDef {
         if c.name.is_empty() || c.name == "name" {
             return Err(err(
                 "name",
-                format!("{:?}", c.name),
+                crate::report::shown(&c.name),
                 "the key a scenario's contexts set (e.g. \"goal\")",
             ));
         }
@@ -438,7 +442,7 @@ impl TaskDef {
                 if !c.joints.is_empty() || c.at.is_some() {
                     return Err(err(
                         "joints",
-                        format!("{:?}", c.joints),
+                        crate::report::shown(&c.joints),
                         "no `joints` or `at` when the goal is varied (its `at` is the goal's)",
                     ));
                 }
@@ -455,19 +459,19 @@ impl TaskDef {
                 if c.joints.len() != 2 || c.joints[0] == c.joints[1] {
                     return Err(err(
                         "joints",
-                        format!("{:?}", c.joints),
+                        crate::report::shown(&c.joints),
                         "two different joints' URDF names",
                     ));
                 }
                 if c.at.is_some_and(|a| !finite(&a)) {
                     return Err(err(
                         "at",
-                        format!("{:?}", c.at),
+                        crate::report::shown(&c.at),
                         "the joints' values [a, b] (rad)",
                     ));
                 }
                 if c.map.keep_on.is_some() {
-                    return Err(f.table("context.map", "keep_on", format!("{:?}", c.map.keep_on), "no `keep_on` when joints are varied (the map spans their limits, or `range`)"));
+                    return Err(f.table("context.map", "keep_on", crate::report::shown(&c.map.keep_on), "no `keep_on` when joints are varied (the map spans their limits, or `range`)"));
                 }
             }
         }
@@ -500,24 +504,6 @@ impl TaskDef {
 
     fn validate_teacher(&self, f: &Fields) -> Result<(), ScenarioError> {
         let t = &self.teacher;
-        for (key, v) in [("ready_deg", &t.ready_deg), ("rest_deg", &t.rest_deg)] {
-            if v.is_empty() || !finite(v) {
-                return Err(f.table(
-                    "teacher",
-                    key,
-                    format!("{v:?}"),
-                    "one angle per arm joint (deg)",
-                ));
-            }
-        }
-        if t.ready_deg.len() != t.rest_deg.len() {
-            return Err(f.table(
-                "teacher",
-                "rest_deg",
-                format!("{:?}", t.rest_deg),
-                format!("{} angles, as `ready_deg`", t.ready_deg.len()),
-            ));
-        }
         if !finite(&t.start_min_m)
             || !finite(&t.start_max_m)
             || (0..3).any(|k| t.start_min_m[k] >= t.start_max_m[k])
@@ -525,20 +511,9 @@ impl TaskDef {
             return Err(f.table(
                 "teacher",
                 "start_max_m",
-                format!("{:?}", t.start_max_m),
+                crate::report::shown(&t.start_max_m),
                 "finite corners (m), above `start_min_m` on every axis",
             ));
-        }
-        if let Some(k) = &t.keep_axis {
-            let unit = |v: &[f64; 3]| finite(v) && v.iter().map(|c| c * c).sum::<f64>() > 1e-12;
-            if !unit(&k.axis) || !unit(&k.towards) {
-                return Err(f.table(
-                    "teacher",
-                    "keep_axis",
-                    format!("{{ axis = {:?}, towards = {:?} }}", k.axis, k.towards),
-                    "two non-zero directions",
-                ));
-            }
         }
         Ok(())
     }
@@ -546,12 +521,9 @@ impl TaskDef {
     fn validate_grip(&self, f: &Fields) -> Result<(), ScenarioError> {
         let g = &self.grip;
         self.refers(&g.object, &[Role::Moved], |e| {
-            f.table("grip", "object", format!("{:?}", g.object), e)
+            f.table("grip", "object", crate::report::shown(&g.object), e)
         })?;
-        for (key, v) in [
-            ("hand_offset_m", &g.hand_offset_m),
-            ("approach_offset_m", &g.approach_offset_m),
-        ] {
+        for (key, v) in [("approach_offset_m", &g.approach_offset_m)] {
             if !finite(v) || v.iter().any(|x| x.abs() > 1.0) {
                 return Err(f.table("grip", key, format!("{v:?}"), "[x, y, z] within 1 m (m)"));
             }
@@ -590,7 +562,7 @@ impl TaskDef {
             return Err(f.phase(
                 i,
                 key,
-                format!("{:?}", p.offset),
+                crate::report::shown(&p.offset),
                 "finite offsets (m) and jitter axes",
             ));
         }
@@ -606,7 +578,6 @@ impl TaskDef {
         if self.phases.is_empty() {
             return Err(f.table("", "phases", "[]".into(), "at least one phase"));
         }
-        let arm = self.teacher.rest_deg.len();
         let mut holding = false;
         let mut closed = false;
         for (i, p) in self.phases.iter().enumerate() {
@@ -652,7 +623,7 @@ impl TaskDef {
                         return Err(f.phase(
                             i,
                             key,
-                            format!("{:?}", pt.frame).to_lowercase(),
+                            crate::report::shown(&pt.frame),
                             "the object's or the goal's frame for a path the object follows",
                         ));
                     }
@@ -664,16 +635,11 @@ impl TaskDef {
                 return Err(f.phase(i, "detour", d.to_string(), "a multiple of at least 0"));
             }
             if !finite(&p.raise_m) {
-                return Err(f.phase(i, "raise_m", format!("{:?}", p.raise_m), "[x, y, z] in m"));
-            }
-            if let Some(r) = &p.rest_deg
-                && (r.len() != arm || !finite(r))
-            {
                 return Err(f.phase(
                     i,
-                    "rest_deg",
-                    format!("{r:?}"),
-                    format!("{arm} angles (deg), as `[teacher] rest_deg`"),
+                    "raise_m",
+                    crate::report::shown(&p.raise_m),
+                    "[x, y, z] in m",
                 ));
             }
             if p.at_start == Some(GripAction::Close) {
@@ -730,20 +696,55 @@ impl TaskDef {
         match (d.map_origin, d.map_axes) {
             (Some(o), Some(a)) if finite(&o) && a.iter().all(|v| finite(v)) => Ok(()),
             (None, None) if self.context.vary == Vary::Goal => Ok(()),
-            _ => Err(f.table(
-                "display",
-                "map_origin",
-                format!("{:?}, axes {:?}", d.map_origin, d.map_axes),
-                "both `map_origin` and `map_axes` (needed when joints are varied)",
-            )),
+            _ => {
+                let given = |v: Option<String>| v.unwrap_or_else(|| "not given".into());
+                Err(f.table(
+                    "display",
+                    "map_origin",
+                    format!(
+                        "{}, map_axes {}",
+                        given(d.map_origin.map(|o| crate::report::numbers(&o))),
+                        given(d.map_axes.map(|a| {
+                            let rows: Vec<String> =
+                                a.iter().map(|r| crate::report::numbers(r)).collect();
+                            format!("[{}]", rows.join(", "))
+                        })),
+                    ),
+                    "both `map_origin` and `map_axes`, finite (needed when joints are varied)",
+                ))
+            }
         }
+    }
+
+    fn validate_replay(&self, f: &Fields) -> Result<(), ScenarioError> {
+        let r = &self.replay;
+        let [a, b] = r.grasp_window;
+        if !(a.is_finite() && b.is_finite() && a <= 0.0 && b >= 0.0 && b - a <= 1.0) {
+            return Err(f.table(
+                "replay",
+                "grasp_window",
+                crate::report::numbers(&r.grasp_window),
+                "[before, after] in normalised time around the demonstrations' grasp time: \
+                 before <= 0 <= after, at most 1 apart",
+            ));
+        }
+        if !(r.settle_s.is_finite() && (0.0..=10.0).contains(&r.settle_s)) {
+            return Err(f.table(
+                "replay",
+                "settle_s",
+                r.settle_s.to_string(),
+                "a time between 0 and 10 s the scene settles before the outcome is measured",
+            ));
+        }
+        Ok(())
     }
 }
 
 /// What [`reach_report`] found: how far the task's points are from the arm's first joint.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReachReport {
-    /// The chain's reach: the sum of its links' lengths from the first controlled joint (m).
+    /// The chain's reach: the farthest its tip gets from the first controlled joint inside the
+    /// joint limits (m; [`crate::robot::Chain::reach_within_limits`]).
     pub reach_m: f64,
     /// (what, distance from the first joint (m)) for the moved object's grasp point and the
     /// goal in the demonstrated layout.
@@ -820,23 +821,10 @@ fn reach_checks(
             }
         }
     }
-    let n = chain.dofs();
-    if def.teacher.ready_deg.len() != n {
-        return Err(f.table(
-            "teacher",
-            "ready_deg",
-            format!("{:?}", def.teacher.ready_deg),
-            format!(
-                "{n} angles, one per joint of the arm ({})",
-                chain.names().join(", ")
-            ),
-        ));
-    }
     // The first controlled joint's position, in the world, and the chain's reach from it.
-    let zero = vec![0.0; n];
-    let (shoulder, reach_m) = chain.reach_from_first_joint(&zero);
+    let (shoulder, reach_m) = chain.reach_within_limits();
     let shoulder = arm.to_world(&shoulder);
-    let object = layout.object_center(task.moved) + Vector3::from(def.grip.hand_offset_m);
+    let object = layout.object_center(task.moved) + arm.grasp_offset_m;
     let goal = layout.goal_marker(arm);
     let mut points = Vec::new();
     for (what, p, table, key) in [
@@ -855,14 +843,69 @@ fn reach_checks(
                 (d - reach_m) * 1000.0
             );
             return Err(if table == "objects" {
-                let at = format!("{:?}", def.objects[task.moved].at);
+                let at = crate::report::shown(&def.objects[task.moved].at);
                 f.object(task.moved, key, at, expected)
             } else {
-                let at = format!("{:?}", def.goal.at.unwrap_or([p.x, p.y]));
+                let at = crate::report::shown(&def.goal.at.unwrap_or([p.x, p.y]));
                 f.table(table, key, at, expected)
             });
         }
         points.push((what, d));
     }
     Ok(ReachReport { reach_m, points })
+}
+
+/// Checks where `layout` puts the task's objects ([`crate::scene::SceneLayout::faults`]): no
+/// two solids overlap and every object's centre is over its support. `context` names the
+/// layout in the message (`None`: the demonstrated one). The error names the task file's
+/// `objects[i].at` and its line.
+pub fn layout_report(
+    task: &super::Task,
+    layout: &crate::scene::SceneLayout,
+    context: Option<&str>,
+) -> Result<(), ScenarioError> {
+    use crate::scene::LayoutFault;
+    let Some(fault) = layout.faults().into_iter().next() else {
+        return Ok(());
+    };
+    let def = &task.def;
+    let path = &def.source;
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let f = Fields { path, text: &text };
+    let name = |i: usize| def.objects[i].name.as_str();
+    let at = |i: usize| crate::report::numbers(&def.objects[i].at);
+    let in_layout = match context {
+        None => "in the demonstrated layout".to_string(),
+        Some(c) => format!("at the named context `{c}`"),
+    };
+    Err(match fault {
+        LayoutFault::Overlap { a, b, depth_m } => f.object(
+            b,
+            "at",
+            at(b),
+            format!(
+                "a place clear of `{}`: `{}` overlaps it by {:.1} mm {in_layout}; move one of them apart",
+                name(a),
+                name(b),
+                depth_m * 1000.0
+            ),
+        ),
+        LayoutFault::OffSupport {
+            object,
+            support,
+            beyond_m,
+        } => f.object(
+            object,
+            "at",
+            at(object),
+            format!(
+                "a place on `{}`: the centre of `{}` is {:.1} mm beyond its edge {in_layout}, and it would fall; move it onto `{}` or make `{}` larger",
+                name(support),
+                name(object),
+                beyond_m * 1000.0,
+                name(support),
+                name(support)
+            ),
+        ),
+    })
 }

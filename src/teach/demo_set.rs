@@ -1,6 +1,5 @@
 use super::{Demonstration, TeachError, Teacher};
 use crate::progress::Progress;
-use crate::seed;
 use rayon::prelude::*;
 
 /// The demonstrations of one run: those learning sees, one more of the task held out (the
@@ -23,13 +22,7 @@ impl DemoSet {
     pub fn teach(teacher: &Teacher, progress: &dyn Progress) -> Result<Self, TeachError> {
         let scenario = teacher.scenario();
         let count = scenario.demonstrations.count;
-        let mut other_scenario = scenario.clone();
-        other_scenario.task = scenario.other_task.clone();
-        other_scenario.other_task = scenario.task.clone();
-        // The other task is demonstrated with its own spread, not this scenario's override.
-        other_scenario.demonstrations.context_spread = None;
-        other_scenario.seed = seed::other_task(scenario.seed);
-        let other_teacher = Teacher::new(&other_scenario)?;
+        let other_teacher = Teacher::new(&scenario.other_task_scenario())?;
         let mut all: Vec<Demonstration> = (1..=count + 2)
             .into_par_iter()
             .map(|i| {

@@ -6,11 +6,15 @@
 //! marker with about 10 mm accuracy.
 
 mod demo_set;
+mod feasible;
 mod motion;
+mod posture;
 mod sensors;
 mod teacher;
 
 pub use demo_set::DemoSet;
+pub use feasible::{MapReach, check_layouts, map_reach};
 pub use motion::{MinimumJerk, Tremor};
+pub use posture::{candidate_postures, ready_target};
 pub use sensors::{quantize_encoder, vision_sample};
 pub use teacher::{ContactSpan, DemoSummary, Demonstration, TeachError, Teacher};

@@ -1,7 +1,8 @@
 use super::{MinimumJerk, Tremor, quantize_encoder, vision_sample};
 use crate::data::{Modality, Sequence};
 use crate::robot::{
-    Arm, Chain, IkParams, KeepAxis, Robot, RobotError, dls_step, dls_step_keeping, solve_position,
+    Arm, Chain, IkParams, KeepAxis, Robot, RobotError, TeacherPostures, dls_step, dls_step_keeping,
+    solve_position,
 };
 use crate::scenario::{Scenario, ScenarioError, Sensors};
 use crate::scene::SceneLayout;
@@ -9,6 +10,10 @@ use crate::seed;
 use crate::sim::{Contact, Frame, SceneWatch, SimError, World, WorldParams};
 use crate::task::{GripAction, PointDef, PointFrame, Task, Vary};
 use nalgebra::Vector3;
+
+/// A waypoint counts as reached when the inverse kinematics brings the hand (or the held object)
+/// within this distance of it (m).
+const REACHED_M: f64 = 5e-4;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -256,21 +261,82 @@ pub struct Teacher {
     task: Arc<Task>,
     arm: Arm,
     layout: SceneLayout,
+    /// The demonstrator's ready and rest postures: the robot file's, or found from the task.
+    postures: TeacherPostures,
 }
 
 impl Teacher {
     /// Loads the robot and lays out the demonstrated scene.
     pub fn new(scenario: &Scenario) -> Result<Self, TeachError> {
-        let arm = scenario.arm()?;
+        Self::with_arm(scenario, scenario.arm()?)
+    }
+
+    /// The teacher of `scenario` demonstrating with `arm` (the scenario's robot, as
+    /// [`Scenario::arm`] loads it, perhaps changed). Its postures are the robot file's or, when
+    /// it gives none, the first of [`super::posture::candidate_postures`] from which the script
+    /// reaches every waypoint of the demonstrated layout (else the one that misses least).
+    pub fn with_arm(scenario: &Scenario, arm: Arm) -> Result<Self, TeachError> {
         let task = scenario.task();
         let layout = SceneLayout::demonstrated(task.clone());
         crate::task::reach_report(&task, &arm, &layout)?;
-        Ok(Self {
+        crate::task::layout_report(&task, &layout, None)?;
+        let given = arm.postures.clone();
+        let candidates = match given {
+            Some(p) => vec![p],
+            None => super::posture::candidate_postures(&task, &arm, &layout),
+        };
+        let mut teacher = Self {
             scenario: scenario.clone(),
             task,
             arm,
             layout,
-        })
+            postures: candidates[0].clone(),
+        };
+        if candidates.len() > 1 {
+            teacher.postures = teacher.first_workable(&candidates).clone();
+        }
+        Ok(teacher)
+    }
+
+    /// Of `candidates` (found ready postures), the first from which the script reaches every
+    /// waypoint of the demonstrated layout with the arm clear of the scene and of the robot's
+    /// body there and at the ready posture itself; else the one that collides at fewest of
+    /// those postures, then misses least.
+    fn first_workable<'c>(&mut self, candidates: &'c [TeacherPostures]) -> &'c TeacherPostures {
+        let checker = crate::reproduce::CollisionChecker::new(&self.arm, &self.layout);
+        let mut best: Option<((bool, usize, f64), usize)> = None;
+        for (i, p) in candidates.iter().enumerate() {
+            self.postures = p.clone();
+            let miss: f64 = self
+                .unreachable_waypoints(&self.layout, REACHED_M)
+                .iter()
+                .map(|(_, m)| m)
+                .sum();
+            let ready: Vec<f64> = p.ready_deg.iter().map(|v| v.to_radians()).collect();
+            let mut postures = vec![ready];
+            let mut at = Vec::new();
+            self.walk_waypoints(&self.layout, |q, _| {
+                at.push(q.to_vec());
+                true
+            });
+            postures.extend(at);
+            let collisions = postures
+                .iter()
+                .filter(|q| {
+                    !checker
+                        .check(0, &self.layout.link_poses(&self.arm, q))
+                        .is_empty()
+                })
+                .count();
+            let key = (miss > 0.0, collisions, miss);
+            if best.as_ref().is_none_or(|(b, _)| key < *b) {
+                best = Some((key, i));
+            }
+            if key == (false, 0, 0.0) {
+                break;
+            }
+        }
+        &candidates[best.expect("candidates").1]
     }
 
     /// The scenario it teaches.
@@ -314,7 +380,12 @@ impl Teacher {
 
     /// The teacher's ready posture (deg).
     fn ready_deg(&self) -> &[f64] {
-        &self.task.def.teacher.ready_deg
+        &self.postures.ready_deg
+    }
+
+    /// The demonstrator's ready and rest postures (deg).
+    pub fn postures(&self) -> &TeacherPostures {
+        &self.postures
     }
 
     /// The start posture of demonstration `index`: the ready posture plus Gaussian spread,
@@ -356,20 +427,14 @@ impl Teacher {
         let g = &self.task.def.grip;
         Grip {
             object: self.task.moved,
-            grasp_offset: Vector3::from(g.hand_offset_m),
+            grasp_offset: self.arm.grasp_offset_m,
             pre_offset: Vector3::from(g.approach_offset_m),
         }
     }
 
-    /// The posture (deg) the null space pulls towards in phase `i` by default: the phase's
-    /// own `rest_deg`, else the teacher's.
-    fn rest_deg(&self, i: usize) -> Vec<f64> {
-        let def = &self.task.def;
-        def.phases[i]
-            .rest_deg
-            .as_ref()
-            .unwrap_or(&def.teacher.rest_deg)
-            .clone()
+    /// The posture (deg) the null space pulls towards by default: the robot's rest posture.
+    fn rest_deg(&self) -> Vec<f64> {
+        self.postures.rest_deg.clone()
     }
 
     /// The points the script takes the arm through in `layout` (world frame, no jitter), each
@@ -387,7 +452,7 @@ impl Teacher {
             pre: grasp + g.pre_offset,
         };
         let mut out: Vec<Waypoint> = Vec::new();
-        for (i, phase) in self.task.def.phases.iter().enumerate() {
+        for phase in &self.task.def.phases {
             if phase.at_start == Some(GripAction::Close)
                 && let Some(Waypoint::Hand(hand, rest)) = out.last()
             {
@@ -396,7 +461,7 @@ impl Teacher {
             }
             if let Some(to) = &phase.to {
                 let p = point(to, &frames);
-                let rest = self.rest_deg(i);
+                let rest = self.rest_deg();
                 out.push(match phase.guide {
                     crate::task::Guide::Hand => Waypoint::Hand(p, rest),
                     crate::task::Guide::Object => Waypoint::Object(p, rest),
@@ -437,10 +502,54 @@ impl Teacher {
     /// keep level. A demonstrator sets the task up where the robot can do it, and knows how the
     /// arm gets there.
     pub fn reach_postures(&self, layout: &SceneLayout) -> Option<Vec<Vec<f64>>> {
+        let mut postures = Vec::new();
+        self.walk_waypoints(layout, |q, left| {
+            postures.push(q.to_vec());
+            left < REACHED_M
+        })
+        .then_some(postures)
+    }
+
+    /// Each waypoint of the script in `layout` ([`Self::waypoints`]) that the arm cannot get
+    /// its hand (or the held object) within `tolerance_m` of inside its joint limits, as
+    /// [`Self::reach_postures`] tries them: the phase it ends and how far the IK's best posture
+    /// misses it (m), each tried from the best posture for the one before.
+    pub fn unreachable_waypoints(
+        &self,
+        layout: &SceneLayout,
+        tolerance_m: f64,
+    ) -> Vec<(String, f64)> {
+        let names: Vec<&str> = self
+            .task
+            .def
+            .phases
+            .iter()
+            .filter(|p| p.to.is_some())
+            .map(|p| p.name.as_str())
+            .collect();
+        let mut misses = Vec::new();
+        let mut k = 0;
+        self.walk_waypoints(layout, |_, left| {
+            if left > tolerance_m {
+                misses.push((names.get(k).copied().unwrap_or("?").to_string(), left));
+            }
+            k += 1;
+            true
+        });
+        misses
+    }
+
+    /// Walks the waypoints of `layout` as [`Self::reach_postures`] describes, calling `each`
+    /// with every waypoint's solution and its miss (m); stops, returning false, when `each`
+    /// does.
+    fn walk_waypoints(
+        &self,
+        layout: &SceneLayout,
+        mut each: impl FnMut(&[f64], f64) -> bool,
+    ) -> bool {
         let ik = IkParams::default();
         let mut q: Vec<f64> = self.ready_deg().iter().map(|v| v.to_radians()).collect();
         let mut holding: Option<Chain> = None;
-        let mut out = Vec::new();
         for w in self.waypoints(layout) {
             let (point, rest_deg) = w.point_and_rest();
             let chain = match (&w, &holding) {
@@ -450,10 +559,10 @@ impl Teacher {
             let rest: Vec<f64> = rest_deg.iter().map(|v| v.to_radians()).collect();
             let target = self.arm.to_base(&point);
             let (solved, left) = solve_position(chain, &q, &target, &rest, &ik, 3000);
-            if left >= 5e-4 {
-                return None;
-            }
             q = solved;
+            if !each(&q, left) {
+                return false;
+            }
             if let Waypoint::Grasp(hand, object, _) = w {
                 // The object's centre in the tip frame at the grasp.
                 let tip = self.arm.chain.tip_pose(&q);
@@ -467,16 +576,15 @@ impl Teacher {
                         .with_tip_offset(&(tip.rotation.inverse() * in_base)),
                 );
             }
-            out.push(q.clone());
         }
-        Some(out)
+        true
     }
 
     /// The script: the task's phases from the start hand position, with this demonstration's
     /// variation. Durations come from `rng` in phase order; the grasp and pre-grasp points'
     /// jitter, then each phase's end-point jitter and detour, from a stream of their own. A
     /// phase with `rest_reached` pulls towards the posture that reaches its end (`reach`,
-    /// from [`Self::reach_postures`]; without one, its `rest_deg`).
+    /// from [`Self::reach_postures`]; without one, the robot's rest posture).
     fn script(
         &self,
         layout: &SceneLayout,
@@ -554,7 +662,7 @@ impl Teacher {
             };
             let rest = match (p.rest_reached, reach.and_then(|r| r.get(ends[i]))) {
                 (true, Some(q)) => q.iter().map(|v| v.to_degrees()).collect(),
-                _ => self.rest_deg(i),
+                _ => self.rest_deg(),
             };
             let mut phase = match p.guide {
                 crate::task::Guide::Hand => Phase::hand(from, to, bump, durations[i], rest),
@@ -728,7 +836,7 @@ struct Hand<'a> {
     /// The posture the demonstrator prefers (rad, added to each rest posture): a habitual
     /// offset of the arm's redundant joints (`[robot] habit_joints`).
     habit: Vec<f64>,
-    /// The hand axis the demonstrator keeps pointing one way (`[teacher] keep_axis`).
+    /// The hand axis the demonstrator keeps pointing one way (the robot's `keep_axis`).
     keep: Option<KeepAxis>,
     /// The whole script's duration (s).
     total_s: f64,
@@ -771,20 +879,14 @@ impl<'a> Hand<'a> {
             step_s: dt / IK_CALLS_PER_STEP as f64,
             ..IkParams::default()
         };
-        let keep = teacher
-            .task
-            .def
-            .teacher
-            .keep_axis
-            .as_ref()
-            .map(|k| KeepAxis {
-                local: Vector3::from(k.axis).normalize(),
-                towards: teacher
-                    .arm
-                    .base_pose
-                    .inverse_transform_vector(&Vector3::from(k.towards).normalize()),
-                weight_m: KEEP_AXIS_WEIGHT_M,
-            });
+        let keep = teacher.arm.keep_axis.as_ref().map(|k| KeepAxis {
+            local: Vector3::from(k.axis).normalize(),
+            towards: teacher
+                .arm
+                .base_pose
+                .inverse_transform_vector(&Vector3::from(k.towards).normalize()),
+            weight_m: KEEP_AXIS_WEIGHT_M,
+        });
         Self {
             teacher,
             tremor,

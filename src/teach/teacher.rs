@@ -307,19 +307,16 @@ impl Teacher {
         let mut best: Option<((bool, usize, f64), usize)> = None;
         for (i, p) in candidates.iter().enumerate() {
             self.postures = p.clone();
-            let miss: f64 = self
-                .unreachable_waypoints(&self.layout, REACHED_M)
-                .iter()
-                .map(|(_, m)| m)
-                .sum();
+            // One walk of the script gives both: each waypoint's posture and its miss.
             let ready: Vec<f64> = p.ready_deg.iter().map(|v| v.to_radians()).collect();
-            let mut postures = vec![ready];
-            let mut at = Vec::new();
-            self.walk_waypoints(&self.layout, |q, _| {
-                at.push(q.to_vec());
+            let (mut postures, mut miss) = (vec![ready], 0.0);
+            self.walk_waypoints(&self.layout, |q, left| {
+                postures.push(q.to_vec());
+                if left > REACHED_M {
+                    miss += left;
+                }
                 true
             });
-            postures.extend(at);
             let collisions = postures
                 .iter()
                 .filter(|q| {
